@@ -1,0 +1,65 @@
+//! The crate's error type.
+
+use std::path::PathBuf;
+
+/// Errors of hilo-learn: I/O, checkpoint parsing, configuration and shape mismatches.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A file could not be read or written.
+    #[error("I/O error on {path}: {source}")]
+    Io {
+        /// The file concerned.
+        path: PathBuf,
+        /// The underlying error.
+        source: std::io::Error,
+    },
+    /// A checkpoint could not be parsed or lacks a tensor.
+    #[error("checkpoint {path}: {msg}")]
+    Checkpoint {
+        /// The checkpoint file.
+        path: PathBuf,
+        /// What is wrong.
+        msg: String,
+    },
+    /// A configuration value is invalid.
+    #[error("invalid config: {field}: {msg}")]
+    Config {
+        /// The field concerned.
+        field: &'static str,
+        /// What is wrong.
+        msg: String,
+    },
+    /// Two sizes that must agree do not.
+    #[error("shape mismatch for {what}: expected {expected}, got {got}")]
+    Shape {
+        /// The vector or tensor concerned.
+        what: String,
+        /// The expected length.
+        expected: usize,
+        /// The length found.
+        got: usize,
+    },
+    /// A non-finite number appeared where it must not (observation, reward, loss).
+    #[error("non-finite value in {what}")]
+    NonFinite {
+        /// Where it appeared.
+        what: &'static str,
+    },
+    /// TOML (de)serialisation failed.
+    #[error("TOML error: {0}")]
+    Toml(String),
+    /// JSON serialisation failed.
+    #[error("JSON error: {0}")]
+    Json(#[from] serde_json::Error),
+}
+
+/// Result alias for this crate.
+pub type Result<T> = std::result::Result<T, Error>;
+
+impl Error {
+    /// An I/O error on `path`.
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Io { path: path.into(), source }
+    }
+}
