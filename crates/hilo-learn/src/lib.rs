@@ -16,6 +16,7 @@
 pub mod checkpoint;
 pub mod env;
 pub mod error;
+pub mod nn;
 pub mod rng;
 pub mod stats;
 pub mod wrappers;
