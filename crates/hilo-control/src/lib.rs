@@ -1,0 +1,20 @@
+//! hilo-control: the model-free core of hilo's low-level control stack.
+//!
+//! - [`qp`]: a dense Goldfarb–Idnani dual active-set QP solver with warm start and a status.
+//! - [`gait`]: a phase-based gait generator with the reference presets and a contact predictor.
+//! - [`grf`]: one-step ground-reaction-force solvers (CAJun closed-form clipped least squares, and
+//!   the exact friction-pyramid QP) and the stance torque map τ = −Jᵀf.
+//! - [`mpc`]: the convex MPC of Di Carlo et al. (2018) on a single-rigid-body model, condensed.
+//! - [`bench`]: timing entry point used by `hilo bench control`.
+//!
+//! Conventions (see SPEC.md): SI units, world z up, body x forward, quaternions (w, x, y, z),
+//! legs in the order FR, FL, RR, RL, `f64` everywhere. All numeric defaults live in [`params`]
+//! with the facts.md key they come from.
+
+pub mod qp;
+
+#[cfg(test)]
+pub(crate) mod testutil;
+
+/// Number of legs of a quadruped, in the order FR, FL, RR, RL.
+pub const NUM_LEGS: usize = 4;

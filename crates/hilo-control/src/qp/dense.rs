@@ -1,0 +1,141 @@
+//! Dense column-major kernels for the QP solver: in-place Cholesky, triangular solves, dots.
+//!
+//! Matrices are `&[f64]` slices in column-major order with leading dimension `n`, so column `j`
+//! is the contiguous slice `[j*n, (j+1)*n)`; the inner loops are contiguous and vectorise.
+
+/// Dot product of two equally long slices.
+#[inline]
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    // four accumulators so the compiler can vectorise without reassociation
+    let mut s = [0.0f64; 4];
+    let ca = a.chunks_exact(4);
+    let cb = b.chunks_exact(4);
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        s[0] += x[0] * y[0];
+        s[1] += x[1] * y[1];
+        s[2] += x[2] * y[2];
+        s[3] += x[3] * y[3];
+    }
+    let mut t = (s[0] + s[1]) + (s[2] + s[3]);
+    for (x, y) in ra.iter().zip(rb) {
+        t += x * y;
+    }
+    t
+}
+
+/// y ← y + alpha·x.
+#[inline]
+pub(crate) fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
+    for (yi, xi) in y.iter_mut().zip(x) {
+        *yi += alpha * xi;
+    }
+}
+
+/// In-place Cholesky H = L Lᵀ of the lower triangle of the n×n column-major `a`.
+///
+/// Returns `false` if a pivot is not positive (or not finite) relative to `min_pivot`·max|diag|,
+/// i.e. the matrix is not (numerically) positive definite. The strict upper triangle is left as is.
+pub(crate) fn cholesky_in_place(a: &mut [f64], n: usize, min_pivot: f64) -> bool {
+    let mut max_diag = 0.0f64;
+    for j in 0..n {
+        max_diag = max_diag.max(a[j * n + j].abs());
+    }
+    let floor = min_pivot * max_diag.max(f64::MIN_POSITIVE);
+    for j in 0..n {
+        // left-looking: column j -= L[j,k]·column k for k < j (rows j..n)
+        let (done, rest) = a.split_at_mut(j * n);
+        let colj = &mut rest[..n];
+        for k in 0..j {
+            let colk = &done[k * n..(k + 1) * n];
+            let ljk = colk[j];
+            if ljk != 0.0 {
+                axpy(-ljk, &colk[j..], &mut colj[j..]);
+            }
+        }
+        let piv = colj[j];
+        if piv.is_nan() || piv <= floor || !piv.is_finite() {
+            return false;
+        }
+        let d = piv.sqrt();
+        colj[j] = d;
+        let inv = 1.0 / d;
+        for v in &mut colj[j + 1..] {
+            *v *= inv;
+        }
+    }
+    true
+}
+
+/// Solve L y = b in place (`y` holds b on entry), for b with zeros before index `start`.
+pub(crate) fn forward_solve(l: &[f64], n: usize, y: &mut [f64], start: usize) {
+    for k in start..n {
+        let col = &l[k * n..(k + 1) * n];
+        let yk = y[k] / col[k];
+        y[k] = yk;
+        if yk != 0.0 {
+            axpy(-yk, &col[k + 1..], &mut y[k + 1..n]);
+        }
+    }
+}
+
+/// Solve Lᵀ x = y in place (`x` holds y on entry).
+pub(crate) fn backward_solve(l: &[f64], n: usize, x: &mut [f64]) {
+    for i in (0..n).rev() {
+        let col = &l[i * n..(i + 1) * n];
+        let s = dot(&col[i + 1..], &x[i + 1..n]);
+        x[i] = (x[i] - s) / col[i];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testutil::Rng;
+
+    #[test]
+    fn cholesky_reconstructs_and_solves() {
+        let n = 9;
+        let mut rng = Rng::new(3);
+        let b: Vec<f64> = (0..n * n).map(|_| rng.range(-1.0, 1.0)).collect();
+        // H = B Bᵀ + I
+        let mut h = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..n {
+                let mut s = if i == j { 1.0 } else { 0.0 };
+                for k in 0..n {
+                    s += b[k * n + i] * b[k * n + j];
+                }
+                h[j * n + i] = s;
+            }
+        }
+        let mut l = h.clone();
+        assert!(cholesky_in_place(&mut l, n, 1e-14));
+        for i in 0..n {
+            for j in 0..=i {
+                let mut s = 0.0;
+                for k in 0..=j {
+                    s += l[k * n + i] * l[k * n + j];
+                }
+                assert!((s - h[j * n + i]).abs() < 1e-12);
+            }
+        }
+        // solve H x = r
+        let r: Vec<f64> = (0..n).map(|_| rng.range(-1.0, 1.0)).collect();
+        let mut x = r.clone();
+        forward_solve(&l, n, &mut x, 0);
+        backward_solve(&l, n, &mut x);
+        for i in 0..n {
+            let s: f64 = (0..n).map(|j| h[j * n + i] * x[j]).sum();
+            assert!((s - r[i]).abs() < 1e-11);
+        }
+    }
+
+    #[test]
+    fn cholesky_rejects_indefinite() {
+        let mut a = vec![1.0, 2.0, 2.0, 1.0];
+        assert!(!cholesky_in_place(&mut a, 2, 1e-14));
+        let mut nan = vec![f64::NAN, 0.0, 0.0, 1.0];
+        assert!(!cholesky_in_place(&mut nan, 2, 1e-14));
+    }
+}

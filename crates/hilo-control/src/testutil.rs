@@ -1,0 +1,27 @@
+//! Test helpers: a tiny deterministic RNG (SplitMix64), so tests need no extra dependency.
+
+/// SplitMix64 pseudo-random generator.
+pub(crate) struct Rng(u64);
+
+impl Rng {
+    /// Seeded generator.
+    pub(crate) fn new(seed: u64) -> Self {
+        Rng(seed)
+    }
+    /// Next raw 64-bit value.
+    pub(crate) fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [0, 1).
+    pub(crate) fn uniform(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// Uniform in [lo, hi).
+    pub(crate) fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.uniform()
+    }
+}
