@@ -1,0 +1,72 @@
+//! Recursive Newton–Euler algorithm: inverse dynamics `τ = M(q)·a + h(q, v)`.
+
+use crate::algo::kinematics::{forward_kinematics, joint_placement};
+use crate::config::base_placement;
+use crate::data::Data;
+use crate::model::{Model, BASE};
+use crate::spatial::{Motion, Vec3};
+use nalgebra::DVector;
+
+/// Generalised forces needed for acceleration `a` at `(q, v)`, gravity included; writes and
+/// returns `data.tau`. The base part is the wrench on the base in the base frame (force, moment);
+/// joint parts include the armature term `armature · a`. Joint damping and friction are not
+/// part of the rigid-body dynamics (the simulator's motor model applies them).
+pub fn rnea<'a>(model: &Model, data: &'a mut Data, q: &[f64], v: &[f64], a: &[f64]) -> &'a DVector<f64> {
+    assert_eq!(q.len(), model.nq(), "rnea: q has size {}, nq = {}", q.len(), model.nq());
+    assert_eq!(v.len(), model.nv(), "rnea: v has size {}, nv = {}", v.len(), model.nv());
+    assert_eq!(a.len(), model.nv(), "rnea: a has size {}, nv = {}", a.len(), model.nv());
+    let m0 = base_placement(q);
+    data.o_m_i[BASE] = m0;
+    data.li_m_i[BASE] = m0;
+    let g_local = m0.rot.tr_mul(&model.gravity);
+    let v0 = Motion::new(Vec3::new(v[0], v[1], v[2]), Vec3::new(v[3], v[4], v[5]));
+    let a0 = Motion::new(Vec3::new(a[0], a[1], a[2]) - g_local, Vec3::new(a[3], a[4], a[5]));
+    data.v[BASE] = v0;
+    data.a[BASE] = a0;
+    let i0 = &model.bodies[BASE].inertia;
+    data.f[BASE] = i0.mul_motion(&a0) + v0.cross_force(&i0.mul_motion(&v0));
+    for i in 1..model.bodies.len() {
+        let p = model.bodies[i].parent;
+        let axis = model.joints[i - 1].axis;
+        let li = joint_placement(model, i, q[6 + i]);
+        data.o_m_i[i] = data.o_m_i[p].compose(&li);
+        data.li_m_i[i] = li;
+        let vj = Motion::new(Vec3::zeros(), axis * v[5 + i]);
+        let vi = li.inv_act_motion(&data.v[p]) + vj;
+        let mut ai = li.inv_act_motion(&data.a[p]) + vi.cross_motion(&vj);
+        ai.ang += axis * a[5 + i];
+        let inertia = &model.bodies[i].inertia;
+        data.f[i] = inertia.mul_motion(&ai) + vi.cross_force(&inertia.mul_motion(&vi));
+        data.v[i] = vi;
+        data.a[i] = ai;
+    }
+    for i in (1..model.bodies.len()).rev() {
+        let j = i - 1;
+        let joint = &model.joints[j];
+        data.tau[6 + j] = joint.axis.dot(&data.f[i].ang) + joint.armature * a[6 + j];
+        let fp = data.li_m_i[i].act_force(&data.f[i]);
+        data.f[model.bodies[i].parent] += fp;
+    }
+    let f0 = data.f[BASE];
+    for k in 0..3 {
+        data.tau[k] = f0.lin[k];
+        data.tau[3 + k] = f0.ang[k];
+    }
+    &data.tau
+}
+
+/// Nonlinear effects `h(q, v) = rnea(q, v, 0)` (Coriolis, centrifugal and gravity); writes
+/// `data.tau`.
+pub fn nonlinear_effects<'a>(model: &Model, data: &'a mut Data, q: &[f64], v: &[f64]) -> &'a DVector<f64> {
+    let zeros = [0.0; 64];
+    assert!(model.nv() <= zeros.len(), "nonlinear_effects supports nv <= 64");
+    rnea(model, data, q, v, &zeros[..model.nv()])
+}
+
+/// Generalised gravity `g(q) = rnea(q, 0, 0)`; writes `data.tau`.
+pub fn gravity_torques<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> &'a DVector<f64> {
+    let zeros = [0.0; 64];
+    assert!(model.nv() <= zeros.len(), "gravity_torques supports nv <= 64");
+    forward_kinematics(model, data, q);
+    rnea(model, data, q, &zeros[..model.nv()], &zeros[..model.nv()])
+}

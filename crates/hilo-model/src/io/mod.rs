@@ -1,0 +1,1 @@
+//! Model file formats: URDF import and export, MJCF export.

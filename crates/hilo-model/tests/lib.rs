@@ -1,0 +1,10 @@
+//! hilo-model integration tests: one binary, one module per algorithm.
+
+mod alloc_counter;
+mod common;
+mod dynamics;
+mod kinematics;
+mod leg_ik;
+mod robots;
+mod urdf;
+mod pinocchio;
