@@ -11,6 +11,8 @@
 //! legs in the order FR, FL, RR, RL, `f64` everywhere. All numeric defaults live in [`params`]
 //! with the facts.md key they come from.
 
+pub mod gait;
+pub mod params;
 pub mod qp;
 
 #[cfg(test)]

@@ -1,0 +1,71 @@
+//! Every numeric default of hilo-control, each with the facts.md key it comes from
+//! (`/work/shared/reference/facts.md`; source keys FE, CJ, MIT as defined there).
+
+use std::f64::consts::PI;
+
+/// Gravitational acceleration magnitude, m/s². Standard gravity; FE and CJ use 9.8.
+pub const GRAVITY: f64 = 9.81;
+
+// ---------------------------------------------------------------------------------------------
+// CAJun closed-form clipped GRF (facts §2.3, CJ:src/controllers/qp_torque_optimizer.py)
+
+/// Acceleration weights Q = diag(lin x, y, z, ang x, y, z) (facts §2.3 "Defaults").
+pub const CAJUN_ACC_WEIGHT: [f64; 6] = [1.0, 1.0, 10.0, 10.0, 10.0, 1.0];
+/// Force regulariser w_f (facts §2.3 "Defaults").
+pub const CAJUN_FORCE_REG: f64 = 1e-4;
+/// Friction coefficient μ (facts §2.3 "Defaults").
+pub const CAJUN_MU: f64 = 0.7;
+/// Normal-force bounds [min, max] of a stance foot, N (facts §2.3 "World-frame clip").
+pub const CAJUN_FZ_BOUNDS: [f64; 2] = [10.0, 130.0];
+
+// ---------------------------------------------------------------------------------------------
+// Convex MPC, FE (A1, thesis ch. 3) column of facts §2.1
+
+/// Horizon length N (facts §2.1, FE row: 10 × 0.025).
+pub const MPC_HORIZON: usize = 10;
+/// MPC step dt, s (facts §2.1, FE row).
+pub const MPC_DT: f64 = 0.025;
+/// State weights over (roll, pitch, yaw, x, y, z, ωx, ωy, ωz, vx, vy, vz, g) (facts §2.1, FE row).
+pub const MPC_STATE_WEIGHT: [f64; 13] = [1.0, 1.0, 0.0, 0.0, 0.0, 10.0, 0.0, 0.0, 0.1, 0.1, 0.1, 0.0, 0.0];
+/// Force weight α (facts §2.1, FE row).
+pub const MPC_FORCE_WEIGHT: f64 = 1e-5;
+/// Friction coefficient μ of the MPC (facts §2.1, FE row "0.6 controller").
+pub const MPC_MU: f64 = 0.6;
+/// Normal-force bounds of a planned stance foot as multiples of m·g (facts §2.1, FE row
+/// "fz ∈ [0.1mg, 10mg]").
+pub const MPC_FZ_BOUNDS_MG: [f64; 2] = [0.1, 10.0];
+/// Largest horizon the MPC workspaces support (a capacity, not a published value).
+pub const MPC_MAX_HORIZON: usize = 16;
+
+// ---------------------------------------------------------------------------------------------
+// Gait presets (facts §3). Offsets per leg FR, FL, RR, RL in radians.
+
+/// A gait preset: (frequency Hz, swing ratio, phase offsets FR, FL, RR, RL in rad).
+pub type GaitNumbers = (f64, f64, [f64; 4]);
+
+/// Walk, thesis Table 3.1 (facts §3): 2 Hz, swing 0.3, (0, π, 1.5π, 0.5π). Convention A.
+pub const GAIT_WALK: GaitNumbers = (2.0, 0.3, [0.0, PI, 1.5 * PI, 0.5 * PI]);
+/// Crawl, FE:src/convex_mpc_controller/gait_configs/crawl.py (facts §3): 1.5 Hz, 0.26,
+/// (0, π, π/2, 3π/2). Convention A.
+pub const GAIT_CRAWL: GaitNumbers = (1.5, 0.26, [0.0, PI, 0.5 * PI, 1.5 * PI]);
+/// Slow trot, thesis Table 3.1 (facts §3): 2 Hz, 0.5, (0, π, π, 0). Convention A.
+pub const GAIT_SLOW_TROT: GaitNumbers = (2.0, 0.5, [0.0, PI, PI, 0.0]);
+/// Rapid trot, thesis Table 3.1 (facts §3): 4 Hz, 0.5, (0, π, π, 0). Convention A.
+pub const GAIT_RAPID_TROT: GaitNumbers = (4.0, 0.5, [0.0, PI, PI, 0.0]);
+/// Fly trot, thesis Table 3.1 (facts §3): 4 Hz, 0.6, (0, π, π, 0). Convention A.
+pub const GAIT_FLY_TROT: GaitNumbers = (4.0, 0.6, [0.0, PI, PI, 0.0]);
+/// Pace: MIT offsets (5, 0, 5, 0)/10 cycles, stance 5/10 (facts §3, cMPC ConvexMPCLocomotion.cpp),
+/// i.e. same-side legs together, swing 0.5; frequency 2.5 Hz from the FE generator default
+/// (facts §3 "generator default"). Convention A (offsets relative to FR).
+pub const GAIT_PACE: GaitNumbers = (2.5, 0.5, [0.0, PI, 0.0, PI]);
+/// Pronk, CJ:src/envs/configs/pronk.py (facts §3 convention B): offsets 0, swing 0.5, at the CJ
+/// initial frequency 1 Hz. Convention B (stance [0, 0.5), flight [0.5, 1) of the period).
+pub const GAIT_PRONK: GaitNumbers = (1.0, 0.5, [0.0, 0.0, 0.0, 0.0]);
+/// Bound, CJ:src/envs/configs/bound.py (facts §3 convention B): offsets (0.05, 0.05, −0.40, −0.40)
+/// cycles, swing 0.6, at the CJ initial frequency 1 Hz. Convention B: front stance
+/// [0.95, 0.35), flight [0.35, 0.40), rear stance [0.40, 0.80), flight [0.80, 0.95).
+pub const GAIT_BOUND: GaitNumbers = (1.0, 0.6, [0.1 * PI, 0.1 * PI, -0.8 * PI, -0.8 * PI]);
+/// Limits of the stepping frequency, Hz (FE policy range [0.001, 4], facts §3 convention A).
+pub const GAIT_FREQUENCY_RANGE: [f64; 2] = [0.001, 4.0];
+/// Limits of the swing ratio (FE policy range [0.01, 0.99], facts §3 convention A).
+pub const GAIT_SWING_RATIO_RANGE: [f64; 2] = [0.01, 0.99];
