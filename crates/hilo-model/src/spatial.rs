@@ -293,6 +293,13 @@ impl Inertia {
 
     /// Sum of two inertias expressed in the same frame (parallel-axis theorem).
     pub fn add(&self, o: &Inertia) -> Inertia {
+        // massless parts change nothing (and must not perturb the CoM by rounding)
+        if o.mass == 0.0 && o.inertia == Mat3::zeros() {
+            return *self;
+        }
+        if self.mass == 0.0 && self.inertia == Mat3::zeros() {
+            return *o;
+        }
         let mass = self.mass + o.mass;
         if mass <= 0.0 {
             return Inertia::zero();

@@ -1,0 +1,140 @@
+//! URDF import/export round trips and error messages; MJCF export structure.
+
+use crate::common::models;
+use hilo_model::io::{from_urdf_str, to_mjcf, to_urdf, MjcfOptions};
+use hilo_model::{Model, ModelError};
+
+fn assert_same_model(a: &Model, b: &Model) {
+    assert_eq!(a.name, b.name);
+    assert_eq!(a.bodies.len(), b.bodies.len());
+    for (x, y) in a.bodies.iter().zip(&b.bodies) {
+        assert_eq!(x.name, y.name);
+        assert_eq!(x.parent, y.parent);
+        assert_eq!(x.inertia, y.inertia, "inertia of {}", x.name);
+        assert_eq!(x.placement.trans, y.placement.trans, "placement of {}", x.name);
+        assert!((x.placement.rot - y.placement.rot).amax() < 1e-15);
+    }
+    assert_eq!(a.joints, b.joints);
+    assert_eq!(a.frames.len(), b.frames.len());
+    for (x, y) in a.frames.iter().zip(&b.frames) {
+        assert_eq!((&x.name, x.body, x.kind), (&y.name, y.body, y.kind));
+        assert_eq!(x.placement.trans, y.placement.trans);
+        assert!((x.placement.rot - y.placement.rot).amax() < 1e-15, "frame {}", x.name);
+    }
+    assert_eq!(a.collisions.len(), b.collisions.len());
+    for (x, y) in a.collisions.iter().zip(&b.collisions) {
+        assert_eq!((&x.name, x.body, x.kind, x.shape), (&y.name, y.body, y.kind, y.shape));
+        assert_eq!(x.placement.trans, y.placement.trans);
+    }
+    assert_eq!(a.legs, b.legs);
+    assert_eq!(a.default_joint_pos, b.default_joint_pos);
+    assert_eq!(a.standing_height, b.standing_height);
+    assert_eq!(a.gravity, b.gravity);
+}
+
+#[test]
+fn export_import_round_trip_is_exact() {
+    for model in models() {
+        let text = to_urdf(&model);
+        let back = from_urdf_str(&text).unwrap_or_else(|e| panic!("{}: {e}", model.name));
+        assert_same_model(&model, &back);
+        // and a second trip is textually stable
+        assert_eq!(to_urdf(&back), text);
+    }
+}
+
+/// A plain Unitree-style URDF (massless root, fixed trunk, mesh visuals, fixed foot links).
+const SMALL_URDF: &str = r#"<?xml version="1.0"?>
+<robot name="mini">
+  <link name="base"/>
+  <joint name="floating_base" type="fixed"><parent link="base"/><child link="trunk"/></joint>
+  <link name="trunk">
+    <inertial><origin xyz="0.01 0 0"/><mass value="5"/><inertia ixx="0.02" iyy="0.06" izz="0.07"/></inertial>
+    <collision><geometry><box size="0.3 0.1 0.1"/></geometry></collision>
+    <visual><geometry><mesh filename="trunk.stl"/></geometry></visual>
+  </link>
+  <joint name="FR_hip_joint" type="revolute">
+    <origin xyz="0.19 -0.05 0"/><parent link="trunk"/><child link="FR_hip"/><axis xyz="1 0 0"/>
+    <limit lower="-0.8" upper="0.8" effort="20" velocity="30"/>
+  </joint>
+  <link name="FR_hip"><inertial><mass value="0.5"/><inertia ixx="0.001" iyy="0.001" izz="0.001"/></inertial></link>
+  <joint name="FR_thigh_joint" type="revolute">
+    <origin xyz="0 -0.08 0"/><parent link="FR_hip"/><child link="FR_thigh"/><axis xyz="0 1 0"/>
+    <limit lower="-1" upper="4" effort="20" velocity="30"/><dynamics damping="0.5" friction="0.1"/>
+  </joint>
+  <link name="FR_thigh"><inertial><mass value="1"/><inertia ixx="0.004" iyy="0.004" izz="0.001"/></inertial></link>
+  <joint name="FR_calf_joint" type="revolute">
+    <origin xyz="0 0 -0.2"/><parent link="FR_thigh"/><child link="FR_calf"/><axis xyz="0 1 0"/>
+    <limit lower="-2.7" upper="-0.9" effort="30" velocity="20"/>
+  </joint>
+  <link name="FR_calf"><inertial><mass value="0.2"/><inertia ixx="0.001" iyy="0.001" izz="0.0001"/></inertial></link>
+  <joint name="FR_foot_fixed" type="fixed"><origin xyz="0 0 -0.2"/><parent link="FR_calf"/><child link="FR_foot"/></joint>
+  <link name="FR_foot">
+    <inertial><mass value="0.05"/><inertia ixx="1e-5" iyy="1e-5" izz="1e-5"/></inertial>
+    <collision><geometry><sphere radius="0.02"/></geometry></collision>
+  </link>
+</robot>"#;
+
+#[test]
+fn imports_a_unitree_style_urdf() {
+    let m = from_urdf_str(SMALL_URDF).unwrap();
+    assert_eq!(m.nj(), 3);
+    assert_eq!(m.bodies[0].name, "base");
+    assert!((m.total_mass() - 6.75).abs() < 1e-12);
+    // the foot's mass was merged into the calf at the foot position
+    let calf = &m.bodies[3].inertia;
+    assert!((calf.mass - 0.25).abs() < 1e-12);
+    assert!((calf.com.z - (-0.2 * 0.05 / 0.25)).abs() < 1e-12);
+    assert_eq!(m.legs.len(), 1);
+    assert_eq!(m.legs[0].name, "FR");
+    assert_eq!(m.joints[1].damping, 0.5);
+    assert_eq!(m.collisions.len(), 2);
+    // default pose: zero clamped into the limits (calf -0.9), feet sphere 0.02 on the ground
+    assert_eq!(m.default_joint_pos, vec![0.0, 0.0, -0.9]);
+    let expect = 0.2 + 0.2 * 0.9f64.cos() + 0.02;
+    assert!((m.standing_height - expect).abs() < 1e-12, "{}", m.standing_height);
+}
+
+fn urdf_error(text: &str) -> ModelError {
+    from_urdf_str(text).expect_err("should fail")
+}
+
+#[test]
+fn malformed_urdf_errors_name_element_and_attribute() {
+    let cases = [
+        (SMALL_URDF.replace("<mass value=\"5\"/>", "<mass value=\"five\"/>"), "mass", "value", "trunk"),
+        (SMALL_URDF.replace("type=\"revolute\">\n    <origin xyz=\"0.19", "type=\"prismatic\">\n    <origin xyz=\"0.19"), "joint", "type", "FR_hip_joint"),
+        (SMALL_URDF.replace("lower=\"-2.7\" upper=\"-0.9\"", "lower=\"-0.9\" upper=\"-2.7\""), "limit", "lower", "FR_calf_joint"),
+        (SMALL_URDF.replace("<child link=\"FR_thigh\"/>", "<child link=\"FR_thig\"/>"), "joint", "child", "FR_thigh_joint"),
+        (SMALL_URDF.replace("ixx=\"0.004\" iyy=\"0.004\"", "iyy=\"0.004\""), "inertia", "ixx", "FR_thigh"),
+        (SMALL_URDF.replace("<axis xyz=\"1 0 0\"/>", "<axis xyz=\"1 0\"/>"), "axis", "xyz", "FR_hip_joint"),
+    ];
+    for (text, element, attribute, name) in cases {
+        match urdf_error(&text) {
+            ModelError::Urdf { element: e, attribute: a, name: n, .. } => {
+                assert_eq!((e.as_str(), a.as_str()), (element, attribute));
+                assert_eq!(n.as_deref(), Some(name));
+            }
+            other => panic!("unexpected {other:?}"),
+        }
+    }
+    let msg = urdf_error(&SMALL_URDF.replace("<mass value=\"5\"/>", "<mass value=\"five\"/>")).to_string();
+    assert!(msg.contains("<mass name=\"trunk\">") && msg.contains("'value'") && msg.contains("five"), "{msg}");
+    assert!(matches!(urdf_error("<robot name=\"x\"><link"), ModelError::Urdf { .. }));
+    assert!(matches!(urdf_error("<model name=\"x\"/>"), ModelError::Urdf { .. }));
+}
+
+#[test]
+fn mjcf_export_has_every_body_joint_and_actuator() {
+    for model in models() {
+        let x = to_mjcf(&model, &MjcfOptions::default());
+        let doc = roxmltree::Document::parse(&x).expect("well-formed MJCF");
+        let count = |tag: &str| doc.descendants().filter(|n| n.has_tag_name(tag)).count();
+        assert_eq!(count("body"), model.bodies.len());
+        assert_eq!(count("joint"), model.nj());
+        assert_eq!(count("motor"), model.nj());
+        assert_eq!(count("freejoint"), 1);
+        let masses: f64 = doc.descendants().filter(|n| n.has_tag_name("inertial")).map(|n| n.attribute("mass").unwrap().parse::<f64>().unwrap()).sum();
+        assert!((masses - model.total_mass()).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,357 @@
+//! URDF import: links, revolute/continuous/fixed joints, inertials, collisions, and hilo's
+//! extension elements. Fixed children are merged into their parent body and kept as frames.
+
+use super::HILO_NS;
+use crate::error::ModelError;
+use crate::model::{Body, Collision, CollisionKind, Frame, FrameKind, Joint, Model, Motor, Shape, TorqueSpeedCurve};
+use crate::spatial::{Inertia, Se3, Vec3};
+use roxmltree::{Document, Node};
+use std::collections::HashMap;
+
+struct Ctx<'a> {
+    element: &'a str,
+    name: Option<String>,
+}
+
+fn err(ctx: &Ctx, attribute: &str, reason: impl Into<String>) -> ModelError {
+    ModelError::Urdf { element: ctx.element.to_string(), name: ctx.name.clone(), attribute: attribute.to_string(), reason: reason.into() }
+}
+
+fn attr<'a>(node: Node<'a, '_>, ctx: &Ctx, name: &str) -> Result<&'a str, ModelError> {
+    node.attribute(name).ok_or_else(|| err(ctx, name, "missing"))
+}
+
+fn parse_f64(text: &str, ctx: &Ctx, attribute: &str) -> Result<f64, ModelError> {
+    let v: f64 = text.trim().parse().map_err(|_| err(ctx, attribute, format!("'{text}' is not a number")))?;
+    if !v.is_finite() {
+        return Err(err(ctx, attribute, format!("'{text}' is not finite")));
+    }
+    Ok(v)
+}
+
+fn num_attr(node: Node, ctx: &Ctx, name: &str, default: Option<f64>) -> Result<f64, ModelError> {
+    match (node.attribute(name), default) {
+        (Some(t), _) => parse_f64(t, ctx, name),
+        (None, Some(d)) => Ok(d),
+        (None, None) => Err(err(ctx, name, "missing")),
+    }
+}
+
+fn parse_list(text: &str, ctx: &Ctx, attribute: &str) -> Result<Vec<f64>, ModelError> {
+    text.split_whitespace().map(|t| parse_f64(t, ctx, attribute)).collect()
+}
+
+fn vec3_attr(node: Node, ctx: &Ctx, name: &str, default: Vec3) -> Result<Vec3, ModelError> {
+    match node.attribute(name) {
+        None => Ok(default),
+        Some(t) => {
+            let v = parse_list(t, ctx, name)?;
+            if v.len() != 3 {
+                return Err(err(ctx, name, format!("expected 3 numbers, got {}", v.len())));
+            }
+            Ok(Vec3::new(v[0], v[1], v[2]))
+        }
+    }
+}
+
+fn child<'a, 'i>(node: Node<'a, 'i>, tag: &str) -> Option<Node<'a, 'i>> {
+    node.children().find(|c| c.is_element() && c.tag_name().name() == tag && c.tag_name().namespace().is_none())
+}
+
+fn hilo_child<'a, 'i>(node: Node<'a, 'i>, tag: &str) -> Option<Node<'a, 'i>> {
+    node.children().find(|c| c.is_element() && c.tag_name().name() == tag && c.tag_name().namespace() == Some(HILO_NS))
+}
+
+fn origin(node: Node, ctx: &Ctx) -> Result<Se3, ModelError> {
+    match child(node, "origin") {
+        None => Ok(Se3::identity()),
+        Some(o) => {
+            let c = Ctx { element: "origin", name: ctx.name.clone() };
+            Ok(Se3::from_rpy_xyz(vec3_attr(o, &c, "rpy", Vec3::zeros())?, vec3_attr(o, &c, "xyz", Vec3::zeros())?))
+        }
+    }
+}
+
+struct LinkData {
+    inertia: Inertia,
+    collisions: Vec<(String, Se3, Shape)>,
+}
+
+fn parse_link(node: Node, name: &str) -> Result<LinkData, ModelError> {
+    let ctx = Ctx { element: "link", name: Some(name.to_string()) };
+    let mut inertia = Inertia::zero();
+    if let Some(inl) = child(node, "inertial") {
+        let c = Ctx { element: "inertial", name: ctx.name.clone() };
+        let o = origin(inl, &c)?;
+        let mass_node = child(inl, "mass").ok_or_else(|| err(&c, "mass", "missing <mass>"))?;
+        let mass = num_attr(mass_node, &Ctx { element: "mass", name: ctx.name.clone() }, "value", None)?;
+        if mass < 0.0 {
+            return Err(err(&Ctx { element: "mass", name: ctx.name.clone() }, "value", "negative mass"));
+        }
+        let ic = Ctx { element: "inertia", name: ctx.name.clone() };
+        let inode = child(inl, "inertia").ok_or_else(|| err(&c, "inertia", "missing <inertia>"))?;
+        let g = |k: &str| num_attr(inode, &ic, k, if k.len() == 3 && k.as_bytes()[1] != k.as_bytes()[2] { Some(0.0) } else { None });
+        let local = Inertia::from_urdf(mass, Vec3::zeros(), g("ixx")?, g("ixy")?, g("ixz")?, g("iyy")?, g("iyz")?, g("izz")?);
+        // inertial frame may be rotated: express the tensor in link axes
+        inertia = Inertia { mass, com: o.trans, inertia: o.rot * local.inertia * o.rot.transpose() };
+    }
+    let mut collisions = Vec::new();
+    for (k, col) in node.children().filter(|c| c.is_element() && c.tag_name().name() == "collision").enumerate() {
+        let cname = col.attribute("name").map(str::to_string).unwrap_or_else(|| format!("{name}_collision_{k}"));
+        let c = Ctx { element: "collision", name: Some(cname.clone()) };
+        let o = origin(col, &c)?;
+        let geo = child(col, "geometry").ok_or_else(|| err(&c, "geometry", "missing <geometry>"))?;
+        let shape_node = geo.children().find(|n| n.is_element()).ok_or_else(|| err(&c, "geometry", "empty <geometry>"))?;
+        let sc = Ctx { element: shape_node.tag_name().name(), name: Some(cname.clone()) };
+        let shape = match shape_node.tag_name().name() {
+            "sphere" => Shape::Sphere { radius: num_attr(shape_node, &sc, "radius", None)? },
+            "box" => Shape::Box { size: vec3_attr(shape_node, &sc, "size", Vec3::zeros())? },
+            "cylinder" => Shape::Cylinder { radius: num_attr(shape_node, &sc, "radius", None)?, length: num_attr(shape_node, &sc, "length", None)? },
+            // meshes carry no collision data hilo can use; they are skipped
+            "mesh" => continue,
+            other => return Err(err(&sc, "-", format!("unsupported geometry <{other}>"))),
+        };
+        collisions.push((cname, o, shape));
+    }
+    Ok(LinkData { inertia, collisions })
+}
+
+struct JointData<'a, 'i> {
+    node: Node<'a, 'i>,
+    name: String,
+    kind: String,
+    parent: String,
+    child: String,
+}
+
+fn frame_kind(name: &str) -> FrameKind {
+    let n = name.to_ascii_lowercase();
+    if n.contains("foot") || n.contains("toe") {
+        FrameKind::Foot
+    } else if n.contains("camera") {
+        FrameKind::Camera
+    } else if n.contains("imu") {
+        FrameKind::Imu
+    } else {
+        FrameKind::Other
+    }
+}
+
+fn collision_kind(name: &str, body: usize, shape: &Shape) -> CollisionKind {
+    let n = name.to_ascii_lowercase();
+    if n.contains("foot") || n.contains("toe") {
+        CollisionKind::Foot
+    } else if n.contains("knee") {
+        CollisionKind::Knee
+    } else if body == 0 && matches!(shape, Shape::Box { .. }) {
+        CollisionKind::Trunk
+    } else {
+        CollisionKind::Other
+    }
+}
+
+/// Reads a URDF file (see [`from_urdf_str`]).
+pub fn from_urdf_file(path: &std::path::Path) -> Result<Model, ModelError> {
+    let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io { path: path.display().to_string(), reason: e.to_string() })?;
+    from_urdf_str(&text)
+}
+
+/// Builds a model from URDF text. The root link becomes the floating base; `revolute` and
+/// `continuous` joints become movable joints; `fixed` children are merged into their parent and
+/// kept as frames (a massless root with a fixed child, as in many Unitree URDFs, merges too).
+/// Errors name the element, its `name`, and the attribute at fault.
+pub fn from_urdf_str(text: &str) -> Result<Model, ModelError> {
+    let doc = Document::parse(text).map_err(|e| ModelError::Urdf { element: "robot".into(), name: None, attribute: "-".into(), reason: format!("not well-formed XML: {e}") })?;
+    let root = doc.root_element();
+    let rctx = Ctx { element: "robot", name: None };
+    if root.tag_name().name() != "robot" {
+        return Err(err(&rctx, "-", format!("root element is <{}>, expected <robot>", root.tag_name().name())));
+    }
+    let robot_name = attr(root, &rctx, "name")?.to_string();
+    let mut links: HashMap<String, LinkData> = HashMap::new();
+    let mut link_order = Vec::new();
+    let mut joints: Vec<JointData> = Vec::new();
+    for n in root.children().filter(|n| n.is_element() && n.tag_name().namespace().is_none()) {
+        match n.tag_name().name() {
+            "link" => {
+                let name = attr(n, &Ctx { element: "link", name: None }, "name")?.to_string();
+                if links.contains_key(&name) {
+                    return Err(err(&Ctx { element: "link", name: Some(name.clone()) }, "name", "duplicate link name"));
+                }
+                links.insert(name.clone(), parse_link(n, &name)?);
+                link_order.push(name);
+            }
+            "joint" => {
+                let name = attr(n, &Ctx { element: "joint", name: None }, "name")?.to_string();
+                let ctx = Ctx { element: "joint", name: Some(name.clone()) };
+                let kind = attr(n, &ctx, "type")?.to_string();
+                let link_of = |tag: &str| -> Result<String, ModelError> {
+                    let c = child(n, tag).ok_or_else(|| err(&ctx, tag, format!("missing <{tag}>")))?;
+                    Ok(attr(c, &Ctx { element: if tag == "parent" { "parent" } else { "child" }, name: Some(name.clone()) }, "link")?.to_string())
+                };
+                let parent = link_of("parent")?;
+                let child_link = link_of("child")?;
+                joints.push(JointData { node: n, name, kind, parent, child: child_link });
+            }
+            _ => {}
+        }
+    }
+    for j in &joints {
+        for l in [&j.parent, &j.child] {
+            if !links.contains_key(l) {
+                return Err(err(&Ctx { element: "joint", name: Some(j.name.clone()) }, if l == &j.parent { "parent" } else { "child" }, format!("no link named '{l}'")));
+            }
+        }
+    }
+    let roots: Vec<&String> = link_order.iter().filter(|l| !joints.iter().any(|j| &j.child == *l)).collect();
+    if roots.len() != 1 {
+        return Err(err(&rctx, "-", format!("expected one root link, found {} ({:?})", roots.len(), roots)));
+    }
+    let root_link = roots[0].clone();
+
+    let mut model = Model {
+        name: robot_name,
+        bodies: vec![Body { name: root_link.clone(), parent: 0, placement: Se3::identity(), inertia: Inertia::zero() }],
+        joints: Vec::new(),
+        frames: vec![Frame { name: root_link.clone(), body: 0, placement: Se3::identity(), kind: FrameKind::Body }],
+        collisions: Vec::new(),
+        legs: Vec::new(),
+        gravity: Vec3::new(0.0, 0.0, -9.81),
+        default_joint_pos: Vec::new(),
+        standing_height: 0.0,
+    };
+    // depth-first walk in document order: (link, body it belongs to, link frame in that body)
+    let mut visited = 0usize;
+    walk(&root_link, 0, Se3::identity(), &links, &joints, &mut model, &mut visited)?;
+    if visited != link_order.len() {
+        return Err(err(&rctx, "-", "the links do not form a single tree (a link has two parents or a cycle)"));
+    }
+    // hilo extension: defaults
+    let nj = model.joints.len();
+    model.default_joint_pos = model.joints.iter().map(|j| 0.0f64.clamp(j.lower, j.upper)).collect();
+    let mut standing = None;
+    if let Some(d) = hilo_child(root, "defaults") {
+        let c = Ctx { element: "hilo:defaults", name: None };
+        if let Some(t) = d.attribute("joint_pos") {
+            let v = parse_list(t, &c, "joint_pos")?;
+            if v.len() != nj {
+                return Err(err(&c, "joint_pos", format!("expected {nj} numbers, got {}", v.len())));
+            }
+            model.default_joint_pos = v;
+        }
+        if d.attribute("standing_height").is_some() {
+            standing = Some(num_attr(d, &c, "standing_height", None)?);
+        }
+        model.gravity = vec3_attr(d, &c, "gravity", model.gravity)?;
+    }
+    model.infer_legs();
+    model.standing_height = match standing {
+        Some(h) => h,
+        None => estimate_standing_height(&model),
+    };
+    model.validate()?;
+    Ok(model)
+}
+
+fn walk(link: &str, body: usize, in_body: Se3, links: &HashMap<String, LinkData>, joints: &[JointData], model: &mut Model, visited: &mut usize) -> Result<(), ModelError> {
+    *visited += 1;
+    if *visited > links.len() {
+        return Err(ModelError::Urdf { element: "robot".into(), name: None, attribute: "-".into(), reason: "cycle in the link graph".into() });
+    }
+    let ld = &links[link];
+    let inr = ld.inertia.transformed(&in_body);
+    model.bodies[body].inertia = model.bodies[body].inertia.add(&inr);
+    for (k, (cname, o, shape)) in ld.collisions.iter().enumerate() {
+        let _ = k;
+        model.collisions.push(Collision { name: cname.clone(), body, placement: in_body.compose(o), shape: *shape, kind: collision_kind(cname, body, shape) });
+    }
+    for j in joints.iter().filter(|j| j.parent == link) {
+        let ctx = Ctx { element: "joint", name: Some(j.name.clone()) };
+        let placement = in_body.compose(&origin(j.node, &ctx)?);
+        match j.kind.as_str() {
+            "fixed" => {
+                model.frames.push(Frame { name: j.child.clone(), body, placement, kind: frame_kind(&j.child) });
+                walk(&j.child, body, placement, links, joints, model, visited)?;
+            }
+            "revolute" | "continuous" => {
+                let axis_node = child(j.node, "axis");
+                let axis = match axis_node {
+                    Some(a) => vec3_attr(a, &Ctx { element: "axis", name: ctx.name.clone() }, "xyz", Vec3::x())?,
+                    None => Vec3::x(),
+                };
+                if axis.norm() < 1e-12 {
+                    return Err(err(&Ctx { element: "axis", name: ctx.name.clone() }, "xyz", "zero axis"));
+                }
+                let axis = axis.normalize();
+                let lc = Ctx { element: "limit", name: ctx.name.clone() };
+                let limit = child(j.node, "limit");
+                let (lower, upper, effort, velocity) = match (j.kind.as_str(), limit) {
+                    ("revolute", None) => return Err(err(&ctx, "limit", "a revolute joint needs <limit>")),
+                    (_, Some(l)) => {
+                        let (lo, hi) = if j.kind == "continuous" {
+                            (f64::NEG_INFINITY, f64::INFINITY)
+                        } else {
+                            (num_attr(l, &lc, "lower", Some(0.0))?, num_attr(l, &lc, "upper", Some(0.0))?)
+                        };
+                        if lo > hi {
+                            return Err(err(&lc, "lower", format!("lower {lo} exceeds upper {hi}")));
+                        }
+                        (lo, hi, num_attr(l, &lc, "effort", None)?, num_attr(l, &lc, "velocity", None)?)
+                    }
+                    (_, None) => (f64::NEG_INFINITY, f64::INFINITY, f64::INFINITY, f64::INFINITY),
+                };
+                let dc = Ctx { element: "dynamics", name: ctx.name.clone() };
+                let (damping, friction) = match child(j.node, "dynamics") {
+                    Some(d) => (num_attr(d, &dc, "damping", Some(0.0))?, num_attr(d, &dc, "friction", Some(0.0))?),
+                    None => (0.0, 0.0),
+                };
+                let mc = Ctx { element: "hilo:motor", name: ctx.name.clone() };
+                let (armature, gear_ratio, curve) = match hilo_child(j.node, "motor") {
+                    Some(m) => {
+                        let curve = match m.attribute("torque_speed").unwrap_or("flat") {
+                            "flat" => TorqueSpeedCurve::Flat,
+                            "linear" => TorqueSpeedCurve::Linear,
+                            other => return Err(err(&mc, "torque_speed", format!("'{other}' is not one of flat, linear"))),
+                        };
+                        (num_attr(m, &mc, "armature", Some(0.0))?, num_attr(m, &mc, "gear_ratio", Some(1.0))?, curve)
+                    }
+                    None => (0.0, 1.0, TorqueSpeedCurve::Flat),
+                };
+                let new_body = model.bodies.len();
+                model.bodies.push(Body { name: j.child.clone(), parent: body, placement, inertia: Inertia::zero() });
+                model.frames.push(Frame { name: j.child.clone(), body: new_body, placement: Se3::identity(), kind: FrameKind::Body });
+                model.joints.push(Joint {
+                    name: j.name.clone(),
+                    axis,
+                    lower,
+                    upper,
+                    damping,
+                    friction,
+                    armature,
+                    motor: Motor { effort, velocity, curve, gear_ratio },
+                });
+                walk(&j.child, new_body, Se3::identity(), links, joints, model, visited)?;
+            }
+            other => return Err(err(&ctx, "type", format!("joint type '{other}' is not supported (revolute, continuous, fixed)"))),
+        }
+    }
+    Ok(())
+}
+
+fn estimate_standing_height(model: &Model) -> f64 {
+    if model.legs.is_empty() {
+        return 0.0;
+    }
+    let mut data = crate::data::Data::new(model);
+    let mut q = model.standing_configuration();
+    q[2] = 0.0;
+    crate::algo::kinematics::forward_kinematics(model, &mut data, &q);
+    let lowest = model.legs.iter().map(|l| data.o_m_f[l.foot_frame].trans.z).fold(f64::INFINITY, f64::min);
+    let radius = model
+        .collisions
+        .iter()
+        .filter(|c| c.kind == CollisionKind::Foot)
+        .filter_map(|c| if let Shape::Sphere { radius } = c.shape { Some(radius) } else { None })
+        .fold(0.0, f64::max);
+    radius - lowest
+}
