@@ -386,7 +386,7 @@ mod tests {
         let plan = g.predict_contacts(100, 0.01);
         for (k, row) in plan.rows().iter().enumerate() {
             let tt = k as f64 * 0.01 + 1e-9;
-            let front = tt < 0.35 - 1e-6 || tt >= 0.95;
+            let front = !(0.35 - 1e-6..0.95).contains(&tt);
             let rear = (0.40..0.80 - 1e-6).contains(&tt);
             // skip samples within round-off of a switch time
             if (tt - 0.35).abs() > 1e-6 && (tt - 0.95).abs() > 1e-6 && (tt - 0.40).abs() > 1e-6 && (tt - 0.80).abs() > 1e-6 {

@@ -12,6 +12,7 @@
 //! with the facts.md key they come from.
 
 pub mod gait;
+pub mod grf;
 pub mod params;
 pub mod qp;
 
