@@ -1,1 +1,49 @@
-fn main() {}
+//! `hilo`: the command-line entry point of the hilo framework.
+
+mod cmd;
+mod timing;
+
+use clap::{Parser, Subcommand};
+
+/// hilo — learned high-level policies over optimal low-level controllers for legged robots.
+#[derive(Parser, Debug)]
+#[command(
+    name = "hilo",
+    version,
+    about,
+    after_help = "Examples:\n  hilo list\n  hilo demo --robot go1\n  hilo export urdf --robot go1 -o go1.urdf\n  hilo bench dynamics --robot go1 --json"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// List the built-in robots with their mass, joint count and standing height.
+    #[command(after_help = "Example:\n  hilo list")]
+    List,
+    /// Rigid-body dynamics demo: standing torques and a free-floating swing with momentum check.
+    #[command(after_help = "Example:\n  hilo demo --robot a1 --seconds 2")]
+    Demo(cmd::demo::DemoArgs),
+    /// Write a built-in robot as URDF or MJCF.
+    #[command(after_help = "Examples:\n  hilo export urdf --robot go1 -o go1.urdf\n  hilo export mjcf --robot a1 -o a1.xml")]
+    Export(cmd::export::ExportArgs),
+    /// Benchmarks (release build recommended: cargo run --release -p hilo-cli -- bench ...).
+    #[command(after_help = "Example:\n  hilo bench dynamics --robot go1 --json")]
+    Bench(cmd::bench::BenchArgs),
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::List => cmd::list::run(),
+        Command::Demo(a) => cmd::demo::run(&a),
+        Command::Export(a) => cmd::export::run(&a),
+        Command::Bench(a) => cmd::bench::run(&a),
+    };
+    if let Err(e) = result {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}

@@ -1,0 +1,129 @@
+//! `hilo bench ...`: release-mode timings, printed as a table or JSON.
+
+use crate::timing::median_us;
+use anyhow::Result;
+use clap::{Args, Subcommand};
+use hilo_model::config::{random_configuration, random_vector, SplitMix64};
+use hilo_model::{aba, crba, forward_kinematics, frame_jacobian, rnea, Data, ReferenceFrame};
+use nalgebra::DMatrix;
+use serde::Serialize;
+use std::hint::black_box;
+
+/// Arguments of `hilo bench`.
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    #[command(subcommand)]
+    what: BenchWhat,
+}
+
+#[derive(Subcommand, Debug)]
+enum BenchWhat {
+    /// Rigid-body dynamics: FK + foot Jacobians, RNEA, CRBA, ABA (median µs per call).
+    Dynamics {
+        /// Built-in robot.
+        #[arg(long, default_value = "go1")]
+        robot: String,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+        /// Number of timing batches (the median is reported).
+        #[arg(long, default_value_t = 51)]
+        batches: usize,
+    },
+}
+
+/// Result of `hilo bench dynamics`.
+#[derive(Serialize, Debug)]
+pub struct DynamicsBench {
+    /// Robot name.
+    pub robot: String,
+    /// `release` or `debug` (debug timings are meaningless).
+    pub profile: &'static str,
+    /// Forward kinematics of all frames plus the 6×nv world Jacobian of every foot (µs).
+    pub fk_foot_jacobians_us: f64,
+    /// Inverse dynamics (µs).
+    pub rnea_us: f64,
+    /// Mass matrix (µs).
+    pub crba_us: f64,
+    /// Forward dynamics (µs).
+    pub aba_us: f64,
+    /// Number of distinct random states cycled through.
+    pub states: usize,
+}
+
+/// Runs a benchmark.
+pub fn run(a: &BenchArgs) -> Result<()> {
+    match &a.what {
+        BenchWhat::Dynamics { robot, json, batches } => {
+            let r = bench_dynamics(robot, *batches)?;
+            if *json {
+                println!("{}", serde_json::to_string_pretty(&r)?);
+            } else {
+                println!("hilo bench dynamics ({}, {} build), median µs per call:", r.robot, r.profile);
+                println!("  FK + foot Jacobians {:>8.3}", r.fk_foot_jacobians_us);
+                println!("  RNEA                {:>8.3}", r.rnea_us);
+                println!("  CRBA                {:>8.3}", r.crba_us);
+                println!("  ABA                 {:>8.3}", r.aba_us);
+            }
+            Ok(())
+        }
+    }
+}
+
+fn bench_dynamics(robot: &str, batches: usize) -> Result<DynamicsBench> {
+    let model = super::robot(robot)?;
+    let mut data = Data::new(&model);
+    let mut rng = SplitMix64::new(7);
+    let n = 64;
+    let states: Vec<_> = (0..n)
+        .map(|_| (random_configuration(&model, &mut rng), random_vector(model.nv(), 2.0, &mut rng), random_vector(model.nv(), 5.0, &mut rng)))
+        .collect();
+    let feet = model.foot_frames();
+    let mut jac = DMatrix::zeros(6, model.nv());
+    let mut k = 0usize;
+    let mut next = || {
+        k = (k + 1) % n;
+        k
+    };
+    let fk = median_us(
+        || {
+            let (q, _, _) = &states[next()];
+            forward_kinematics(&model, &mut data, q);
+            for &f in &feet {
+                frame_jacobian(&model, &data, f, ReferenceFrame::World, &mut jac);
+            }
+            black_box(&jac);
+        },
+        batches,
+    );
+    let rnea_t = median_us(
+        || {
+            let (q, v, a) = &states[next()];
+            black_box(rnea(&model, &mut data, q, v, a));
+        },
+        batches,
+    );
+    let crba_t = median_us(
+        || {
+            let (q, _, _) = &states[next()];
+            black_box(crba(&model, &mut data, q));
+        },
+        batches,
+    );
+    let aba_t = median_us(
+        || {
+            let (q, v, a) = &states[next()];
+            black_box(aba(&model, &mut data, q, v, a));
+        },
+        batches,
+    );
+    Ok(DynamicsBench {
+        robot: model.name.clone(),
+        profile: if cfg!(debug_assertions) { "debug" } else { "release" },
+        fk_foot_jacobians_us: fk,
+        rnea_us: rnea_t,
+        crba_us: crba_t,
+        aba_us: aba_t,
+        states: n,
+    })
+}

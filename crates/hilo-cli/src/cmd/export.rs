@@ -1,0 +1,47 @@
+//! `hilo export urdf|mjcf`: write a built-in robot to a file.
+
+use anyhow::{Context, Result};
+use clap::{Args, ValueEnum};
+use hilo_model::io::{to_mjcf, to_urdf, MjcfOptions};
+use std::path::PathBuf;
+
+/// Output format.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Format {
+    /// URDF with hilo: extension elements (armature, motor curve, default pose).
+    Urdf,
+    /// MuJoCo MJCF with a floor, torque motors and a `home` keyframe.
+    Mjcf,
+}
+
+/// Arguments of `hilo export`.
+#[derive(Args, Debug)]
+pub struct ExportArgs {
+    /// Output format.
+    format: Format,
+    /// Built-in robot (go1, a1).
+    #[arg(long, default_value = "go1")]
+    robot: String,
+    /// Output file; `-` for standard output.
+    #[arg(short, long, default_value = "-")]
+    output: PathBuf,
+    /// MJCF physics time step (s).
+    #[arg(long, default_value_t = 0.001)]
+    timestep: f64,
+}
+
+/// Writes the file.
+pub fn run(a: &ExportArgs) -> Result<()> {
+    let model = super::robot(&a.robot)?;
+    let text = match a.format {
+        Format::Urdf => to_urdf(&model),
+        Format::Mjcf => to_mjcf(&model, &MjcfOptions { timestep: a.timestep, ..MjcfOptions::default() }),
+    };
+    if a.output.as_os_str() == "-" {
+        print!("{text}");
+    } else {
+        std::fs::write(&a.output, text).with_context(|| format!("cannot write {}", a.output.display()))?;
+        eprintln!("wrote {} ({:?}, {})", a.output.display(), a.format, model.name);
+    }
+    Ok(())
+}

@@ -1,0 +1,14 @@
+//! One module per subcommand.
+
+pub mod bench;
+pub mod demo;
+pub mod export;
+pub mod list;
+
+use anyhow::{Context, Result};
+use hilo_model::{robots, Model};
+
+/// A built-in robot by name, with the list of choices on error.
+pub fn robot(name: &str) -> Result<Model> {
+    robots::by_name(name).with_context(|| "choose a robot with --robot (see `hilo list`)")
+}
