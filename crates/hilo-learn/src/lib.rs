@@ -17,7 +17,10 @@ pub mod checkpoint;
 pub mod env;
 pub mod error;
 pub mod nn;
+pub mod policy;
+pub mod ppo;
 pub mod rng;
+pub mod runner;
 pub mod stats;
 pub mod wrappers;
 

@@ -1,0 +1,154 @@
+//! PPO: GAE by hand, loss gradient by finite differences, time-out bootstrapping, and a learning
+//! test on the pendulum swing-up.
+
+use hilo_learn::env::{BatchEnv, EnvSpec, Pendulum, StepBuffers};
+use hilo_learn::nn::Activation;
+use hilo_learn::policy::ActorCriticConfig;
+use hilo_learn::ppo::{compute_gae, gaussian_log_prob, ppo_loss, LossCoefs, LossInputs, Ppo, PpoConfig};
+use hilo_learn::rng::Rng;
+use hilo_learn::runner::{OnPolicyRunner, RunnerConfig};
+use hilo_learn::wrappers::{RescaleAction, ScaleReward};
+
+#[test]
+fn gae_matches_hand_computation_with_termination() {
+    // N = 2 environments, T = 3 steps, step-major layout [t * N + i].
+    // env 0: rewards 1, 2, 3; values 0.5, 1.0, 1.5; episode ends after step 1; V_T = 2.
+    // env 1: rewards 0, 0, 1; values 0; no end; V_T = 0.
+    let rewards = [1.0, 0.0, 2.0, 0.0, 3.0, 1.0];
+    let values = [0.5, 0.0, 1.0, 0.0, 1.5, 0.0];
+    let dones = [false, false, true, false, false, false];
+    let last = [2.0, 0.0];
+    let (g, l) = (0.9, 0.8);
+    let mut adv = [0.0; 6];
+    let mut ret = [0.0; 6];
+    compute_gae(&rewards, &values, &dones, &last, g, l, &mut adv, &mut ret);
+    // env 0 by hand: δ2 = 3 + .9·2 − 1.5 = 3.3; δ1 = 2 − 1 = 1 (done); δ0 = 1 + .9·1 − .5 = 1.4,
+    // A0 = 1.4 + .9·.8·1 = 2.12.
+    // env 1: δ = 0, 0, 1 → A2 = 1, A1 = .72, A0 = .5184.
+    let want_adv = [2.12, 0.5184, 1.0, 0.72, 3.3, 1.0];
+    for k in 0..6 {
+        assert!((adv[k] - want_adv[k]).abs() < 1e-5, "adv[{k}] = {} want {}", adv[k], want_adv[k]);
+        assert!((ret[k] - (want_adv[k] + values[k])).abs() < 1e-5);
+    }
+}
+
+#[test]
+fn gae_with_lambda_one_gives_discounted_returns() {
+    let mut rng = Rng::new(2);
+    let (t, n) = (7, 3);
+    let rewards: Vec<f32> = (0..t * n).map(|_| rng.normal() as f32).collect();
+    let values: Vec<f32> = (0..t * n).map(|_| rng.normal() as f32).collect();
+    let dones: Vec<bool> = (0..t * n).map(|_| rng.uniform() < 0.2).collect();
+    let last: Vec<f32> = (0..n).map(|_| rng.normal() as f32).collect();
+    let (mut adv, mut ret) = (vec![0.0; t * n], vec![0.0; t * n]);
+    compute_gae(&rewards, &values, &dones, &last, 0.9, 1.0, &mut adv, &mut ret);
+    for i in 0..n {
+        let mut g = last[i];
+        for s in (0..t).rev() {
+            let k = s * n + i;
+            g = rewards[k] + if dones[k] { 0.0 } else { 0.9 * g };
+            assert!((ret[k] - g).abs() < 1e-4, "return {} vs {}", ret[k], g);
+        }
+    }
+}
+
+#[test]
+fn loss_gradient_matches_finite_differences() {
+    let (m, a) = (6, 2);
+    let mut rng = Rng::new(11);
+    let mut r = |s: f64| (rng.normal() * s) as f32;
+    let mu: Vec<f32> = (0..m * a).map(|_| r(1.0)).collect();
+    let log_std = vec![-0.3f32, 0.2];
+    let actions: Vec<f32> = (0..m * a).map(|k| mu[k] + r(0.8)).collect();
+    // Old log-probabilities off by up to ±0.4 so that some ratios are clipped.
+    let old_logp: Vec<f32> = (0..m).map(|i| gaussian_log_prob(&actions[i * a..i * a + a], &mu[i * a..i * a + a], &log_std) + r(0.3)).collect();
+    let values: Vec<f32> = (0..m).map(|_| r(1.0)).collect();
+    let old_values: Vec<f32> = values.iter().map(|v| v + r(0.3)).collect();
+    let advantages: Vec<f32> = (0..m).map(|_| r(1.0)).collect();
+    let returns: Vec<f32> = (0..m).map(|_| r(1.0)).collect();
+    let coefs = LossCoefs { clip: 0.2, value_coef: 0.7, entropy_coef: 0.01, clipped_value_loss: true };
+    let loss = |mu: &[f32], ls: &[f32], v: &[f32]| {
+        let inp = LossInputs { mu, log_std: ls, values: v, actions: &actions, old_logp: &old_logp, old_values: &old_values, advantages: &advantages, returns: &returns };
+        let (mut a1, mut a2, mut a3) = (vec![0.0; m * a], vec![0.0; a], vec![0.0; m]);
+        (ppo_loss(&inp, coefs, &mut a1, &mut a2, &mut a3), a1, a2, a3)
+    };
+    let (terms, d_mu, d_ls, d_v) = loss(&mu, &log_std, &values);
+    assert!(terms.clip_frac > 0.0 && terms.clip_frac < 1.0, "test must exercise both branches: {}", terms.clip_frac);
+    let h = 1e-3f32;
+    let fd = |f: &dyn Fn(f32) -> f32| (f(h) - f(-h)) / (2.0 * h);
+    let close = |an: f32, num: f32| (an - num).abs() < 2e-3 + 1e-2 * num.abs();
+    for k in 0..m * a {
+        let num = fd(&|e| {
+            let mut p = mu.clone();
+            p[k] += e;
+            loss(&p, &log_std, &values).0.total
+        });
+        assert!(close(d_mu[k], num), "d_mu[{k}] {} vs {num}", d_mu[k]);
+    }
+    for k in 0..a {
+        let num = fd(&|e| {
+            let mut p = log_std.clone();
+            p[k] += e;
+            loss(&mu, &p, &values).0.total
+        });
+        assert!(close(d_ls[k], num), "d_log_std[{k}] {} vs {num}", d_ls[k]);
+    }
+    for k in 0..m {
+        let num = fd(&|e| {
+            let mut p = values.clone();
+            p[k] += e;
+            loss(&mu, &log_std, &p).0.total
+        });
+        assert!(close(d_v[k], num), "d_v[{k}] {} vs {num}", d_v[k]);
+    }
+}
+
+#[test]
+fn time_outs_are_bootstrapped_and_terminations_are_not() {
+    let spec = EnvSpec { num_envs: 3, obs_dim: 2, critic_obs_dim: 2, act_dim: 1, reward_terms: vec!["r".into()], metrics: vec![] };
+    let ac = ActorCriticConfig { actor_hidden: vec![4], critic_hidden: vec![4], ..Default::default() };
+    let cfg = PpoConfig { num_steps_per_env: 1, num_mini_batches: 1, ..PpoConfig::default() };
+    let mut ppo = Ppo::new(&spec, &ac, cfg, 0).unwrap();
+    let mut out = StepBuffers::new(&spec);
+    let mut act = vec![0.0; 3];
+    ppo.act(&out.obs.clone(), &out.critic_obs.clone(), &mut act);
+    out.reward = vec![1.0, 1.0, 1.0];
+    out.final_critic_obs = vec![0.5, -1.0, 0.5, -1.0, 0.5, -1.0];
+    out.truncated = vec![false, true, true];
+    out.terminated = vec![false, false, true];
+    ppo.process_env_step(&out);
+    let mut ws = ppo.ac.critic.workspace(1);
+    let v = ppo.ac.critic.forward(&[0.5, -1.0], 1, &mut ws)[0];
+    assert!(v.abs() > 1e-3, "critic value must be nonzero for the test to mean anything");
+    let r = &ppo.storage.rewards;
+    assert_eq!(r[0], 1.0);
+    assert!((r[1] - (1.0 + 0.99 * v)).abs() < 1e-6, "time-out bootstrapped: {} vs {}", r[1], 1.0 + 0.99 * v);
+    assert_eq!(r[2], 1.0, "a termination wins over a time-out");
+    assert_eq!(ppo.storage.dones, vec![false, true, true]);
+}
+
+/// Raw pendulum return (200 steps) below which the task counts as swung up and balanced:
+/// a random or zero policy gets about −1200 to −1000, a swing-up about −150 to −250.
+const PENDULUM_SOLVED: f64 = -400.0;
+
+#[test]
+fn ppo_swings_up_the_pendulum() {
+    let env = BatchEnv::new(64, 200, |_| Pendulum::new());
+    let env = ScaleReward::new(RescaleAction::new(env, vec![-2.0], vec![2.0]), 0.1);
+    let ac = ActorCriticConfig {
+        actor_hidden: vec![64, 64],
+        critic_hidden: vec![64, 64],
+        activation: Activation::Elu,
+        init_noise_std: 1.0,
+        actor_output_scale: 0.1,
+    };
+    let ppo = PpoConfig { num_steps_per_env: 32, gamma: 0.95, entropy_coef: 0.0, ..PpoConfig::default() };
+    let rc = RunnerConfig { seed: 1, save_interval: 0, log_dir: None, progress: false };
+    let mut runner = OnPolicyRunner::new(env, ac, ppo, rc).unwrap();
+    let before = runner.evaluate(200, 99) * 10.0;
+    let logs = runner.learn(50).unwrap();
+    let after = runner.evaluate(400, 99) * 10.0;
+    eprintln!("pendulum: deterministic return before {before:.1}, after 50 iterations ({} steps) {after:.1}", logs.last().unwrap().total_steps);
+    assert!(before < -700.0, "untrained policy already good? {before}");
+    assert!(after > PENDULUM_SOLVED, "PPO did not swing up the pendulum: return {after:.1}");
+}
