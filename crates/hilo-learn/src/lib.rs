@@ -16,6 +16,7 @@
 pub mod checkpoint;
 pub mod env;
 pub mod error;
+pub mod es;
 pub mod nn;
 pub mod policy;
 pub mod ppo;

@@ -30,6 +30,17 @@ impl RunningMeanStd {
         if self.count < 2.0 { 1.0 } else { self.m2[k] / self.count }
     }
 
+    /// Adds one sample (Welford; no allocation).
+    pub fn push(&mut self, x: &[f32]) {
+        assert_eq!(x.len(), self.dim(), "sample width");
+        self.count += 1.0;
+        for k in 0..x.len() {
+            let delta = x[k] as f64 - self.mean[k];
+            self.mean[k] += delta / self.count;
+            self.m2[k] += delta * (x[k] as f64 - self.mean[k]);
+        }
+    }
+
     /// Adds the rows of `batch` (`[n, dim]`, row-major), computing batch moments first.
     pub fn update(&mut self, batch: &[f32]) {
         let d = self.dim();
@@ -144,7 +155,9 @@ mod tests {
         let mut a = RunningMeanStd::new(d);
         a.update(&data[..7 * d]);
         a.update(&data[7 * d..150 * d]);
-        a.update(&data[150 * d..]);
+        for r in data[150 * d..].chunks(d) {
+            a.push(r);
+        }
         // Two workers merged.
         let mut w1 = RunningMeanStd::new(d);
         w1.update(&data[..100 * d]);

@@ -1,0 +1,12 @@
+//! Evolution strategies: ARS V2-t and CMA-ES over linear and MLP policies, evaluating the
+//! population in parallel with rayon.
+
+mod ars;
+mod cmaes;
+mod objective;
+mod policy;
+
+pub use ars::{Ars, ArsConfig, EsStats};
+pub use cmaes::{Cmaes, CmaesConfig, Covariance};
+pub use objective::{evaluate_population, EpisodeObjective, Evaluation, Objective};
+pub use policy::{EsPolicy, PolicyScratch};
