@@ -13,6 +13,7 @@
 
 pub mod gait;
 pub mod grf;
+pub mod mpc;
 pub mod params;
 pub mod qp;
 
