@@ -11,6 +11,7 @@
 //! legs in the order FR, FL, RR, RL, `f64` everywhere. All numeric defaults live in [`params`]
 //! with the facts.md key they come from.
 
+pub mod bench;
 pub mod gait;
 pub mod grf;
 pub mod mpc;
