@@ -5,7 +5,7 @@
 //! - [`grf`]: one-step ground-reaction-force solvers (CAJun closed-form clipped least squares, and
 //!   the exact friction-pyramid QP) and the stance torque map τ = −Jᵀf.
 //! - [`mpc`]: the convex MPC of Di Carlo et al. (2018) on a single-rigid-body model, condensed.
-//! - [`bench`]: timing entry point used by `hilo bench control`.
+//! - [`bench`](mod@bench): timing entry point used by `hilo bench control`.
 //!
 //! Conventions (see SPEC.md): SI units, world z up, body x forward, quaternions (w, x, y, z),
 //! legs in the order FR, FL, RR, RL, `f64` everywhere. All numeric defaults live in [`params`]

@@ -87,7 +87,7 @@ pub struct GrfSolution {
     pub status: crate::qp::QpStatus,
 }
 
-/// The 6×3 block M_i = [I₃/m; I⁻¹[p_i]×] of foot i.
+/// The 6×3 block `M_i = [I₃/m; I⁻¹[p_i]×]` of foot i.
 pub fn foot_block(mass: f64, inertia_inv: &Matrix3<f64>, foot: &Vector3<f64>) -> nalgebra::Matrix6x3<f64> {
     let mut m = nalgebra::Matrix6x3::zeros();
     m.fixed_view_mut::<3, 3>(0, 0).copy_from(&(Matrix3::identity() / mass));
