@@ -1,8 +1,9 @@
 //! Mutable evaluation state of a [`Model`]: every algorithm's outputs and workspaces, allocated
 //! once in [`Data::new`] so that the algorithms themselves never allocate.
 
+use crate::algo::crba::OriginInertia;
 use crate::model::Model;
-use crate::spatial::{Force, Inertia, Motion, Se3};
+use crate::spatial::{Force, Motion, Se3};
 use nalgebra::{DMatrix, DVector, Matrix6, Vector6};
 
 /// Outputs and scratch space for the algorithms over one [`Model`].
@@ -34,8 +35,8 @@ pub struct Data {
     /// ABA output: generalised accelerations (nv); base part is d/dt of the base-frame velocity.
     pub ddq: DVector<f64>,
     // --- workspaces ---
-    /// Composite rigid-body inertias (CRBA, centroidal), own frame.
-    pub(crate) ycrb: Vec<Inertia>,
+    /// Composite rigid-body inertias (CRBA), own frame.
+    pub(crate) ycrb: Vec<OriginInertia>,
     /// Articulated-body inertias (ABA), own frame.
     pub(crate) ia: Vec<Matrix6<f64>>,
     /// Articulated bias forces (ABA), own frame.
@@ -65,7 +66,7 @@ impl Data {
             tau: DVector::zeros(nv),
             mass_matrix: DMatrix::zeros(nv, nv),
             ddq: DVector::zeros(nv),
-            ycrb: vec![Inertia::zero(); nb],
+            ycrb: vec![OriginInertia::default(); nb],
             ia: vec![Matrix6::zeros(); nb],
             pa: vec![Vector6::zeros(); nb],
             u: vec![Vector6::zeros(); nb],

@@ -313,8 +313,9 @@ impl Inertia {
 
     /// Rotational inertia about the frame origin (not the CoM).
     pub fn inertia_about_origin(&self) -> Mat3 {
-        let c = skew(&self.com);
-        self.inertia - c * c * self.mass
+        // parallel axis: I_c + m(|c|² I − c cᵀ)
+        let c = &self.com;
+        self.inertia + (Mat3::from_diagonal_element(c.norm_squared()) - c * c.transpose()) * self.mass
     }
 
     /// The 6×6 spatial inertia matrix, (linear, angular) ordering, about the frame origin.

@@ -50,7 +50,8 @@ fn ang(v: &Vector6<f64>) -> Vec3 {
 /// base as a wrench in the base frame, usually zero); writes and returns `data.ddq`.
 ///
 /// The base part of `ddq` is the time derivative of the base-frame velocity components, the
-/// same quantity RNEA takes. Armature enters the joint inertias. Returns `None` if the
+/// same quantity RNEA takes. Armature enters the joint inertias. Writes `data.li_m_i`, `data.v`,
+/// `data.a` (not the world placements: call [`crate::forward_kinematics`] for those). Returns `None` if the
 /// base articulated inertia is not positive definite (non-physical model or non-finite state).
 pub fn aba<'a>(model: &Model, data: &'a mut Data, q: &[f64], v: &[f64], tau: &[f64]) -> Option<&'a DVector<f64>> {
     assert_eq!(q.len(), model.nq(), "aba: q has size {}, nq = {}", q.len(), model.nq());
@@ -59,7 +60,6 @@ pub fn aba<'a>(model: &Model, data: &'a mut Data, q: &[f64], v: &[f64], tau: &[f
     let nb = model.bodies.len();
     // pass 1: kinematics, velocity-product terms, rigid inertias and bias forces
     let m0 = base_placement(q);
-    data.o_m_i[BASE] = m0;
     data.li_m_i[BASE] = m0;
     let v0 = Motion::new(Vec3::new(v[0], v[1], v[2]), Vec3::new(v[3], v[4], v[5]));
     data.v[BASE] = v0;
@@ -70,7 +70,6 @@ pub fn aba<'a>(model: &Model, data: &'a mut Data, q: &[f64], v: &[f64], tau: &[f
         let p = model.bodies[i].parent;
         let axis = model.joints[i - 1].axis;
         let li = joint_placement(model, i, q[6 + i]);
-        data.o_m_i[i] = data.o_m_i[p].compose(&li);
         data.li_m_i[i] = li;
         let vj = Motion::new(Vec3::zeros(), axis * v[5 + i]);
         let vi = li.inv_act_motion(&data.v[p]) + vj;

@@ -4,54 +4,103 @@ use crate::algo::kinematics::joint_placement;
 use crate::config::base_placement;
 use crate::data::Data;
 use crate::model::{Model, BASE};
-use crate::spatial::{Motion, Vec3};
+use crate::spatial::{skew, Inertia, Mat3, Se3, Vec3};
 use nalgebra::DMatrix;
 
+/// A rigid inertia in "origin form" (mass, first moment `h = m·c`, rotational inertia about the
+/// frame origin): composites add component-wise, with no division or parallel-axis shift.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct OriginInertia {
+    m: f64,
+    h: Vec3,
+    io: Mat3,
+}
+
+impl OriginInertia {
+    fn from_inertia(i: &Inertia) -> Self {
+        Self { m: i.mass, h: i.com * i.mass, io: i.inertia_about_origin() }
+    }
+
+    /// The same inertia expressed in the parent frame of `li`.
+    #[inline]
+    fn to_parent(&self, li: &Se3) -> Self {
+        let hr = li.rot * self.h;
+        let ir = li.rot * self.io * li.rot.transpose();
+        let t = &li.trans;
+        // shift of origin: −[t]×[hr]× − [hr]×[t]× − m[t]×[t]×, with [a]×[b]× = b aᵀ − (a·b) I
+        let cross = hr * t.transpose() + t * hr.transpose();
+        let tt = t * t.transpose();
+        let diag = 2.0 * t.dot(&hr) + self.m * t.norm_squared();
+        let io = ir - cross - tt * self.m + Mat3::from_diagonal_element(diag);
+        Self { m: self.m, h: hr + t * self.m, io }
+    }
+
+    #[inline]
+    fn add_assign(&mut self, o: &Self) {
+        self.m += o.m;
+        self.h += o.h;
+        self.io += o.io;
+    }
+}
+
 /// Mass matrix at `q` (armature on the joint diagonal); writes both triangles of
-/// `data.mass_matrix` and returns it. Also updates `data.li_m_i` and `data.o_m_i`.
+/// `data.mass_matrix` and returns it. Also updates `data.li_m_i` (the mass matrix does not
+/// depend on the base pose, so world placements are not computed).
 pub fn crba<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> &'a DMatrix<f64> {
     assert_eq!(q.len(), model.nq(), "crba: q has size {}, nq = {}", q.len(), model.nq());
     let nb = model.bodies.len();
-    data.o_m_i[BASE] = base_placement(q);
-    data.li_m_i[BASE] = data.o_m_i[BASE];
+    data.li_m_i[BASE] = base_placement(q);
     for i in 0..nb {
-        data.ycrb[i] = model.bodies[i].inertia;
+        data.ycrb[i] = OriginInertia::from_inertia(&model.bodies[i].inertia);
         if i > 0 {
-            let li = joint_placement(model, i, q[6 + i]);
-            data.o_m_i[i] = data.o_m_i[model.bodies[i].parent].compose(&li);
-            data.li_m_i[i] = li;
+            data.li_m_i[i] = joint_placement(model, i, q[6 + i]);
         }
     }
     for i in (1..nb).rev() {
-        let p = model.bodies[i].parent;
-        let child = data.ycrb[i].transformed(&data.li_m_i[i]);
-        data.ycrb[p] = data.ycrb[p].add(&child);
+        let child = data.ycrb[i].to_parent(&data.li_m_i[i]);
+        data.ycrb[model.bodies[i].parent].add_assign(&child);
     }
-    let m = &mut data.mass_matrix;
+    let nv = model.nv();
+    // column-major storage: entry (r, c) at r + c·nv; each joint writes its column and row
+    let m = data.mass_matrix.as_mut_slice();
     for i in 1..nb {
-        let j = i - 1;
-        let axis = model.joints[j].axis;
-        let mut f = data.ycrb[i].mul_motion(&Motion::new(Vec3::zeros(), axis));
-        m[(6 + j, 6 + j)] = axis.dot(&f.ang) + model.joints[j].armature;
+        let j = 6 + i - 1;
+        let axis = model.joints[i - 1].axis;
+        let y = &data.ycrb[i];
+        // F = Y·S with S = (0, axis): (axis × h, I_o·axis)
+        let mut f_lin = axis.cross(&y.h);
+        let mut f_ang = y.io * axis;
+        m[j + j * nv] = axis.dot(&f_ang) + model.joints[i - 1].armature;
         let mut k = i;
         loop {
-            f = data.li_m_i[k].act_force(&f);
+            let li = &data.li_m_i[k];
+            f_lin = li.rot * f_lin;
+            f_ang = li.rot * f_ang + li.trans.cross(&f_lin);
             k = model.bodies[k].parent;
             if k == BASE {
+                let col = &mut m[j * nv..j * nv + 6];
+                col[..3].copy_from_slice(f_lin.as_slice());
+                col[3..].copy_from_slice(f_ang.as_slice());
                 for r in 0..3 {
-                    m[(r, 6 + j)] = f.lin[r];
-                    m[(3 + r, 6 + j)] = f.ang[r];
-                    m[(6 + j, r)] = f.lin[r];
-                    m[(6 + j, 3 + r)] = f.ang[r];
+                    m[j + r * nv] = f_lin[r];
+                    m[j + (3 + r) * nv] = f_ang[r];
                 }
                 break;
             }
-            let val = model.joints[k - 1].axis.dot(&f.ang);
-            m[(5 + k, 6 + j)] = val;
-            m[(6 + j, 5 + k)] = val;
+            let val = model.joints[k - 1].axis.dot(&f_ang);
+            m[(5 + k) + j * nv] = val;
+            m[j + (5 + k) * nv] = val;
         }
     }
-    let base = data.ycrb[BASE].matrix();
-    m.view_mut((0, 0), (6, 6)).copy_from(&base);
+    let y0 = &data.ycrb[BASE];
+    let hx = skew(&y0.h);
+    for c in 0..3 {
+        for r in 0..3 {
+            m[r + c * nv] = if r == c { y0.m } else { 0.0 };
+            m[r + (3 + c) * nv] = -hx[(r, c)];
+            m[(3 + r) + c * nv] = hx[(r, c)];
+            m[(3 + r) + (3 + c) * nv] = y0.io[(r, c)];
+        }
+    }
     &data.mass_matrix
 }

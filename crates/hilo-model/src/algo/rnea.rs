@@ -10,13 +10,13 @@ use nalgebra::DVector;
 /// Generalised forces needed for acceleration `a` at `(q, v)`, gravity included; writes and
 /// returns `data.tau`. The base part is the wrench on the base in the base frame (force, moment);
 /// joint parts include the armature term `armature · a`. Joint damping and friction are not
-/// part of the rigid-body dynamics (the simulator's motor model applies them).
+/// part of the rigid-body dynamics (the simulator's motor model applies them). Writes
+/// `data.li_m_i`, `data.v`, `data.a`, `data.f`; world placements need [`forward_kinematics`].
 pub fn rnea<'a>(model: &Model, data: &'a mut Data, q: &[f64], v: &[f64], a: &[f64]) -> &'a DVector<f64> {
     assert_eq!(q.len(), model.nq(), "rnea: q has size {}, nq = {}", q.len(), model.nq());
     assert_eq!(v.len(), model.nv(), "rnea: v has size {}, nv = {}", v.len(), model.nv());
     assert_eq!(a.len(), model.nv(), "rnea: a has size {}, nv = {}", a.len(), model.nv());
     let m0 = base_placement(q);
-    data.o_m_i[BASE] = m0;
     data.li_m_i[BASE] = m0;
     let g_local = m0.rot.tr_mul(&model.gravity);
     let v0 = Motion::new(Vec3::new(v[0], v[1], v[2]), Vec3::new(v[3], v[4], v[5]));
@@ -29,7 +29,6 @@ pub fn rnea<'a>(model: &Model, data: &'a mut Data, q: &[f64], v: &[f64], a: &[f6
         let p = model.bodies[i].parent;
         let axis = model.joints[i - 1].axis;
         let li = joint_placement(model, i, q[6 + i]);
-        data.o_m_i[i] = data.o_m_i[p].compose(&li);
         data.li_m_i[i] = li;
         let vj = Motion::new(Vec3::zeros(), axis * v[5 + i]);
         let vi = li.inv_act_motion(&data.v[p]) + vj;
