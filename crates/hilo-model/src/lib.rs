@@ -34,6 +34,9 @@ pub mod robots;
 pub mod rpy;
 pub mod spatial;
 
+/// The linear-algebra crate of hilo's public types.
+pub use nalgebra;
+
 pub use algo::aba::aba;
 pub use algo::centroidal::{center_of_mass, centroidal, Centroidal};
 pub use algo::crba::crba;

@@ -30,6 +30,12 @@ enum BenchWhat {
         #[arg(long, default_value_t = 51)]
         batches: usize,
     },
+    /// Low-level control: closed-form GRF, GRF QP, convex MPC N=10 stand/trot (median µs).
+    Control {
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 /// Result of `hilo bench dynamics`.
@@ -66,6 +72,32 @@ pub fn run(a: &BenchArgs) -> Result<()> {
                 println!("  ABA                 {:>8.3}", r.aba_us);
             }
             Ok(())
+        }
+        BenchWhat::Control { json } => {
+            let r = hilo_control::bench::bench_control(&hilo_control::bench::BenchOptions::default());
+            let value = serde_json::to_value(&r)?;
+            if *json {
+                println!("{}", serde_json::to_string_pretty(&value)?);
+            } else {
+                println!("hilo bench control ({} build), median µs per call:", profile());
+                print_cases(&value);
+            }
+            Ok(())
+        }
+    }
+}
+
+fn profile() -> &'static str {
+    if cfg!(debug_assertions) { "debug" } else { "release" }
+}
+
+/// Prints every `{name: {median_us, ..}}` entry of a bench report as a table row.
+fn print_cases(value: &serde_json::Value) {
+    if let Some(obj) = value.as_object() {
+        for (name, case) in obj {
+            if let Some(us) = case.get("median_us").and_then(|x| x.as_f64()) {
+                println!("  {name:<28} {us:>10.3}");
+            }
         }
     }
 }
@@ -119,7 +151,7 @@ fn bench_dynamics(robot: &str, batches: usize) -> Result<DynamicsBench> {
     );
     Ok(DynamicsBench {
         robot: model.name.clone(),
-        profile: if cfg!(debug_assertions) { "debug" } else { "release" },
+        profile: profile(),
         fk_foot_jacobians_us: fk,
         rnea_us: rnea_t,
         crba_us: crba_t,
