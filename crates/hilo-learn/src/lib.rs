@@ -13,10 +13,12 @@
 //! - [`runner`]: the training loop, checkpoints, JSONL metrics;
 //! - [`bench`]: the `hilo bench learn` measurement.
 
+pub mod bench;
 pub mod checkpoint;
 pub mod env;
 pub mod error;
 pub mod es;
+pub mod imitation;
 pub mod nn;
 pub mod policy;
 pub mod ppo;

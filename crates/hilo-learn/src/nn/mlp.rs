@@ -110,34 +110,50 @@ impl MlpWorkspace {
 }
 
 fn bias_act_rows(z: &mut [f32], bias: &[f32], act: Activation) {
+    // Dispatch once so that each inner loop is monomorphic and vectorises.
+    match act {
+        Activation::Elu => bias_act_impl(z, bias, |v| Activation::Elu.apply(v)),
+        Activation::Tanh => bias_act_impl(z, bias, |v| Activation::Tanh.apply(v)),
+        Activation::Relu => bias_act_impl(z, bias, |v| v.max(0.0)),
+        Activation::Identity => bias_act_impl(z, bias, |v| v),
+    }
+}
+
+fn bias_act_impl(z: &mut [f32], bias: &[f32], f: impl Fn(f32) -> f32 + Sync + Copy) {
     let w = bias.len();
-    let f = |rows: &mut [f32]| {
+    let rows = |rows: &mut [f32]| {
         for row in rows.chunks_exact_mut(w) {
             for (y, &b) in row.iter_mut().zip(bias) {
-                *y = act.apply(*y + b);
+                *y = f(*y + b);
             }
         }
     };
     if z.len() >= PAR_MIN_ELEMS {
-        z.par_chunks_mut(ROW_CHUNK * w).for_each(f);
+        z.par_chunks_mut(ROW_CHUNK * w).for_each(rows);
     } else {
-        f(z);
+        rows(z);
     }
 }
 
 fn mul_derivative(delta: &mut [f32], y: &[f32], act: Activation) {
-    if act == Activation::Identity {
-        return;
+    match act {
+        Activation::Elu => mul_derivative_impl(delta, y, |y| Activation::Elu.derivative_from_output(y)),
+        Activation::Tanh => mul_derivative_impl(delta, y, |y| 1.0 - y * y),
+        Activation::Relu => mul_derivative_impl(delta, y, |y| if y > 0.0 { 1.0 } else { 0.0 }),
+        Activation::Identity => {}
     }
-    let f = |(d, y): (&mut [f32], &[f32])| {
+}
+
+fn mul_derivative_impl(delta: &mut [f32], y: &[f32], f: impl Fn(f32) -> f32 + Sync + Copy) {
+    let g = |(d, y): (&mut [f32], &[f32])| {
         for (d, &y) in d.iter_mut().zip(y) {
-            *d *= act.derivative_from_output(y);
+            *d *= f(y);
         }
     };
     if delta.len() >= PAR_MIN_ELEMS {
-        delta.par_chunks_mut(ROW_CHUNK * 64).zip(y.par_chunks(ROW_CHUNK * 64)).for_each(f);
+        delta.par_chunks_mut(ROW_CHUNK * 64).zip(y.par_chunks(ROW_CHUNK * 64)).for_each(g);
     } else {
-        f((delta, y));
+        g((delta, y));
     }
 }
 
