@@ -16,6 +16,16 @@ pub fn skew(a: &Vec3) -> Mat3 {
     Mat3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
 }
 
+/// `r · m · rᵀ` for a symmetric `m` (rotating an inertia tensor), computing the six distinct
+/// entries only.
+#[inline]
+pub fn rotate_symmetric(r: &Mat3, m: &Mat3) -> Mat3 {
+    let t = m * r.transpose();
+    let e = |i: usize, j: usize| r[(i, 0)] * t[(0, j)] + r[(i, 1)] * t[(1, j)] + r[(i, 2)] * t[(2, j)];
+    let (a, b, c, d, f, g) = (e(0, 0), e(0, 1), e(0, 2), e(1, 1), e(1, 2), e(2, 2));
+    Mat3::new(a, b, c, b, d, f, c, f, g)
+}
+
 /// Rotation matrix of angle `angle` (rad) about the unit axis `axis`.
 #[inline]
 pub fn axis_angle(axis: &Vec3, angle: f64) -> Mat3 {
@@ -366,6 +376,13 @@ mod tests {
         let lhs = i.transformed(&m).mul_motion(&m.act_motion(&v));
         let rhs = m.act_force(&i.mul_motion(&v));
         assert!((lhs.to_vector() - rhs.to_vector()).norm() < 1e-12);
+    }
+
+    #[test]
+    fn rotate_symmetric_matches_dense_product() {
+        let r = sample_se3().rot;
+        let m = Mat3::new(0.3, 0.01, -0.02, 0.01, 0.4, 0.03, -0.02, 0.03, 0.5);
+        assert!((rotate_symmetric(&r, &m) - r * m * r.transpose()).amax() < 1e-15);
     }
 
     #[test]

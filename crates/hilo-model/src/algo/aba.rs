@@ -4,7 +4,7 @@ use crate::algo::kinematics::joint_placement;
 use crate::config::base_placement;
 use crate::data::Data;
 use crate::model::{Model, BASE};
-use crate::spatial::{skew, Mat3, Motion, Se3, Vec3};
+use crate::spatial::{rotate_symmetric, skew, Mat3, Motion, Se3, Vec3};
 use nalgebra::{DVector, Matrix6, Vector6};
 
 /// `X* · ia · X*ᵀ`: a 6×6 (linear, angular) spatial inertia from child to parent coordinates,
@@ -15,9 +15,9 @@ fn transform_inertia_to_parent(m: &Se3, ia: &Matrix6<f64>) -> Matrix6<f64> {
     let a: Mat3 = ia.fixed_view::<3, 3>(0, 0).into_owned();
     let b: Mat3 = ia.fixed_view::<3, 3>(0, 3).into_owned();
     let c: Mat3 = ia.fixed_view::<3, 3>(3, 3).into_owned();
-    let ra = r * a * r.transpose();
+    let ra = rotate_symmetric(r, &a);
     let rb = r * b * r.transpose();
-    let rc = r * c * r.transpose();
+    let rc = rotate_symmetric(r, &c);
     let t = skew(&m.trans);
     let at = ra * t;
     let top_right = rb - at;

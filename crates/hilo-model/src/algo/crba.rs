@@ -4,7 +4,7 @@ use crate::algo::kinematics::joint_placement;
 use crate::config::base_placement;
 use crate::data::Data;
 use crate::model::{Model, BASE};
-use crate::spatial::{skew, Inertia, Mat3, Se3, Vec3};
+use crate::spatial::{rotate_symmetric, skew, Inertia, Mat3, Se3, Vec3};
 use nalgebra::DMatrix;
 
 /// A rigid inertia in "origin form" (mass, first moment `h = m·c`, rotational inertia about the
@@ -25,7 +25,7 @@ impl OriginInertia {
     #[inline]
     fn to_parent(&self, li: &Se3) -> Self {
         let hr = li.rot * self.h;
-        let ir = li.rot * self.io * li.rot.transpose();
+        let ir = rotate_symmetric(&li.rot, &self.io);
         let t = &li.trans;
         // shift of origin: −[t]×[hr]× − [hr]×[t]× − m[t]×[t]×, with [a]×[b]× = b aᵀ − (a·b) I
         let cross = hr * t.transpose() + t * hr.transpose();
