@@ -138,3 +138,42 @@ fn mjcf_export_has_every_body_joint_and_actuator() {
         assert!((masses - model.total_mass()).abs() < 1e-9);
     }
 }
+
+/// A Go1 with a 3-DoF arm and a one-joint gripper on each front calf (LocoMan layout:
+/// 12 leg joints + 2 × (3 + 1)): the tree, leg inference and dynamics stay general.
+fn go1_with_grippers() -> Model {
+    let mut text = to_urdf(&hilo_model::robots::go1());
+    let mut extra = String::new();
+    for leg in ["FR", "FL"] {
+        let mut parent = format!("{leg}_calf");
+        for (k, axis) in ["0 0 1", "0 1 0", "1 0 0", "0 1 0"].iter().enumerate() {
+            let link = format!("{leg}_gripper_{k}");
+            let origin = if k == 0 { "0 0 -0.05" } else { "0.03 0 0" };
+            extra += &format!(
+                "<link name=\"{link}\"><inertial><origin xyz=\"0.01 0 0\"/><mass value=\"0.037\"/><inertia ixx=\"1e-5\" iyy=\"2e-5\" izz=\"2e-5\"/></inertial></link>\n\
+                 <joint name=\"{link}_joint\" type=\"revolute\"><origin xyz=\"{origin}\" rpy=\"0.1 0 0.2\"/><parent link=\"{parent}\"/><child link=\"{link}\"/><axis xyz=\"{axis}\"/><limit lower=\"-3\" upper=\"3\" effort=\"1\" velocity=\"20\"/></joint>\n"
+            );
+            parent = link;
+        }
+    }
+    // the hilo:defaults pose only covers the 12 legs: drop it so defaults are recomputed
+    let start = text.find("  <hilo:defaults").unwrap();
+    let end = start + text[start..].find("/>\n").unwrap() + 3;
+    text.replace_range(start..end, "");
+    text = text.replace("</robot>", &format!("{extra}</robot>"));
+    from_urdf_str(&text).unwrap()
+}
+
+#[test]
+fn go1_with_grippers_has_twenty_joints_and_consistent_dynamics() {
+    let m = go1_with_grippers();
+    assert_eq!(m.nj(), 20);
+    assert_eq!(m.legs.len(), 4, "legs still found");
+    assert!((m.total_mass() - (12.031448 + 8.0 * 0.037)).abs() < 1e-9);
+    let mut data = hilo_model::Data::new(&m);
+    for (q, v, tau) in crate::common::states(&m, 10, 30) {
+        let ddq = hilo_model::aba(&m, &mut data, &q, &v, &tau).unwrap().clone();
+        let back = hilo_model::rnea(&m, &mut data, &q, &v, ddq.as_slice()).clone();
+        assert!(crate::common::rel_err(back.as_slice(), &tau) < 1e-9);
+    }
+}
