@@ -23,7 +23,7 @@ impl OriginInertia {
 
     /// The same inertia expressed in the parent frame of `li`.
     #[inline]
-    fn to_parent(&self, li: &Se3) -> Self {
+    fn in_parent(&self, li: &Se3) -> Self {
         let hr = li.rot * self.h;
         let ir = rotate_symmetric(&li.rot, &self.io);
         let t = &li.trans;
@@ -57,7 +57,7 @@ pub fn crba<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> &'a DMatrix<f64
         }
     }
     for i in (1..nb).rev() {
-        let child = data.ycrb[i].to_parent(&data.li_m_i[i]);
+        let child = data.ycrb[i].in_parent(&data.li_m_i[i]);
         data.ycrb[model.bodies[i].parent].add_assign(&child);
     }
     let nv = model.nv();

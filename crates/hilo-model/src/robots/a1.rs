@@ -12,6 +12,7 @@ use crate::model::{Model, TorqueSpeedCurve};
 use crate::spatial::{Inertia, Se3, Vec3};
 
 /// The A1 specification (front-right leg numbers, mirrored for the others).
+#[allow(clippy::approx_constant, reason = "limits are the URDF's digits, kept as published")]
 pub fn a1_spec() -> QuadrupedSpec {
     QuadrupedSpec {
         name: "a1".into(),
