@@ -5,6 +5,9 @@
 //! - [`grf`]: one-step ground-reaction-force solvers (CAJun closed-form clipped least squares, and
 //!   the exact friction-pyramid QP) and the stance torque map τ = −Jᵀf.
 //! - [`mpc`]: the convex MPC of Di Carlo et al. (2018) on a single-rigid-body model, condensed.
+//! - [`io`]: the sensor input [`io::RobotState`] and the hybrid joint command [`io::MotorCommand`].
+//! - [`legs`]: per-robot constants from a `hilo_model::Model` and per-tick leg kinematics.
+//! - [`estimator`]: base velocity/position estimation (CAJun cheap filter, MIT linear Kalman filter).
 //! - [`bench`](mod@bench): timing entry point used by `hilo bench control`.
 //!
 //! Conventions (see SPEC.md): SI units, world z up, body x forward, quaternions (w, x, y, z),
@@ -12,8 +15,11 @@
 //! with the facts.md key they come from.
 
 pub mod bench;
+pub mod estimator;
 pub mod gait;
 pub mod grf;
+pub mod io;
+pub mod legs;
 pub mod mpc;
 pub mod params;
 pub mod qp;
