@@ -42,7 +42,7 @@ impl Default for LearnBenchConfig {
             act_dim: 12,
             minibatch: 24_576,
             inference_batch: 1024,
-            repeats: 5,
+            repeats: 7,
             seed: 0,
         }
     }
@@ -131,18 +131,6 @@ fn bench_net(cfg: &LearnBenchConfig, hidden: &[usize]) -> NetBench {
         rng.fill_normal_f32(&mut s.advantages);
         s.step = s.num_steps;
     };
-    let mut times = Vec::new();
-    for r in 0..=cfg.repeats.max(1) {
-        fill(&mut rng, &mut ppo);
-        let t = Instant::now();
-        ppo.update();
-        if r > 0 {
-            times.push(t.elapsed().as_secs_f64());
-        }
-    }
-    let update_s = median(times);
-    let flops = update_flops(&ppo.ac.actor.spec, m) + update_flops(&ppo.ac.critic.spec, m);
-
     // Plain matmuls of the same sizes: the forward products of actor and critic at batch m.
     let specs = [ppo.ac.actor.spec.clone(), ppo.ac.critic.spec.clone()];
     let mut bufs: Vec<(usize, usize, Vec<f32>, Vec<f32>, Vec<f32>)> = Vec::new();
@@ -156,11 +144,26 @@ fn bench_net(cfg: &LearnBenchConfig, hidden: &[usize]) -> NetBench {
         }
     }
     let mm_flops: f64 = specs.iter().map(|s| 2.0 * m as f64 * s.macs_per_sample() as f64).sum();
-    let mm_s = time_median(cfg.repeats, || {
+    // Updates and matmuls alternate so that both see the same machine load; first round is warm-up.
+    let (mut times, mut mm_times) = (Vec::new(), Vec::new());
+    for r in 0..=cfg.repeats.max(1) {
+        fill(&mut rng, &mut ppo);
+        let t = Instant::now();
+        ppo.update();
+        let up = t.elapsed().as_secs_f64();
+        let t = Instant::now();
         for (k, n, a, b, c) in bufs.iter_mut() {
             matmul(m, *k, *n, a, b, 0.0, c);
         }
-    });
+        let mm = t.elapsed().as_secs_f64();
+        if r > 0 {
+            times.push(up);
+            mm_times.push(mm);
+        }
+    }
+    let update_s = median(times);
+    let mm_s = median(mm_times);
+    let flops = update_flops(&ppo.ac.actor.spec, m) + update_flops(&ppo.ac.critic.spec, m);
 
     let nb = cfg.inference_batch;
     let mut inf = PolicyInference::new(&ppo.ac, nb);

@@ -7,11 +7,29 @@
 //!   per-term rewards, auto-reset) and toy tasks (pendulum, point mass, cart-pole);
 //! - [`wrappers`]: observation normalisation, action rescaling, reward scaling;
 //! - [`nn`]: a hand-written f32 MLP on `matrixmultiply` with explicit backward and Adam;
+//! - [`policy`]: the Gaussian actor-critic and its batched inference path;
 //! - [`ppo`]: PPO with rsl_rl semantics (Schulman et al. 2017);
 //! - [`es`]: ARS V2-t (Mania et al. 2018) and CMA-ES (Hansen 2016);
 //! - [`imitation`]: dataset buffer, behaviour cloning and DAgger (Ross et al. 2011);
-//! - [`runner`]: the training loop, checkpoints, JSONL metrics;
-//! - [`bench`]: the `hilo bench learn` measurement.
+//! - [`runner`]: the training loop, JSONL metrics, progress bar, checkpoints and resume;
+//! - [`checkpoint`]: safetensors + TOML, written atomically;
+//! - [`stats`]: running mean/variance with merge;
+//! - [`bench`]: the `hilo bench learn` measurement ([`bench::bench_learn`]).
+//!
+//! ```
+//! use hilo_learn::env::{BatchEnv, PointMass};
+//! use hilo_learn::policy::ActorCriticConfig;
+//! use hilo_learn::ppo::PpoConfig;
+//! use hilo_learn::runner::{OnPolicyRunner, RunnerConfig};
+//!
+//! let env = BatchEnv::new(4, 50, |_| PointMass::new());
+//! let ac = ActorCriticConfig { actor_hidden: vec![16], critic_hidden: vec![16], ..Default::default() };
+//! let ppo = PpoConfig { num_steps_per_env: 8, ..Default::default() };
+//! let mut runner = OnPolicyRunner::new(env, ac, ppo, RunnerConfig { progress: false, ..Default::default() })?;
+//! let logs = runner.learn(2)?;
+//! assert_eq!(logs[1].iteration, 2);
+//! # Ok::<(), hilo_learn::Error>(())
+//! ```
 
 pub mod bench;
 pub mod checkpoint;
