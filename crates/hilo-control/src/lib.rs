@@ -8,6 +8,7 @@
 //! - [`io`]: the sensor input [`io::RobotState`] and the hybrid joint command [`io::MotorCommand`].
 //! - [`legs`]: per-robot constants from a `hilo_model::Model` and per-tick leg kinematics.
 //! - [`estimator`]: base velocity/position estimation (CAJun cheap filter, MIT linear Kalman filter).
+//! - [`swing`]: swing-leg key points, Raibert landing, smooth interpolation, IK → joint PD.
 //! - [`bench`](mod@bench): timing entry point used by `hilo bench control`.
 //!
 //! Conventions (see SPEC.md): SI units, world z up, body x forward, quaternions (w, x, y, z),
@@ -23,6 +24,7 @@ pub mod legs;
 pub mod mpc;
 pub mod params;
 pub mod qp;
+pub mod swing;
 
 #[cfg(test)]
 pub(crate) mod testutil;
