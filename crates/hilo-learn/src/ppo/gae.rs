@@ -18,7 +18,7 @@ pub fn compute_gae(
     returns: &mut [f32],
 ) {
     let n = last_values.len();
-    assert!(n > 0 && rewards.len() % n == 0, "rewards: [T, N]");
+    assert!(n > 0 && rewards.len().is_multiple_of(n), "rewards: [T, N]");
     let t_len = rewards.len() / n;
     for a in [values.len(), dones.len(), advantages.len(), returns.len()] {
         assert_eq!(a, t_len * n, "GAE arrays must all be [T, N]");

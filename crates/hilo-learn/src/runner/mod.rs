@@ -198,7 +198,7 @@ impl<E: VecEnv> OnPolicyRunner<E> {
             bar.set_message(format!("return {:.2}", log.mean_return));
             bar.inc(1);
             logs.push(log);
-            if self.cfg.save_interval > 0 && self.iteration % self.cfg.save_interval == 0 {
+            if self.cfg.save_interval > 0 && self.iteration.is_multiple_of(self.cfg.save_interval) {
                 self.save_to_log_dir()?;
             }
         }
