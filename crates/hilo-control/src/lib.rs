@@ -9,6 +9,7 @@
 //! - [`legs`]: per-robot constants from a `hilo_model::Model` and per-tick leg kinematics.
 //! - [`estimator`]: base velocity/position estimation (CAJun cheap filter, MIT linear Kalman filter).
 //! - [`swing`]: swing-leg key points, Raibert landing, smooth interpolation, IK → joint PD.
+//! - [`stance`]: CoM PD → reference acceleration, GRF/MPC forces, τ = −Jᵀf, velocity feedback.
 //! - [`bench`](mod@bench): timing entry point used by `hilo bench control`.
 //!
 //! Conventions (see SPEC.md): SI units, world z up, body x forward, quaternions (w, x, y, z),
@@ -24,6 +25,7 @@ pub mod legs;
 pub mod mpc;
 pub mod params;
 pub mod qp;
+pub mod stance;
 pub mod swing;
 
 #[cfg(test)]
