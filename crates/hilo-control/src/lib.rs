@@ -10,6 +10,7 @@
 //! - [`estimator`]: base velocity/position estimation (CAJun cheap filter, MIT linear Kalman filter).
 //! - [`swing`]: swing-leg key points, Raibert landing, smooth interpolation, IK → joint PD.
 //! - [`stance`]: CoM PD → reference acceleration, GRF/MPC forces, τ = −Jᵀf, velocity feedback.
+//! - [`controller`]: [`controller::LocomotionController`], gait + estimator + swing + stance per tick.
 //! - [`bench`](mod@bench): timing entry point used by `hilo bench control`.
 //!
 //! Conventions (see SPEC.md): SI units, world z up, body x forward, quaternions (w, x, y, z),
@@ -17,6 +18,7 @@
 //! with the facts.md key they come from.
 
 pub mod bench;
+pub mod controller;
 pub mod estimator;
 pub mod gait;
 pub mod grf;

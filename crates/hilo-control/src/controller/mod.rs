@@ -1,0 +1,266 @@
+//! [`LocomotionController`]: gait + state estimation + swing + stance, one call per control tick
+//! (500 Hz in the references, facts §2.7), no heap allocation per step.
+//!
+//! A step: advance the gait clock by dt → planned contacts and phases → leg kinematics → stance
+//! trust (MIT ramp over the planned stance, optionally zeroed by the contact sensors) → estimator
+//! update → body state → stance legs: CoM PD + GRF solve (or MPC over the predicted contact
+//! schedule), τ_ff = −Jᵀf, q̇_des from the velocity feedback; swing legs: Raibert key points +
+//! residual → curve → IK → joint PD targets. Torques are clipped to the motor limits.
+
+use crate::NUM_LEGS;
+use crate::estimator::{BaseEstimate, EstimatorInput, EstimatorKind, KalmanConfig, LinearKalmanFilter, VelocityFilter, VelocityFilterConfig, stance_trust};
+use crate::gait::{GaitGenerator, GaitParams, GaitPreset};
+use crate::io::{MotorCommand, RobotState};
+use crate::legs::{LegsState, Quadruped, QuadrupedError};
+use crate::qp::QpStatus;
+use crate::stance::{BodyState, BodyTarget, StanceConfig, StanceController, StanceOutput};
+use crate::swing::{SwingConfig, SwingController, SwingInput, level_rotation};
+use hilo_model::Model;
+use nalgebra::{Vector3, Vector6};
+
+/// Controller settings.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct ControllerConfig {
+    /// Starting gait.
+    pub gait: GaitParams,
+    /// Estimator.
+    pub estimator: EstimatorKind,
+    /// Kalman filter noise.
+    pub kalman: KalmanConfig,
+    /// Cheap filter noise.
+    pub cheap: VelocityFilterConfig,
+    /// Fraction of stance over which trust ramps up and down (MIT 0.2).
+    pub trust_ramp: f64,
+    /// Zero the trust of a planned-stance foot whose contact sensor says no contact.
+    pub use_contact_sensors: bool,
+    /// Use `RobotState::truth` (when present) instead of the estimate for position and velocity.
+    pub use_truth: bool,
+    /// Swing settings.
+    pub swing: SwingConfig,
+    /// Stance settings (solver, gains, weights, velocity feedback).
+    pub stance: StanceConfig,
+}
+
+impl Default for ControllerConfig {
+    /// Slow trot, Kalman filter, CJ swing, closed-form stance with velocity feedback.
+    fn default() -> Self {
+        ControllerConfig {
+            gait: GaitPreset::SlowTrot.params(),
+            estimator: EstimatorKind::Kalman,
+            kalman: KalmanConfig::default(),
+            cheap: VelocityFilterConfig::default(),
+            trust_ramp: 0.2,
+            use_contact_sensors: false,
+            use_truth: false,
+            swing: SwingConfig::default(),
+            stance: StanceConfig::default(),
+        }
+    }
+}
+
+/// High-level command (what a policy or a joystick sets).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Command {
+    /// Linear velocity (forward, left) in the yaw-aligned frame, m/s.
+    pub velocity: [f64; 2],
+    /// Yaw rate, rad/s.
+    pub yaw_rate: f64,
+    /// Base height above the ground, m.
+    pub height: f64,
+    /// Body roll and pitch, rad.
+    pub roll_pitch: [f64; 2],
+    /// Additive swing-landing residual per leg in the horizontal frame, m.
+    pub swing_residual: [[f64; 3]; NUM_LEGS],
+    /// Feed-forward body acceleration for the one-step stance solvers (yaw frame; lin, ang).
+    pub accel_ff: [f64; 6],
+}
+
+impl Command {
+    /// Walk at (v_x, v_y) m/s and yaw rate ω rad/s at base height `height` m.
+    pub fn walk(vx: f64, vy: f64, yaw_rate: f64, height: f64) -> Self {
+        Command { velocity: [vx, vy], yaw_rate, height, roll_pitch: [0.0; 2], swing_residual: [[0.0; 3]; NUM_LEGS], accel_ff: [0.0; 6] }
+    }
+}
+
+/// Diagnostics of the last step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepInfo {
+    /// Planned contacts used.
+    pub contacts: [bool; NUM_LEGS],
+    /// Stance trust per leg.
+    pub trust: [f64; NUM_LEGS],
+    /// Body state used (estimate or truth).
+    pub body: BodyState,
+    /// Stance output (forces, torques, solver status).
+    pub stance: StanceOutput,
+    /// Number of swing targets pulled into reach.
+    pub ik_clamped: usize,
+}
+
+/// The composed locomotion controller.
+#[derive(Debug, Clone)]
+pub struct LocomotionController {
+    /// Robot constants.
+    pub robot: Quadruped,
+    /// Settings (the stance solver may be switched between steps; the MPC horizon is fixed).
+    pub config: ControllerConfig,
+    /// Gait generator (parameters may be changed between steps).
+    pub gait: GaitGenerator,
+    cheap: VelocityFilter,
+    kalman: LinearKalmanFilter,
+    swing: SwingController,
+    stance: StanceController,
+    info: StepInfo,
+    initialised: bool,
+}
+
+impl LocomotionController {
+    /// A controller for `model` (4 legs of the Go1/A1 layout).
+    pub fn new(model: &Model, config: ControllerConfig) -> Result<Self, QuadrupedError> {
+        let robot = Quadruped::from_model(model)?;
+        let p0 = Vector3::new(0.0, 0.0, robot.standing_height);
+        let body = BodyState { rot: nalgebra::Matrix3::identity(), omega: Vector3::zeros(), position: p0, velocity: Vector3::zeros() };
+        let stance = StanceController::new(&robot, config.stance);
+        let out = StanceOutput { forces_base: [Vector3::zeros(); NUM_LEGS], tau: [[0.0; 3]; NUM_LEGS], qd_des: [[0.0; 3]; NUM_LEGS], accel_des: Vector6::zeros(), status: QpStatus::Solved, fallback_used: false };
+        Ok(LocomotionController {
+            robot,
+            config,
+            gait: GaitGenerator::new(config.gait),
+            cheap: VelocityFilter::new(VelocityFilterConfig { initial_height: robot.standing_height, ..config.cheap }),
+            kalman: LinearKalmanFilter::new(config.kalman, p0),
+            swing: SwingController::new(config.swing),
+            stance,
+            info: StepInfo { contacts: [true; NUM_LEGS], trust: [1.0; NUM_LEGS], body, stance: out, ik_clamped: 0 },
+            initialised: false,
+        })
+    }
+
+    /// Restart estimation at a base position/velocity (world) and the gait at phase 0.
+    pub fn reset(&mut self, position: Vector3<f64>, velocity: Vector3<f64>) {
+        self.kalman.reset(position, velocity);
+        self.cheap.reset(position, velocity);
+        self.gait.reset();
+        self.swing = SwingController::new(self.config.swing);
+        self.initialised = true;
+    }
+
+    /// Estimate of the active estimator.
+    pub fn estimate(&self) -> BaseEstimate {
+        match self.config.estimator {
+            EstimatorKind::Cheap => self.cheap.estimate(),
+            EstimatorKind::Kalman => self.kalman.estimate(),
+        }
+    }
+
+    /// Diagnostics of the last step.
+    pub fn info(&self) -> &StepInfo {
+        &self.info
+    }
+
+    /// The stance controller (MPC access).
+    pub fn stance(&self) -> &StanceController {
+        &self.stance
+    }
+
+    /// One control tick of `dt` seconds.
+    pub fn step(&mut self, s: &RobotState, cmd: &Command, dt: f64) -> MotorCommand {
+        let robot = self.robot;
+        if !self.initialised {
+            let p = s.truth.map(|t| Vector3::from(t.position_world)).unwrap_or(Vector3::new(0.0, 0.0, robot.standing_height));
+            let v = s.truth.map(|t| Vector3::from(t.linear_velocity_world)).unwrap_or(Vector3::zeros());
+            let (g, cfg) = (self.gait.clone(), self.config);
+            self.reset(p, if cfg.use_truth { v } else { Vector3::zeros() });
+            self.gait = g;
+        }
+        self.stance.config = self.config.stance;
+        self.swing.config = self.config.swing;
+        // gait
+        self.gait.step(dt);
+        let gp = *self.gait.params();
+        let t_swing = gp.swing_ratio / gp.frequency_hz;
+        let t_stance = (1.0 - gp.swing_ratio) / gp.frequency_hz;
+        let phases: [_; NUM_LEGS] = std::array::from_fn(|l| self.gait.leg_phase(l));
+        let contacts: [bool; NUM_LEGS] = std::array::from_fn(|l| phases[l].contact);
+        // kinematics and estimation
+        let legs = LegsState::new(&robot, s);
+        let trust: [f64; NUM_LEGS] = std::array::from_fn(|l| {
+            let t = stance_trust(phases[l].contact, phases[l].progress, self.config.trust_ramp);
+            if self.config.use_contact_sensors && !s.foot_contact[l] { 0.0 } else { t }
+        });
+        let input = EstimatorInput::from_legs(&legs, s.imu_accel, trust, robot.gravity, dt);
+        match self.config.estimator {
+            EstimatorKind::Cheap => self.cheap.update(&input),
+            EstimatorKind::Kalman => self.kalman.update(&input),
+        }
+        let est = self.estimate();
+        let (position, velocity) = match (self.config.use_truth, s.truth) {
+            (true, Some(t)) => (Vector3::from(t.position_world), Vector3::from(t.linear_velocity_world)),
+            _ => (est.position, est.velocity),
+        };
+        let body = BodyState { rot: legs.rot, omega: legs.omega, position, velocity };
+        // stance
+        let target = BodyTarget {
+            velocity: Vector3::new(cmd.velocity[0], cmd.velocity[1], 0.0),
+            yaw_rate: cmd.yaw_rate,
+            height: cmd.height,
+            roll_pitch: cmd.roll_pitch,
+            accel_ff: Vector6::from_column_slice(&cmd.accel_ff),
+        };
+        let schedule = self.gait.predict_contacts(self.stance.mpc().config.horizon, self.stance.mpc().config.dt);
+        let out = self.stance.compute(&robot, &legs, &body, &target, contacts, &schedule);
+        // swing inputs in the horizontal frame
+        let r_level = level_rotation(&legs.rot);
+        let yaw = legs.rot[(1, 0)].atan2(legs.rot[(0, 0)]);
+        let v_h = hilo_model::rpy::yaw_matrix(yaw).transpose() * velocity;
+        let w_h = r_level * legs.omega;
+        let mut m = MotorCommand::default();
+        let mut clamped = 0;
+        let sc = self.config.stance;
+        for l in 0..NUM_LEGS {
+            let js = robot.joints[l];
+            if contacts[l] {
+                self.swing.set_stance(l);
+                let kd = if sc.velocity_feedback { sc.kd } else { 0.0 };
+                for k in 0..3 {
+                    let j = js[k];
+                    m.q_des[j] = legs.q[l][k];
+                    m.qd_des[j] = out.qd_des[l][k];
+                    m.kp[j] = sc.kp;
+                    m.kd[j] = kd;
+                    m.tau_ff[j] = out.tau[l][k].clamp(-robot.effort[j], robot.effort[j]);
+                }
+                // with q̇_des = q̇ when feedback is off, the kd term vanishes anyway
+                if !sc.velocity_feedback {
+                    for k in 0..3 {
+                        m.qd_des[js[k]] = legs.qd[l][k];
+                    }
+                }
+            } else {
+                let u = SwingInput {
+                    progress: phases[l].progress,
+                    swing_duration: t_swing,
+                    stance_duration: t_stance,
+                    velocity: v_h,
+                    omega: w_h,
+                    height: cmd.height,
+                    residual: Vector3::from(cmd.swing_residual[l]),
+                };
+                let tgt = self.swing.leg_target(&robot, &legs, l, &u);
+                clamped += tgt.clamped as usize;
+                for k in 0..3 {
+                    let j = js[k];
+                    m.q_des[j] = tgt.q[k];
+                    m.qd_des[j] = tgt.qd[k];
+                    m.kp[j] = self.config.swing.kp;
+                    m.kd[j] = self.config.swing.kd;
+                    m.tau_ff[j] = 0.0;
+                }
+            }
+        }
+        self.info = StepInfo { contacts, trust, body, stance: out, ik_clamped: clamped };
+        m
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,78 @@
+use super::*;
+use crate::estimator::EstimatorKind;
+use crate::stance::StanceSolver;
+use crate::testutil::Rng;
+use crate::testutil::synthetic::{Noise, Scenario};
+use hilo_model::robots;
+
+const DT: f64 = 0.002;
+
+/// Open loop on the scripted 1 m/s trot (the controller's gait matches the script's): the
+/// controller's own estimate tracks the truth, its contact plan matches the script, commands are
+/// finite, stance legs carry the weight and swing legs get IK targets with the swing gains.
+#[test]
+fn controller_runs_on_synthetic_trot_and_estimates_velocity() {
+    for model in [robots::go1(), robots::a1()] {
+        for (solver, estimator) in [(StanceSolver::ClosedForm, EstimatorKind::Kalman), (StanceSolver::Qp, EstimatorKind::Cheap), (StanceSolver::Mpc, EstimatorKind::Kalman)] {
+            let mut cfg = ControllerConfig { estimator, ..Default::default() };
+            cfg.stance.solver = solver;
+            let mut c = LocomotionController::new(&model, cfg).unwrap();
+            let sc = Scenario::trot(c.robot, 1.0);
+            let mut rng = Rng::new(3);
+            let cmd = Command::walk(1.0, 0.0, 0.0, model.standing_height);
+            let (mut sum, mut n, mut mismatched) = (0.0, 0, 0);
+            let mut min_weight_frac = f64::INFINITY;
+            for k in 1..=1500 {
+                let t = k as f64 * DT;
+                let mut s = sc.sensors(t);
+                Noise::TYPICAL.apply(&mut s, &mut rng);
+                let truth = s.truth.take().unwrap();
+                let m = c.step(&s, &cmd, DT);
+                assert!(m.is_finite(), "{} {solver:?} t={t}", model.name);
+                let info = *c.info();
+                for l in 0..4 {
+                    if info.contacts[l] != sc.phase(l, t).0 {
+                        mismatched += 1;
+                    }
+                    let j = c.robot.joints[l][1];
+                    if info.contacts[l] {
+                        assert_eq!(m.q_des[j], s.joint_pos[j]);
+                    } else {
+                        assert_eq!(m.kp[j], 30.0);
+                    }
+                }
+                let fz: f64 = (0..4).map(|l| (info.body.rot * info.stance.forces_base[l]).z).sum();
+                min_weight_frac = min_weight_frac.min(fz / (c.robot.mass * c.robot.gravity));
+                if t >= 1.0 {
+                    sum += (c.estimate().velocity - Vector3::from(truth.linear_velocity_world)).norm_squared();
+                    n += 1;
+                }
+            }
+            let rms = (sum / n as f64).sqrt();
+            println!("{} {solver:?} + {estimator:?}: estimate RMS |v error| {rms:.4} m/s; contact-plan mismatches {mismatched} of 6000; min Σfz / mg {min_weight_frac:.3}", model.name);
+            assert!(rms < 0.05, "{rms}");
+            assert!(mismatched <= 8, "{mismatched}");
+            assert!(min_weight_frac > 0.3, "{min_weight_frac}");
+        }
+    }
+}
+
+#[test]
+fn standing_still_commands_hold_posture() {
+    let model = robots::go1();
+    let mut c = LocomotionController::new(&model, ControllerConfig { gait: crate::gait::GaitPreset::SlowTrot.params(), ..Default::default() }).unwrap();
+    let s = RobotState::at_rest(c.robot.standing_joints, c.robot.gravity);
+    let cmd = Command::walk(0.0, 0.0, 0.0, model.standing_height);
+    let m = c.step(&s, &cmd, DT);
+    assert!(m.is_finite());
+    // the first trot step: half the legs swing with IK targets near the standing posture
+    let info = c.info();
+    for l in 0..4 {
+        if !info.contacts[l] {
+            for k in 0..3 {
+                let j = c.robot.joints[l][k];
+                assert!((m.q_des[j] - s.joint_pos[j]).abs() < 0.2, "leg {l} joint {k}: {} vs {}", m.q_des[j], s.joint_pos[j]);
+            }
+        }
+    }
+}
