@@ -11,7 +11,7 @@ use clap::{Parser, Subcommand};
     name = "hilo",
     version,
     about,
-    after_help = "Examples:\n  hilo list\n  hilo demo --robot go1\n  hilo export urdf --robot go1 -o go1.urdf\n  hilo bench dynamics --robot go1 --json\n  hilo bench control --json"
+    after_help = "Examples:\n  hilo list\n  hilo demo --robot go1\n  hilo export urdf --robot go1 -o go1.urdf\n  hilo bench dynamics --robot go1 --json\n  hilo bench control --json\n  hilo bench learn --json"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -30,7 +30,7 @@ enum Command {
     #[command(after_help = "Examples:\n  hilo export urdf --robot go1 -o go1.urdf\n  hilo export mjcf --robot a1 -o a1.xml")]
     Export(cmd::export::ExportArgs),
     /// Benchmarks (release build recommended: cargo run --release -p hilo-cli -- bench ...).
-    #[command(after_help = "Example:\n  hilo bench dynamics --robot go1 --json\n  hilo bench control --json")]
+    #[command(after_help = "Example:\n  hilo bench dynamics --robot go1 --json\n  hilo bench control --json\n  hilo bench learn --json")]
     Bench(cmd::bench::BenchArgs),
 }
 

@@ -30,6 +30,15 @@ enum BenchWhat {
         #[arg(long, default_value_t = 51)]
         batches: usize,
     },
+    /// Learning: PPO update throughput and batched inference vs plain matmul FLOP rate.
+    Learn {
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+        /// PPO minibatch size.
+        #[arg(long, default_value_t = 24_576)]
+        minibatch: usize,
+    },
     /// Low-level control: closed-form GRF, GRF QP, convex MPC N=10 stand/trot (median µs).
     Control {
         /// Print JSON instead of a table.
@@ -70,6 +79,31 @@ pub fn run(a: &BenchArgs) -> Result<()> {
                 println!("  RNEA                {:>8.3}", r.rnea_us);
                 println!("  CRBA                {:>8.3}", r.crba_us);
                 println!("  ABA                 {:>8.3}", r.aba_us);
+            }
+            Ok(())
+        }
+        BenchWhat::Learn { json, minibatch } => {
+            if *minibatch == 0 {
+                anyhow::bail!("--minibatch must be positive");
+            }
+            let cfg = hilo_learn::bench::LearnBenchConfig { minibatch: *minibatch, ..Default::default() };
+            let r = hilo_learn::bench::bench_learn(&cfg);
+            if *json {
+                println!("{}", serde_json::to_string_pretty(&r)?);
+            } else {
+                println!("hilo bench learn ({} build, minibatch {}, {} rayon threads):", profile(), minibatch, r.rayon_threads);
+                println!("  {:<16} {:>12} {:>12} {:>12} {:>8} {:>14}", "hidden", "samples/s", "upd GFLOP/s", "mm GFLOP/s", "ratio", "infer µs/env");
+                for n in &r.nets {
+                    println!(
+                        "  {:<16} {:>12.0} {:>12.1} {:>12.1} {:>8.2} {:>14.3}",
+                        format!("{:?}", n.hidden),
+                        n.update_samples_per_s,
+                        n.update_gflops,
+                        n.matmul_gflops,
+                        n.update_vs_matmul,
+                        n.inference_us_per_env
+                    );
+                }
             }
             Ok(())
         }
