@@ -1,0 +1,164 @@
+//! `bench_sim`: physics steps per second of a Go1 (or A1) standing under PD or trotting in
+//! place (a periodic gait-like PD command, diagonal pairs lifting alternately so that contacts
+//! change every half cycle), on N threads with one world per thread by default.
+
+use crate::batch::BatchSim;
+use crate::config::SimConfig;
+use crate::error::SimError;
+use crate::motor::MotorCommand;
+use crate::terrain::Terrain;
+use crate::world::World;
+use hilo_model::Model;
+use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+/// What the benchmark robot does.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Scenario {
+    /// PD hold of the default pose, kp 100, kd 2 (menagerie actuator gains).
+    Stand,
+    /// Trot in place: 2 Hz, diagonal pairs swing alternately, kp 60, kd 1.5.
+    Trot,
+}
+
+impl std::str::FromStr for Scenario {
+    type Err = SimError;
+    fn from_str(s: &str) -> Result<Self, SimError> {
+        match s {
+            "stand" => Ok(Scenario::Stand),
+            "trot" => Ok(Scenario::Trot),
+            _ => Err(SimError::Config { field: "scenario".into(), reason: format!("unknown scenario '{s}' (stand|trot)") }),
+        }
+    }
+}
+
+/// Options of [`bench_sim`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SimBenchOptions {
+    /// Robot name (`go1`, `a1`).
+    pub robot: String,
+    /// Scenario.
+    pub scenario: Scenario,
+    /// Threads (an owned rayon pool).
+    pub threads: usize,
+    /// Worlds (default: one per thread).
+    pub worlds: Option<usize>,
+    /// Timed steps per world.
+    pub steps: usize,
+    /// Untimed warm-up steps per world.
+    pub warmup: usize,
+    /// Physics time step (s); 0.002 as the menagerie Go1.
+    pub dt: f64,
+}
+
+impl Default for SimBenchOptions {
+    fn default() -> Self {
+        Self { robot: "go1".into(), scenario: Scenario::Stand, threads: 1, worlds: None, steps: 20_000, warmup: 500, dt: 0.002 }
+    }
+}
+
+/// Result of [`bench_sim`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SimBenchReport {
+    /// Robot.
+    pub robot: String,
+    /// Scenario.
+    pub scenario: Scenario,
+    /// Threads.
+    pub threads: usize,
+    /// Worlds.
+    pub worlds: usize,
+    /// Timed steps per world.
+    pub steps_per_world: usize,
+    /// Time step (s).
+    pub dt: f64,
+    /// Wall time of the timed part (s).
+    pub wall_s: f64,
+    /// Physics steps per second, all worlds together.
+    pub steps_per_second: f64,
+    /// Mean active contact points per step (world 0, timed part).
+    pub mean_contacts: f64,
+    /// Mean base height at the end (m).
+    pub final_base_height: f64,
+    /// Worlds that diverged.
+    pub diverged: usize,
+}
+
+/// Command of the scenario at time `t` (s), written into `cmd`.
+pub fn scenario_command(model: &Model, scenario: Scenario, t: f64, cmd: &mut MotorCommand) {
+    let nj = model.nj();
+    for j in 0..nj {
+        cmd.q_des[j] = model.default_joint_pos[j];
+        cmd.qd_des[j] = 0.0;
+        cmd.tau_ff[j] = 0.0;
+    }
+    match scenario {
+        Scenario::Stand => {
+            cmd.kp.iter_mut().for_each(|k| *k = 100.0);
+            cmd.kd.iter_mut().for_each(|k| *k = 2.0);
+        }
+        Scenario::Trot => {
+            cmd.kp.iter_mut().for_each(|k| *k = 60.0);
+            cmd.kd.iter_mut().for_each(|k| *k = 1.5);
+            let s = (std::f64::consts::TAU * 2.0 * t).sin();
+            for (i, leg) in model.legs.iter().enumerate() {
+                // FR (0) and RL (3) swing on the positive half wave, FL (1) and RR (2) on the negative
+                let lift = if i == 0 || i == 3 { s.max(0.0) } else { (-s).max(0.0) };
+                cmd.q_des[leg.joints[1]] += 0.35 * lift;
+                cmd.q_des[leg.joints[2]] -= 0.7 * lift;
+            }
+        }
+    }
+}
+
+/// Runs the benchmark: worlds start standing on flat ground, warm up, then step `steps` times
+/// each (commands recomputed every step), in parallel on `threads` threads.
+pub fn bench_sim(opts: &SimBenchOptions) -> Result<SimBenchReport, SimError> {
+    let model = hilo_model::robots::by_name(&opts.robot).map_err(|e| SimError::Config { field: "robot".into(), reason: e.to_string() })?;
+    let config = SimConfig { dt: opts.dt, ..SimConfig::default() };
+    let world = World::new(model.clone(), Terrain::default(), config)?;
+    let n = opts.worlds.unwrap_or(opts.threads).max(1);
+    let mut batch = BatchSim::new(world, n, Some(opts.threads.max(1)))?;
+    let scenario = opts.scenario;
+    let contacts = AtomicUsize::new(0);
+    let run = |steps: usize, count: bool| {
+        let contacts = &contacts;
+        move |i: usize, w: &mut World| {
+            let mut cmd = w.command().clone();
+            let mut n_contacts = 0usize;
+            for _ in 0..steps {
+                scenario_command(w.model(), scenario, w.time(), &mut cmd);
+                if w.set_command(&cmd).is_err() || w.step().is_err() {
+                    break;
+                }
+                n_contacts += w.sensors().num_contacts;
+            }
+            if count && i == 0 {
+                contacts.store(n_contacts, Ordering::Relaxed);
+            }
+        }
+    };
+    batch.par_for_each_world(run(opts.warmup, false));
+    let t0 = Instant::now();
+    batch.par_for_each_world(run(opts.steps, true));
+    let wall_s = t0.elapsed().as_secs_f64();
+    let mean_contacts = contacts.load(Ordering::Relaxed) as f64 / opts.steps.max(1) as f64;
+    let diverged = (0..n).filter(|&i| batch.status(i).is_some()).count();
+    let final_base_height = (0..n).map(|i| batch.world(i).q()[2]).sum::<f64>() / n as f64;
+    Ok(SimBenchReport {
+        robot: opts.robot.clone(),
+        scenario,
+        threads: opts.threads,
+        worlds: n,
+        steps_per_world: opts.steps,
+        dt: opts.dt,
+        wall_s,
+        steps_per_second: (n * opts.steps) as f64 / wall_s,
+        mean_contacts,
+        final_base_height,
+        diverged,
+    })
+}
+

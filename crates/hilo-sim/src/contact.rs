@@ -1,0 +1,129 @@
+//! Collision detection of the model's geometry against the terrain, and contact Jacobians.
+//!
+//! Each collision geometry contributes fixed candidate points: a sphere its centre (the contact
+//! point is the sphere's deepest point along the terrain normal), a box its 8 corners, a
+//! cylinder 8 points on each cap rim. A candidate closer to the terrain than the contact
+//! margin becomes a [`Contact`] with a frame (normal, two tangents).
+
+use crate::terrain::Terrain;
+use hilo_model::spatial::{Mat3, Se3, Vec3};
+use hilo_model::{Data, Model, Shape, BASE};
+
+/// One active contact (velocity-level constraint) of this step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Contact {
+    /// Flat index of the candidate point (stable across steps; used for warm starting).
+    pub point: usize,
+    /// Index into `Model::collisions`.
+    pub collision: usize,
+    /// Body carrying the geometry.
+    pub body: usize,
+    /// Contact point on the body, world coordinates (m).
+    pub position: Vec3,
+    /// Rows: unit normal (out of the terrain), tangent 1, tangent 2; world axes.
+    pub frame: Mat3,
+    /// Signed distance along the normal (m), negative when penetrating.
+    pub distance: f64,
+    /// Friction coefficient.
+    pub mu: f64,
+    /// Impulse in the contact frame (normal, t1, t2) of this step (N·s).
+    pub impulse: Vec3,
+}
+
+/// Number of candidate points of a shape.
+pub(crate) fn candidate_count(shape: &Shape) -> usize {
+    match shape {
+        Shape::Sphere { .. } => 1,
+        Shape::Box { .. } => 8,
+        Shape::Cylinder { .. } => 16,
+    }
+}
+
+/// Contact frame with `n` as first row; tangents chosen deterministically.
+#[inline]
+pub(crate) fn contact_frame(n: &Vec3) -> Mat3 {
+    let a = if n.x.abs() < 0.9 { Vec3::x() } else { Vec3::y() };
+    let t1 = (a - n * n.dot(&a)).normalize();
+    let t2 = n.cross(&t1);
+    Mat3::from_rows(&[n.transpose(), t1.transpose(), t2.transpose()])
+}
+
+/// Candidate point `k` of `shape` in world coordinates, and the sphere radius to subtract
+/// along the normal (0 for corner points).
+#[inline]
+fn candidate(x: &Se3, shape: &Shape, k: usize) -> (Vec3, f64) {
+    match shape {
+        Shape::Sphere { radius } => (x.trans, *radius),
+        Shape::Box { size } => {
+            let h = size * 0.5;
+            let s = |b: usize| if k & b != 0 { 1.0 } else { -1.0 };
+            (x.act_point(&Vec3::new(s(1) * h.x, s(2) * h.y, s(4) * h.z)), 0.0)
+        }
+        Shape::Cylinder { radius, length } => {
+            let ang = (k % 8) as f64 * std::f64::consts::FRAC_PI_4;
+            let z = if k < 8 { -0.5 * length } else { 0.5 * length };
+            (x.act_point(&Vec3::new(radius * ang.cos(), radius * ang.sin(), z)), 0.0)
+        }
+    }
+}
+
+/// Finds active contacts (distance < `margin`) into `out` (cleared first; capacity is the total
+/// number of candidates, so this never allocates). Needs forward kinematics in `data`.
+pub(crate) fn detect(model: &Model, data: &Data, terrain: &Terrain, offsets: &[usize], margin: f64, mu: f64, out: &mut Vec<Contact>) {
+    out.clear();
+    for (ci, c) in model.collisions.iter().enumerate() {
+        let x = data.o_m_i[c.body].compose(&c.placement);
+        for k in 0..candidate_count(&c.shape) {
+            let (p, r) = candidate(&x, &c.shape, k);
+            let (h, n) = terrain.height_normal(p.x, p.y);
+            let d = (p.z - h) * n.z - r;
+            if d < margin {
+                out.push(Contact {
+                    point: offsets[ci] + k,
+                    collision: ci,
+                    body: c.body,
+                    position: p - n * r,
+                    frame: contact_frame(&n),
+                    distance: d,
+                    mu,
+                    impulse: Vec3::zeros(),
+                });
+            }
+        }
+    }
+}
+
+/// Velocity indices that move `body` (the 6 base dofs, then the joint dofs of its chain from
+/// the root), one list per body. Built once per model.
+pub(crate) fn dof_chains(model: &Model) -> Vec<Vec<usize>> {
+    (0..model.bodies.len())
+        .map(|b| {
+            let mut chain = Vec::new();
+            let mut k = b;
+            while k != BASE {
+                chain.push(5 + k);
+                k = model.bodies[k].parent;
+            }
+            chain.extend(0..6);
+            chain.reverse();
+            chain
+        })
+        .collect()
+}
+
+/// World linear Jacobian column `dof` of a point `p` (world) on `body`: `∂ṗ/∂v_dof`.
+/// Same formula as [`hilo_model::point_jacobian_world`], for any body point.
+#[inline]
+pub(crate) fn point_jacobian_column(model: &Model, data: &Data, p: &Vec3, dof: usize) -> Vec3 {
+    let m0 = &data.o_m_i[BASE];
+    if dof < 3 {
+        m0.rot.column(dof).into_owned()
+    } else if dof < 6 {
+        // v = R (ω_b × r_b) → column = R e_k × (p − p0)
+        m0.rot.column(dof - 3).into_owned().cross(&(p - m0.trans))
+    } else {
+        let body = dof - 5;
+        let m = &data.o_m_i[body];
+        (m.rot * model.joints[body - 1].axis).cross(&(p - m.trans))
+    }
+}

@@ -1,0 +1,42 @@
+//! # hilo-sim
+//!
+//! A deterministic rigid-body simulator for legged robots on top of hilo-model's dynamics.
+//! A [`World`] holds one robot (a [`hilo_model::Model`] copy, randomisable), a [`Terrain`] and
+//! the state; [`World::step`] advances it by a fixed `dt` (default 1 ms, stable at 2 ms):
+//!
+//! 1. motor model: Unitree hybrid command `(q_des, q̇_des, kp, kd, τ_ff)` per joint, optional
+//!    delay, torque–speed clipping, implicit PD and damping when unclipped;
+//! 2. free dynamics: CRBA mass matrix (armature included), RNEA bias, dense Cholesky;
+//! 3. constraint impulses: contacts with Coulomb friction, joint limits and dry friction in one
+//!    projected Gauss–Seidel solve on the Delassus operator `J M̃⁻¹ Jᵀ`, speculative contacts
+//!    and Baumgarte correction, warm start;
+//! 4. semi-implicit Euler integration on the configuration manifold;
+//! 5. sensors and divergence guards (a diverged world reports [`SimError::Diverged`]).
+//!
+//! [`BatchSim`] steps many worlds in parallel with rayon into one contiguous observation buffer.
+//! No step allocates.
+
+pub mod batch;
+pub mod bench;
+pub mod config;
+pub mod contact;
+pub mod error;
+mod linalg;
+pub mod motor;
+pub mod randomize;
+pub mod sensors;
+mod solver;
+mod step;
+pub mod terrain;
+pub mod world;
+
+pub use batch::BatchSim;
+pub use bench::{bench_sim, Scenario, SimBenchOptions, SimBenchReport};
+pub use config::SimConfig;
+pub use contact::Contact;
+pub use error::{Divergence, SimError};
+pub use motor::MotorCommand;
+pub use randomize::{Randomization, RandomizationRanges};
+pub use sensors::{Imu, SensorNoise, Sensors};
+pub use terrain::{Heightfield, Terrain};
+pub use world::World;

@@ -1,0 +1,228 @@
+//! The step recipe: motor model → free dynamics (CRBA + Cholesky) → constraint impulses
+//! (contacts, joint limits, dry friction; projected Gauss–Seidel) → semi-implicit integration →
+//! sensors → divergence guards.
+//!
+//! With `M̃ = M + dt·D` (D: implicit PD and damping diagonal) the free velocity is
+//! `v_f = v + dt M̃⁻¹ (τ − b(q, v))`; constraints add `M̃⁻¹ Jᵀ λ` with impulses `λ` solved at the
+//! velocity level, Baumgarte-corrected, warm-started (Catto 2005; Bullet/ODE PGS; MuJoCo's
+//! frictionloss as a box-constrained row).
+
+use crate::error::SimError;
+use crate::linalg::{cholesky, cholesky_inverse, mat_vec};
+use crate::sensors::gaussian;
+use crate::world::World;
+use hilo_model::config::{base_rotation, integrate};
+use hilo_model::spatial::Vec3;
+use hilo_model::{crba, forward_kinematics, nonlinear_effects, BASE};
+
+impl World {
+    /// Advances one time step. Returns the divergence error if the new state is not sane (the
+    /// world then refuses to step until [`World::reset`]).
+    pub fn step(&mut self) -> Result<(), SimError> {
+        if let Some(e) = &self.diverged {
+            return Err(e.clone());
+        }
+        let dt = self.config.dt;
+        let (nv, nj) = (self.model.nv(), self.model.nj());
+        self.delay.push(&self.pending);
+        let cmd = self.delay.delayed(self.randomization.latency_steps);
+        let model = &self.model;
+        let data = &mut self.data;
+        let ws = &mut self.ws;
+        let (q, v) = (&self.q, &self.v);
+
+        // kinematics, mass matrix, bias forces b = C v + g
+        forward_kinematics(model, data, q);
+        crba(model, data, q);
+        let b = nonlinear_effects(model, data, q, v);
+        for r in 0..nv {
+            ws.force[r] = -b[r];
+        }
+
+        // motors: clipped hybrid PD; implicit kp/kd when unclipped, implicit damping always
+        for j in 0..nj {
+            let joint = &model.joints[j];
+            let (qj, qdj, s) = (q[7 + j], v[6 + j], self.strength[j]);
+            let tau = s * (cmd.kp[j] * (cmd.q_des[j] - qj) + cmd.kd[j] * (cmd.qd_des[j] - qdj) + cmd.tau_ff[j]);
+            let (lo, hi) = joint.motor.torque_bounds(qdj);
+            let (lo, hi) = (s * lo, s * hi);
+            let (mut expl, mut diag) = if tau >= lo && tau <= hi {
+                ws.implicit[j] = true;
+                (tau - s * cmd.kp[j] * dt * qdj, dt * s * (cmd.kd[j] + dt * cmd.kp[j]))
+            } else {
+                ws.implicit[j] = false;
+                (tau.clamp(lo, hi), 0.0)
+            };
+            ws.tau_explicit[j] = expl;
+            expl -= joint.damping * qdj;
+            diag += dt * joint.damping;
+            ws.diag[j] = diag;
+            ws.force[6 + j] += expl;
+        }
+
+        // external wrench at the base CoM (world) → base-frame generalised force
+        let (fe, te) = self.external;
+        if fe != Vec3::zeros() || te != Vec3::zeros() {
+            let m0 = &data.o_m_i[BASE];
+            let c = m0.rot * model.bodies[BASE].inertia.com;
+            let fl = m0.rot.transpose() * fe;
+            let tl = m0.rot.transpose() * (c.cross(&fe) + te);
+            for k in 0..3 {
+                ws.force[k] += fl[k];
+                ws.force[3 + k] += tl[k];
+            }
+        }
+
+        // M̃ = M + dt·D, Cholesky, inverse
+        ws.mt.copy_from_slice(data.mass_matrix.as_slice());
+        for j in 0..nj {
+            ws.mt[(6 + j) * (nv + 1)] += ws.diag[j];
+        }
+        if !cholesky(&mut ws.mt, nv) {
+            let e = SimError::Diverged { step: self.steps, reason: crate::error::Divergence::SingularMassMatrix };
+            self.diverged = Some(e.clone());
+            return Err(e);
+        }
+        cholesky_inverse(&ws.mt, nv, &mut ws.tmp, &mut ws.minv);
+
+        // free velocity
+        mat_vec(&ws.minv, nv, &ws.force, &mut ws.dv);
+        for r in 0..nv {
+            ws.v_new[r] = v[r] + dt * ws.dv[r];
+        }
+
+        // contacts
+        let mu = self.config.friction * self.randomization.friction_scale;
+        crate::contact::detect(model, data, &self.terrain, &self.point_offsets, self.config.contact_margin, mu, &mut ws.contacts);
+        let iters = crate::solver::solve(model, data, &self.config, &self.chains, q, ws);
+
+        // integrate: q⁺ = q ⊕ v⁺ dt
+        integrate(model, q, &ws.v_new, dt, &mut ws.q_new);
+
+        // applied motor torques (implicit terms at v⁺)
+        for j in 0..nj {
+            let qd_new = ws.v_new[6 + j];
+            self.sensors.joint_torque[j] = if ws.implicit[j] {
+                let s = self.strength[j];
+                s * (cmd.kp[j] * (cmd.q_des[j] - q[7 + j] - dt * qd_new) + cmd.kd[j] * (cmd.qd_des[j] - qd_new) + cmd.tau_ff[j])
+            } else {
+                ws.tau_explicit[j]
+            };
+        }
+
+        // kinetic energy at v⁺ with M(q), deepest penetration
+        let m = data.mass_matrix.as_slice();
+        let mut ke = 0.0;
+        for c in 0..nv {
+            let mut s = 0.0;
+            for r in 0..nv {
+                s += m[r + c * nv] * ws.v_new[r];
+            }
+            ke += 0.5 * s * ws.v_new[c];
+        }
+        let mut pen = (0.0, 0);
+        for c in &ws.contacts {
+            if -c.distance > pen.0 {
+                pen = (-c.distance, c.collision);
+            }
+        }
+
+        // sensors: acceleration of the base origin from the velocity change (world)
+        let r_old = base_rotation(q);
+        let vel_old = r_old * Vec3::new(v[0], v[1], v[2]);
+        self.q.copy_from_slice(&self.ws.q_new);
+        self.v.copy_from_slice(&self.ws.v_new);
+        self.time += dt;
+        self.steps += 1;
+        self.update_sensors(vel_old, iters);
+
+        if let Some(reason) = self.check_divergence(ke, pen) {
+            let e = SimError::Diverged { step: self.steps, reason };
+            self.diverged = Some(e.clone());
+            return Err(e);
+        }
+        Ok(())
+    }
+
+    /// Steps `n` times, stopping at the first error.
+    pub fn step_n(&mut self, n: usize) -> Result<(), SimError> {
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// Fills the sensor struct after a step; `vel_old` is the base origin velocity (world) before.
+    fn update_sensors(&mut self, vel_old: Vec3, iters: usize) {
+        let dt = self.config.dt;
+        let nj = self.model.nj();
+        let r = base_rotation(&self.q);
+        let s = &mut self.sensors;
+        let (q, v) = (&self.q, &self.v);
+        s.time = self.time;
+        s.base_position = Vec3::new(q[0], q[1], q[2]);
+        s.base_quaternion = [q[3], q[4], q[5], q[6]];
+        s.base_linear_velocity = Vec3::new(v[0], v[1], v[2]);
+        s.base_linear_velocity_world = r * s.base_linear_velocity;
+        s.base_angular_velocity = Vec3::new(v[3], v[4], v[5]);
+        let acc = (s.base_linear_velocity_world - vel_old) / dt;
+        s.imu.linear_acceleration = r.transpose() * (acc - self.model.gravity);
+        s.imu.angular_velocity = s.base_angular_velocity;
+        s.imu.quaternion = s.base_quaternion;
+        for j in 0..nj {
+            s.joint_pos[j] = q[7 + j];
+            s.joint_vel[j] = v[6 + j];
+        }
+        s.foot_force.iter_mut().for_each(|f| *f = Vec3::zeros());
+        for c in &self.ws.contacts {
+            if let Some(leg) = self.collision_leg[c.collision] {
+                s.foot_force[leg] += c.frame.transpose() * c.impulse / dt;
+            }
+        }
+        let thr = self.config.contact_force_threshold;
+        for (leg, f) in s.foot_force.iter().enumerate() {
+            // normal force: component along the terrain normal under the foot
+            let p = &self.ws.contacts;
+            let n = p.iter().find(|c| self.collision_leg[c.collision] == Some(leg)).map(|c| Vec3::new(c.frame[(0, 0)], c.frame[(0, 1)], c.frame[(0, 2)]));
+            s.foot_contact[leg] = n.is_some_and(|n| f.dot(&n) > thr);
+        }
+        s.num_contacts = self.ws.contacts.len();
+        s.solver_iterations = iters;
+        // noise
+        let nz = &self.noise;
+        let rng = &mut self.rng;
+        s.joint_pos_measured.copy_from_slice(&s.joint_pos);
+        s.joint_vel_measured.copy_from_slice(&s.joint_vel);
+        s.joint_torque_measured.copy_from_slice(&s.joint_torque);
+        if nz.gyro > 0.0 || nz.accel > 0.0 || nz.orientation > 0.0 {
+            for k in 0..3 {
+                s.imu.angular_velocity[k] += nz.gyro * gaussian(rng);
+                s.imu.linear_acceleration[k] += nz.accel * gaussian(rng);
+            }
+            if nz.orientation > 0.0 {
+                let e = Vec3::new(gaussian(rng), gaussian(rng), gaussian(rng)) * nz.orientation;
+                let quat = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q[3], q[4], q[5], q[6]));
+                let noisy = (quat * nalgebra::UnitQuaternion::from_scaled_axis(e)).into_inner();
+                s.imu.quaternion = [noisy.w, noisy.i, noisy.j, noisy.k];
+            }
+        }
+        if nz.joint_pos > 0.0 || nz.joint_vel > 0.0 || nz.joint_torque > 0.0 {
+            for j in 0..nj {
+                s.joint_pos_measured[j] += nz.joint_pos * gaussian(rng);
+                s.joint_vel_measured[j] += nz.joint_vel * gaussian(rng);
+                s.joint_torque_measured[j] += nz.joint_torque * gaussian(rng);
+            }
+        }
+    }
+
+    /// Sensors of a state that has not been stepped (after construction or reset).
+    pub(crate) fn refresh_sensors_at_rest(&mut self) {
+        let r = base_rotation(&self.q);
+        let vel = r * Vec3::new(self.v[0], self.v[1], self.v[2]);
+        self.ws.contacts.clear();
+        self.update_sensors(vel, 0);
+        self.sensors.imu.linear_acceleration = r.transpose() * (-self.model.gravity);
+        self.sensors.joint_torque.iter_mut().for_each(|t| *t = 0.0);
+        self.sensors.joint_torque_measured.iter_mut().for_each(|t| *t = 0.0);
+    }
+}

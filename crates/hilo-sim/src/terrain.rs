@@ -1,0 +1,300 @@
+//! Terrain: a height function `z = h(x, y)` over the world plane, with normals, ray casting and
+//! a TOML description per type. Courses start at `start_x` and run along +x; the ground before
+//! them is flat at z = 0.
+//!
+//! Contacts use the signed distance `(p_z − h(x, y)) · n_z` of a point to the local tangent
+//! plane, exact for flat ground and inclines; on piecewise-flat terrain (stairs, stones, gaps)
+//! the normal is +z and vertical faces act through the height jump.
+
+use crate::error::SimError;
+use hilo_model::config::SplitMix64;
+use hilo_model::spatial::Vec3;
+use serde::{Deserialize, Serialize};
+
+/// A terrain description; `type = "..."` selects the variant in TOML.
+///
+/// ```
+/// let t = hilo_sim::Terrain::from_toml("type = \"stairs\"\nstep_height = 0.1\nstep_depth = 0.3").unwrap();
+/// assert_eq!(t.height(-1.0, 0.0), 0.0);
+/// ```
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Terrain {
+    /// A horizontal plane.
+    Flat {
+        /// Ground height (m).
+        #[serde(default)]
+        height: f64,
+    },
+    /// A plane through the origin rising along +x: `z = tan(angle) · x`.
+    Incline {
+        /// Slope angle (rad).
+        angle: f64,
+    },
+    /// A regular grid of heights, bilinearly interpolated; clamped at the border.
+    Heightfield(Heightfield),
+    /// Ascending stairs along +x.
+    Stairs {
+        /// Rise per step (m).
+        step_height: f64,
+        /// Run per step (m).
+        step_depth: f64,
+        /// x of the first riser (m).
+        #[serde(default = "default_start")]
+        start_x: f64,
+        /// Number of steps; the top stays flat after them.
+        #[serde(default = "default_steps")]
+        num_steps: usize,
+    },
+    /// Square stones on a grid separated by gaps over a void.
+    SteppingStones {
+        /// Side of a stone (m).
+        stone_size: f64,
+        /// Gap between stones (m).
+        gap: f64,
+        /// x where the stones begin (m).
+        #[serde(default = "default_start")]
+        start_x: f64,
+        /// x extent of the stone field (m); flat ground after it.
+        #[serde(default = "default_length")]
+        length: f64,
+        /// Depth of the void below the stones (m).
+        #[serde(default = "default_void")]
+        depth: f64,
+    },
+    /// A single trench across the path.
+    Gap {
+        /// x of the near edge (m).
+        #[serde(default = "default_start")]
+        start_x: f64,
+        /// Width along x (m).
+        width: f64,
+        /// Depth (m).
+        #[serde(default = "default_void")]
+        depth: f64,
+    },
+    /// A lowered section one jumps down into and out of.
+    Pit {
+        /// x of the near edge (m).
+        #[serde(default = "default_start")]
+        start_x: f64,
+        /// Length along x (m).
+        length: f64,
+        /// Depth (m).
+        depth: f64,
+    },
+    /// A single raised platform from `start_x` on.
+    StepUp {
+        /// x of the riser (m).
+        #[serde(default = "default_start")]
+        start_x: f64,
+        /// Height (m).
+        height: f64,
+    },
+    /// Random rough ground: value noise on a square grid, bilinear, deterministic in `seed`.
+    Rough {
+        /// Peak-to-peak amplitude (m); heights in [0, amplitude].
+        amplitude: f64,
+        /// Grid cell size (m).
+        #[serde(default = "default_cell")]
+        cell_size: f64,
+        /// Seed of the heights.
+        #[serde(default)]
+        seed: u64,
+    },
+}
+
+fn default_start() -> f64 {
+    1.0
+}
+fn default_steps() -> usize {
+    10
+}
+fn default_length() -> f64 {
+    4.0
+}
+fn default_void() -> f64 {
+    1.0
+}
+fn default_cell() -> f64 {
+    0.1
+}
+
+/// Heights on a regular grid (row-major in x: `heights[ix + nx * iy]`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Heightfield {
+    /// Samples along x.
+    pub nx: usize,
+    /// Samples along y.
+    pub ny: usize,
+    /// Grid spacing (m).
+    pub resolution: f64,
+    /// World (x, y) of sample (0, 0) (m).
+    #[serde(default)]
+    pub origin: [f64; 2],
+    /// `nx · ny` heights (m).
+    pub heights: Vec<f64>,
+}
+
+impl Heightfield {
+    fn at(&self, ix: isize, iy: isize) -> f64 {
+        let ix = ix.clamp(0, self.nx as isize - 1) as usize;
+        let iy = iy.clamp(0, self.ny as isize - 1) as usize;
+        self.heights[ix + self.nx * iy]
+    }
+
+    /// Bilinear height and gradient (dh/dx, dh/dy).
+    fn sample(&self, x: f64, y: f64) -> (f64, f64, f64) {
+        bilinear((x - self.origin[0]) / self.resolution, (y - self.origin[1]) / self.resolution, self.resolution, |i, j| self.at(i, j))
+    }
+}
+
+/// Bilinear interpolation in grid units `(u, v)` of a lattice function; returns height and the
+/// world gradient (`cell` m per grid unit).
+#[inline]
+fn bilinear(u: f64, v: f64, cell: f64, f: impl Fn(isize, isize) -> f64) -> (f64, f64, f64) {
+    let (iu, iv) = (u.floor(), v.floor());
+    let (fu, fv) = (u - iu, v - iv);
+    let (i, j) = (iu as isize, iv as isize);
+    let (h00, h10, h01, h11) = (f(i, j), f(i + 1, j), f(i, j + 1), f(i + 1, j + 1));
+    let h = h00 * (1.0 - fu) * (1.0 - fv) + h10 * fu * (1.0 - fv) + h01 * (1.0 - fu) * fv + h11 * fu * fv;
+    let dhu = (h10 - h00) * (1.0 - fv) + (h11 - h01) * fv;
+    let dhv = (h01 - h00) * (1.0 - fu) + (h11 - h10) * fu;
+    (h, dhu / cell, dhv / cell)
+}
+
+/// Deterministic lattice value in [0, 1) for rough terrain.
+#[inline]
+fn lattice(seed: u64, i: isize, j: isize) -> f64 {
+    let k = seed ^ (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (j as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F);
+    let mut r = SplitMix64::new(k);
+    r.uniform(0.0, 1.0)
+}
+
+impl Default for Terrain {
+    fn default() -> Self {
+        Terrain::Flat { height: 0.0 }
+    }
+}
+
+impl Terrain {
+    /// Parses a TOML table (`type = "flat" | "incline" | "heightfield" | "stairs" |
+    /// "stepping_stones" | "gap" | "pit" | "step_up" | "rough"`), then validates it.
+    pub fn from_toml(text: &str) -> Result<Self, SimError> {
+        let t: Self = toml::from_str(text).map_err(|e| SimError::Toml(e.to_string()))?;
+        t.validate()?;
+        Ok(t)
+    }
+
+    /// Checks sizes and signs.
+    pub fn validate(&self) -> Result<(), SimError> {
+        let bad = |f: &str, r: &str| Err(SimError::Config { field: format!("terrain.{f}"), reason: r.into() });
+        match self {
+            Terrain::Heightfield(h) => {
+                if h.nx == 0 || h.ny == 0 || h.heights.len() != h.nx * h.ny {
+                    return bad("heights", "must hold nx * ny > 0 values");
+                }
+                if !(h.resolution > 0.0) {
+                    return bad("resolution", "must be > 0");
+                }
+            }
+            Terrain::Stairs { step_depth, .. } if !(*step_depth > 0.0) => return bad("step_depth", "must be > 0"),
+            Terrain::SteppingStones { stone_size, gap, .. } if !(*stone_size > 0.0 && *gap >= 0.0) => {
+                return bad("stone_size", "stone_size must be > 0 and gap >= 0");
+            }
+            Terrain::Rough { cell_size, .. } if !(*cell_size > 0.0) => return bad("cell_size", "must be > 0"),
+            Terrain::Incline { angle } if !(angle.abs() < 1.5) => return bad("angle", "must be below 1.5 rad"),
+            _ => {}
+        }
+        Ok(())
+    }
+
+    /// Ground height at world (x, y) (m).
+    #[inline]
+    pub fn height(&self, x: f64, y: f64) -> f64 {
+        self.height_gradient(x, y).0
+    }
+
+    /// Ground height (m) and its gradient (dh/dx, dh/dy) at world (x, y).
+    pub fn height_gradient(&self, x: f64, y: f64) -> (f64, f64, f64) {
+        match self {
+            Terrain::Flat { height } => (*height, 0.0, 0.0),
+            Terrain::Incline { angle } => {
+                let s = angle.tan();
+                (s * x, s, 0.0)
+            }
+            Terrain::Heightfield(h) => h.sample(x, y),
+            Terrain::Stairs { step_height, step_depth, start_x, num_steps } => {
+                if x < *start_x {
+                    return (0.0, 0.0, 0.0);
+                }
+                let k = (((x - start_x) / step_depth).floor() as usize + 1).min(*num_steps);
+                (k as f64 * step_height, 0.0, 0.0)
+            }
+            Terrain::SteppingStones { stone_size, gap, start_x, length, depth } => {
+                let dx = x - start_x;
+                if dx < 0.0 || dx > *length {
+                    return (0.0, 0.0, 0.0);
+                }
+                let pitch = stone_size + gap;
+                // stones centred on y = 0 rows; the first stone starts at start_x
+                let ux = dx.rem_euclid(pitch);
+                let uy = (y + stone_size / 2.0).rem_euclid(pitch);
+                if ux <= *stone_size && uy <= *stone_size { (0.0, 0.0, 0.0) } else { (-depth, 0.0, 0.0) }
+            }
+            Terrain::Gap { start_x, width, depth } => {
+                if x >= *start_x && x < start_x + width { (-depth, 0.0, 0.0) } else { (0.0, 0.0, 0.0) }
+            }
+            Terrain::Pit { start_x, length, depth } => {
+                if x >= *start_x && x < start_x + length { (-depth, 0.0, 0.0) } else { (0.0, 0.0, 0.0) }
+            }
+            Terrain::StepUp { start_x, height } => {
+                if x >= *start_x { (*height, 0.0, 0.0) } else { (0.0, 0.0, 0.0) }
+            }
+            Terrain::Rough { amplitude, cell_size, seed } => {
+                let (h, gx, gy) = bilinear(x / cell_size, y / cell_size, *cell_size, |i, j| lattice(*seed, i, j));
+                (h * amplitude, gx * amplitude, gy * amplitude)
+            }
+        }
+    }
+
+    /// Ground height (m) and unit upward normal at world (x, y).
+    #[inline]
+    pub fn height_normal(&self, x: f64, y: f64) -> (f64, Vec3) {
+        let (h, gx, gy) = self.height_gradient(x, y);
+        (h, Vec3::new(-gx, -gy, 1.0).normalize())
+    }
+
+    /// Unit upward normal at world (x, y).
+    pub fn normal(&self, x: f64, y: f64) -> Vec3 {
+        self.height_normal(x, y).1
+    }
+
+    /// Distance along the unit ray `origin + t · dir` to the first ground hit within
+    /// `max_distance` (m), found by marching in `step` (m) increments and bisecting the crossing.
+    pub fn raycast(&self, origin: &Vec3, dir: &Vec3, max_distance: f64, step: f64) -> Option<f64> {
+        let above = |t: f64| {
+            let p = origin + dir * t;
+            p.z - self.height(p.x, p.y)
+        };
+        if above(0.0) <= 0.0 {
+            return Some(0.0);
+        }
+        let step = step.max(1e-4);
+        let mut t0 = 0.0;
+        while t0 < max_distance {
+            let t1 = (t0 + step).min(max_distance);
+            if above(t1) <= 0.0 {
+                let (mut lo, mut hi) = (t0, t1);
+                for _ in 0..40 {
+                    let mid = 0.5 * (lo + hi);
+                    if above(mid) > 0.0 { lo = mid } else { hi = mid }
+                }
+                return Some(hi);
+            }
+            t0 = t1;
+        }
+        None
+    }
+}

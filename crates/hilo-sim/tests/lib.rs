@@ -1,0 +1,4 @@
+//! Integration tests of hilo-sim (one binary).
+mod alloc_counter;
+mod common;
+mod stand;
