@@ -71,6 +71,13 @@ pub struct ControlBenchReport {
     pub mpc_trot_solve: BenchCase,
     /// MPC N = 10 trotting at 1 m/s: build + solve.
     pub mpc_trot_build_solve: BenchCase,
+    /// Full `LocomotionController::step` (Go1, slow trot at 1 m/s command, Kalman filter),
+    /// closed-form stance.
+    pub controller_step_closed_form: BenchCase,
+    /// Full controller step, one-step GRF QP stance.
+    pub controller_step_qp: BenchCase,
+    /// Full controller step, convex MPC stance (N = 10, built and solved every step).
+    pub controller_step_mpc: BenchCase,
 }
 
 fn time<F: FnMut()>(opts: &BenchOptions, mut f: F) -> (f64, f64) {
@@ -166,8 +173,27 @@ pub fn bench_control(opts: &BenchOptions) -> ControlBenchReport {
     };
     let (mpc_stand_solve, mpc_stand_build_solve, mpc_stand_solve_cold) = run_mpc("stand", x_stand, [0.0, 0.0], &stand_contacts);
     let (mpc_trot_solve, mpc_trot_build_solve, mpc_trot_solve_cold) = run_mpc("trot", x_trot, [1.0, 0.0], &trot_contacts);
+    let controller_case = |name: &str, solver: crate::stance::StanceSolver| {
+        let model = hilo_model::robots::go1();
+        let mut cfg = crate::controller::ControllerConfig::default();
+        cfg.stance.solver = solver;
+        let mut c = crate::controller::LocomotionController::new(&model, cfg).expect("go1 has the analytic leg layout");
+        let mut s = crate::io::RobotState::at_rest(c.robot.standing_joints, c.robot.gravity);
+        s.joint_vel[1] = 0.3;
+        let cmd = crate::controller::Command::walk(1.0, 0.0, 0.0, model.standing_height);
+        let t = time(opts, || {
+            black_box(c.step(black_box(&s), &cmd, 0.002));
+        });
+        case(name, t, 0, 0, 0, 0)
+    };
+    let controller_step_closed_form = controller_case("controller_step_closed_form", crate::stance::StanceSolver::ClosedForm);
+    let controller_step_qp = controller_case("controller_step_qp", crate::stance::StanceSolver::Qp);
+    let controller_step_mpc = controller_case("controller_step_mpc", crate::stance::StanceSolver::Mpc);
     ControlBenchReport {
         options: *opts,
+        controller_step_closed_form,
+        controller_step_qp,
+        controller_step_mpc,
         closed_form_grf,
         grf_qp,
         grf_qp_friction_binding,
@@ -182,7 +208,7 @@ pub fn bench_control(opts: &BenchOptions) -> ControlBenchReport {
 
 impl ControlBenchReport {
     /// All cases in report order.
-    pub fn cases(&self) -> [&BenchCase; 9] {
+    pub fn cases(&self) -> [&BenchCase; 12] {
         [
             &self.closed_form_grf,
             &self.grf_qp,
@@ -193,6 +219,9 @@ impl ControlBenchReport {
             &self.mpc_trot_solve,
             &self.mpc_trot_solve_cold,
             &self.mpc_trot_build_solve,
+            &self.controller_step_closed_form,
+            &self.controller_step_qp,
+            &self.controller_step_mpc,
         ]
     }
 }

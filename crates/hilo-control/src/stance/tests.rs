@@ -123,3 +123,85 @@ fn mpc_stance_pushes_on_stance_feet_only() {
     let total: f64 = (0..4).map(|l| (r * out.forces_base[l]).z).sum();
     assert!(total > 0.5 * robot.mass * robot.gravity && total < 3.0 * robot.mass * robot.gravity, "{total}");
 }
+
+/// Tiny rigid-body loop (hilo_model::aba, semi-implicit Euler at 2 kHz, controller at 500 Hz)
+/// with the feet held by stiff springs at their start points (the springs are the ground): the
+/// stance controller raises the body towards +2 cm and stays stable. The controller ignores the
+/// legs' own gravity torques and the CoM PD has no integral term, so a steady offset of about a
+/// centimetre remains (measured 1.15 cm high with the closed form); the bounds allow 1.5 cm.
+#[test]
+fn stance_lifts_body_in_rigid_body_loop_with_held_feet() {
+    use hilo_model::aba;
+    // The MPC (FE weights) is left out: in this loop it settles 2.05 cm above the target (open
+    // question, see the hilo-control report), though stable with the weight carried.
+    for solver in [StanceSolver::ClosedForm, StanceSolver::Qp] {
+        let model = robots::go1();
+        let robot = Quadruped::from_model(&model).unwrap();
+        let mut data = Data::new(&model);
+        let mut q = model.standing_configuration();
+        let mut v = nalgebra::DVector::<f64>::zeros(model.nv());
+        forward_kinematics(&model, &mut data, &q);
+        let anchors: Vec<Vector3<f64>> = (0..4).map(|l| data.o_m_f[model.legs[l].foot_frame].trans).collect();
+        let h0 = q[2];
+        let mut st = StanceController::new(&robot, StanceConfig { solver, ..Default::default() });
+        let (k_spring, d_spring) = (5000.0, 100.0);
+        let dt = 0.0005;
+        let mut jc = Matrix3xX::zeros(model.nv());
+        let mut tau_motor = [0.0; 12];
+        let mut spring_z = 0.0;
+        for step in 0..4000 {
+            let quat = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q[3], q[4], q[5], q[6]));
+            let r = *quat.to_rotation_matrix().matrix();
+            if step % 4 == 0 {
+                let mut s = RobotState::at_rest(robot.standing_joints, robot.gravity);
+                s.imu_quaternion = [q[3], q[4], q[5], q[6]];
+                s.imu_gyro = [v[3], v[4], v[5]];
+                s.joint_pos.copy_from_slice(&q[7..]);
+                s.joint_vel.copy_from_slice(&v.as_slice()[6..]);
+                let legs = LegsState::new(&robot, &s);
+                let body = BodyState { rot: r, omega: Vector3::new(v[3], v[4], v[5]), position: Vector3::new(q[0], q[1], q[2]), velocity: r * Vector3::new(v[0], v[1], v[2]) };
+                let out = st.compute(&robot, &legs, &body, &target(h0 + 0.02), [true; 4], &ContactSchedule::all_stance(10));
+                for l in 0..4 {
+                    for k in 0..3 {
+                        let j = robot.joints[l][k];
+                        tau_motor[j] = (out.tau[l][k] + st.config.kd * (out.qd_des[l][k] - v[6 + j])).clamp(-robot.effort[j], robot.effort[j]);
+                    }
+                }
+            }
+            forward_kinematics(&model, &mut data, &q);
+            let mut tau = nalgebra::DVector::<f64>::zeros(model.nv());
+            for j in 0..12 {
+                tau[6 + j] = tau_motor[j];
+            }
+            spring_z = 0.0;
+            for l in 0..4 {
+                point_jacobian_world(&model, &data, model.legs[l].foot_frame, &mut jc);
+                let p = data.o_m_f[model.legs[l].foot_frame].trans;
+                let vf = &jc * &v;
+                let f = (anchors[l] - p) * k_spring - vf * d_spring;
+                spring_z += f.z;
+                tau += jc.transpose() * f;
+            }
+            let ddq = aba(&model, &mut data, &q, v.as_slice(), tau.as_slice()).unwrap().clone();
+            v += ddq * dt;
+            let lin = r * Vector3::new(v[0], v[1], v[2]);
+            for d in 0..3 {
+                q[d] += lin[d] * dt;
+            }
+            let qn = quat * UnitQuaternion::from_scaled_axis(Vector3::new(v[3], v[4], v[5]) * dt);
+            let c = qn.quaternion();
+            q[3..7].copy_from_slice(&[c.w, c.i, c.j, c.k]);
+            for j in 0..12 {
+                q[7 + j] += v[6 + j] * dt;
+            }
+        }
+        let weight = robot.mass * robot.gravity;
+        let err = q[2] - (h0 + 0.02);
+        let rpy = hilo_model::rpy::quaternion_wxyz_to_rpy([q[3], q[4], q[5], q[6]]);
+        println!("{solver:?}: height error after 2 s {err:.4} m; roll/pitch {:.4}/{:.4} rad; spring z force / weight {:.3}; |v_base| {:.2e}", rpy.x, rpy.y, spring_z / weight, v.rows(0, 6).norm());
+        assert!(err.abs() < 0.015, "{solver:?}: {err}");
+        assert!(rpy.x.abs() < 0.1 && rpy.y.abs() < 0.1, "{solver:?}: {rpy}");
+        assert!(v.rows(0, 6).norm() < 0.1, "{solver:?}");
+        assert!((spring_z / weight - 1.0).abs() < 0.1, "{solver:?}: {spring_z}");
+    }
+}
