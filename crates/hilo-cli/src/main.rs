@@ -11,7 +11,7 @@ use clap::{Parser, Subcommand};
     name = "hilo",
     version,
     about,
-    after_help = "Examples:\n  hilo list\n  hilo demo --robot go1\n  hilo export urdf --robot go1 -o go1.urdf\n  hilo bench dynamics --robot go1 --json\n  hilo bench control --json\n  hilo bench learn --json"
+    after_help = "Examples:\n  hilo list\n  hilo demo --robot go1\n  hilo train pendulum --out runs/pendulum\n  hilo plot runs/pendulum\n  hilo export urdf --robot go1 -o go1.urdf\n  hilo bench dynamics --robot go1 --json\n  hilo bench control --json\n  hilo bench learn --json"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -29,6 +29,12 @@ enum Command {
     /// Write a built-in robot as URDF or MJCF.
     #[command(after_help = "Examples:\n  hilo export urdf --robot go1 -o go1.urdf\n  hilo export mjcf --robot a1 -o a1.xml")]
     Export(cmd::export::ExportArgs),
+    /// Train a policy (writes metrics.jsonl, checkpoints and plots).
+    #[command(after_help = "Example:\n  hilo train pendulum --iterations 100 --out runs/pendulum")]
+    Train(cmd::train::TrainArgs),
+    /// Learning curves of a run as PNG (DIR/plots/*.png).
+    #[command(after_help = "Example:\n  hilo plot runs/pendulum")]
+    Plot(cmd::plot::PlotArgs),
     /// Benchmarks (release build recommended: cargo run --release -p hilo-cli -- bench ...).
     #[command(after_help = "Example:\n  hilo bench dynamics --robot go1 --json\n  hilo bench control --json\n  hilo bench learn --json")]
     Bench(cmd::bench::BenchArgs),
@@ -41,6 +47,8 @@ fn main() {
         Command::Demo(a) => cmd::demo::run(&a),
         Command::Export(a) => cmd::export::run(&a),
         Command::Bench(a) => cmd::bench::run(&a),
+        Command::Train(a) => cmd::train::run(&a),
+        Command::Plot(a) => cmd::plot::run(&a),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

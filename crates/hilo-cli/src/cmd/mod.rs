@@ -4,6 +4,8 @@ pub mod bench;
 pub mod demo;
 pub mod export;
 pub mod list;
+pub mod plot;
+pub mod train;
 
 use anyhow::{Context, Result};
 use hilo_model::{robots, Model};
