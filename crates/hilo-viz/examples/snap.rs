@@ -16,4 +16,9 @@ fn main() {
     draw_robot(&mut scene, &model, &data, &[false, true, true, true], &RobotStyle::default());
     std::fs::create_dir_all("/tmp/vizcheck").unwrap();
     scene.canvas.save_png(std::path::Path::new("/tmp/vizcheck/go1.png")).unwrap();
+    let stairs = |x: f64, _y: f64| if x > 0.3 { ((x - 0.3) / 0.3).floor() * 0.1 + 0.1 } else { 0.0 };
+    let mut scene = Scene::new(640, 360, Camera::orbit(base, 1.6, -1.9, 0.35));
+    scene.draw_height_tiles(&base, 3.0, 0.1, -0.5, &stairs);
+    draw_robot(&mut scene, &model, &data, &[false, true, true, true], &RobotStyle::default());
+    scene.canvas.save_png(std::path::Path::new("/tmp/vizcheck/stairs.png")).unwrap();
 }

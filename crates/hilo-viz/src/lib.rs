@@ -9,6 +9,7 @@
 //!   arrows); [`robot`] draws a [`hilo_model::Model`] at a configuration.
 //! - [`gif_out`]: quantises frames to a fixed palette and writes an animated GIF.
 
+pub mod animation;
 pub mod canvas;
 pub mod error;
 pub mod gait_diagram;

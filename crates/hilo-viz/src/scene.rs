@@ -161,6 +161,40 @@ impl Scene {
         }
     }
 
+    /// Terrain as flat checkerboard tiles of `tile` m whose height is `height(x, y)` at the tile
+    /// centre, with vertical faces where neighbours differ (stairs, stones and gaps read well).
+    /// Heights below `floor` (m) are drawn as dark pits at `floor`.
+    pub fn draw_height_tiles(&mut self, center: &Vec3, extent: f64, tile: f64, floor: f64, height: &dyn Fn(f64, f64) -> f64) {
+        let n = (extent / tile).ceil() as i64;
+        let (cx, cy) = ((center.x / tile).floor() as i64, (center.y / tile).floor() as i64);
+        let h = |i: i64, j: i64| {
+            let z = height((i as f64 + 0.5) * tile, (j as f64 + 0.5) * tile);
+            if z.is_finite() { z.max(floor) } else { floor }
+        };
+        for i in cx - n..cx + n {
+            for j in cy - n..cy + n {
+                let z = h(i, j);
+                let (x0, y0) = (i as f64 * tile, j as f64 * tile);
+                let base = if (i + j).rem_euclid(2) == 0 { Rgb(200, 200, 195) } else { Rgb(170, 170, 165) };
+                let col = if z <= floor + 1e-9 && floor < -0.05 { Rgb(70, 60, 55) } else { base };
+                let p = [Vec3::new(x0, y0, z), Vec3::new(x0 + tile, y0, z), Vec3::new(x0 + tile, y0 + tile, z), Vec3::new(x0, y0 + tile, z)];
+                self.triangle(&p[0], &p[1], &p[2], col);
+                self.triangle(&p[0], &p[2], &p[3], col);
+                // side faces towards lower neighbours in +x and +y (and −x, −y)
+                for (di, dj, a, b) in [(1, 0, 1, 2), (-1, 0, 3, 0), (0, 1, 2, 3), (0, -1, 0, 1)] {
+                    let zn = h(i + di, j + dj);
+                    if zn < z - 1e-6 {
+                        let (pa, pb) = (p[a], p[b]);
+                        let (qa, qb) = (Vec3::new(pa.x, pa.y, zn), Vec3::new(pb.x, pb.y, zn));
+                        let side = Rgb(140, 135, 125);
+                        self.triangle(&pa, &pb, &qb, side);
+                        self.triangle(&pa, &qb, &qa, side);
+                    }
+                }
+            }
+        }
+    }
+
     /// An arrow from `from` to `to` (shaft capsule and a fat tip).
     pub fn draw_arrow(&mut self, from: &Vec3, to: &Vec3, radius: f64, color: Rgb) {
         let d = to - from;

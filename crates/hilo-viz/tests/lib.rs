@@ -138,3 +138,24 @@ fn gait_diagram_draws_stance_bars() {
     let bad = GaitDiagram { title: "x".into(), legs: vec!["FR".into()], dt: 0.01, contacts: vec![vec![true, false]] };
     assert!(bad.render().is_err());
 }
+
+#[test]
+fn robot_gif_streams_frames_over_stairs() {
+    use hilo_viz::animation::{Ground, RobotGif};
+    let model = robots::go1();
+    let path = tmp("walk.gif");
+    let mut g = RobotGif::create(&path, &model, 160, 90, 30.0).unwrap();
+    let stairs = |x: f64, _y: f64| if x > 0.5 { ((x - 0.5) / 0.3).floor() * 0.1 + 0.1 } else { 0.0 };
+    let ground = Ground::Heights { height: &stairs, floor: -0.5, tile: 0.1 };
+    let mut q = model.standing_configuration();
+    for k in 0..5 {
+        q[0] = 0.05 * k as f64;
+        g.push(&q, &[k % 2 == 0, true, true, k % 2 == 1], Some(Vec3::new(0.5, 0.0, 0.0)), &ground).unwrap();
+    }
+    let mut bad = q.clone();
+    bad[0] = f64::NAN;
+    assert!(g.push(&bad, &[true; 4], None, &Ground::Flat).is_err());
+    assert_eq!(g.finish().unwrap(), 5);
+    let dec = gif::DecodeOptions::new().read_info(std::fs::File::open(&path).unwrap()).unwrap();
+    assert_eq!((dec.width(), dec.height()), (160, 90));
+}
