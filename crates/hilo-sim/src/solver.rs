@@ -166,20 +166,11 @@ pub(crate) fn solve(model: &Model, data: &Data, cfg: &SimConfig, chains: &[Vec<u
             // tangential 2 × 2 solve after the normal update, projected onto the disk
             let ut1 = u.y + a[(1, 0)] * dn;
             let ut2 = u.z + a[(2, 0)] * dn;
+            // minimise ½ xᵀ A_tt x + bᵀ x over the friction disk, b = u_t − A_tt λ_t
             let (a11, a12, a22) = (a[(1, 1)], a[(1, 2)], a[(2, 2)]);
-            let det = a11 * a22 - a12 * a12;
-            let (mut lt1, mut lt2) = if det > 1e-300 {
-                (old.y - (a22 * ut1 - a12 * ut2) / det, old.z - (-a12 * ut1 + a11 * ut2) / det)
-            } else {
-                (old.y, old.z)
-            };
-            let t = (lt1 * lt1 + lt2 * lt2).sqrt();
-            let lim = c.mu * ln;
-            if t > lim {
-                let s = if t > 0.0 { lim / t } else { 0.0 };
-                lt1 *= s;
-                lt2 *= s;
-            }
+            let b1 = ut1 - a11 * old.y - a12 * old.z;
+            let b2 = ut2 - a12 * old.y - a22 * old.z;
+            let (lt1, lt2) = disk_qp(a11, a12, a22, b1, b2, c.mu * ln);
             let delta = Vec3::new(dn, lt1 - old.y, lt2 - old.z);
             c.impulse = Vec3::new(ln, lt1, lt2);
             for r in 0..3 {
@@ -223,4 +214,48 @@ pub(crate) fn solve(model: &Model, data: &Data, cfg: &SimConfig, chains: &[Vec<u
         ws.warm[c.point] = c.impulse;
     }
     sweeps
+}
+
+/// Minimiser of `½ xᵀ A x + bᵀ x` over the disk `|x| ≤ r` for SPD 2 × 2 `A = [a11 a12; a12 a22]`
+/// (the exact per-contact friction update in the Delassus metric, i.e. maximal dissipation;
+/// a Euclidean projection would waste friction on spurious sideways forces). On the boundary
+/// `x = −(A + γI)⁻¹ b` with `γ ≥ 0` from Newton's method on `1/|x(γ)| = 1/r` (Moré–Sorensen).
+#[inline]
+fn disk_qp(a11: f64, a12: f64, a22: f64, b1: f64, b2: f64, r: f64) -> (f64, f64) {
+    if r <= 0.0 {
+        return (0.0, 0.0);
+    }
+    let solve = |g: f64| {
+        let (p, q, s) = (a11 + g, a12, a22 + g);
+        let det = p * s - q * q;
+        if det <= 1e-300 {
+            return None;
+        }
+        Some(((-s * b1 + q * b2) / det, (q * b1 - p * b2) / det, p, q, s, det))
+    };
+    let Some((x1, x2, ..)) = solve(0.0) else { return (0.0, 0.0) };
+    if x1 * x1 + x2 * x2 <= r * r {
+        return (x1, x2);
+    }
+    let mut g = 0.0;
+    let (mut y1, mut y2) = (x1, x2);
+    for _ in 0..20 {
+        let Some((z1, z2, p, q, s, det)) = solve(g) else { break };
+        (y1, y2) = (z1, z2);
+        let n = (z1 * z1 + z2 * z2).sqrt();
+        if (n - r).abs() <= 1e-12 * r {
+            break;
+        }
+        // w = (A + γI)⁻¹ x; dφ/dγ of φ = 1/r − 1/|x| is −xᵀw / |x|³
+        let w1 = (s * z1 - q * z2) / det;
+        let w2 = (-q * z1 + p * z2) / det;
+        let xw = z1 * w1 + z2 * w2;
+        if !(xw > 0.0) {
+            break;
+        }
+        g = (g + (n / r - 1.0) * n * n / xw).max(0.0);
+    }
+    // guard: land exactly on the disk
+    let n = (y1 * y1 + y2 * y2).sqrt();
+    if n > r { (y1 * r / n, y2 * r / n) } else { (y1, y2) }
 }

@@ -96,8 +96,16 @@ impl World {
         crate::contact::detect(model, data, &self.terrain, &self.point_offsets, self.config.contact_margin, mu, &mut ws.contacts);
         let iters = crate::solver::solve(model, data, &self.config, &self.chains, q, ws);
 
-        // integrate: q⁺ = q ⊕ v⁺ dt
+        // integrate: q⁺ = q ⊕ v⁺ dt. The base linear velocity is advanced in world-aligned axes
+        // (u = v⁺ + dt ω × v is R_nᵀ times the Euler-updated world velocity; d/dt(R v_b) =
+        // R (v̇_b + ω × v_b)), then expressed in the new base frame, so free flight keeps its
+        // world velocity exactly instead of being rotated by an explicit ω × v term.
+        let w_old = Vec3::new(v[3], v[4], v[5]);
+        let u = Vec3::new(ws.v_new[0], ws.v_new[1], ws.v_new[2]) + w_old.cross(&Vec3::new(v[0], v[1], v[2])) * dt;
+        ws.v_new[..3].copy_from_slice(u.as_slice());
         integrate(model, q, &ws.v_new, dt, &mut ws.q_new);
+        let u_new = base_rotation(&ws.q_new).transpose() * (base_rotation(q) * u);
+        ws.v_new[..3].copy_from_slice(u_new.as_slice());
 
         // applied motor torques (implicit terms at v⁺)
         for j in 0..nj {

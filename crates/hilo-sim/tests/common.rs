@@ -43,3 +43,48 @@ pub fn planar_speed(w: &World) -> f64 {
     let v = w.sensors().base_linear_velocity_world;
     Vec3::new(v.x, v.y, 0.0).norm()
 }
+
+/// Go1 with no damping, no dry friction, and (optionally) zero gravity: a conservative system.
+pub fn conservative_go1(gravity: bool) -> Model {
+    let mut m = hilo_model::robots::go1();
+    for j in m.joints.iter_mut() {
+        j.damping = 0.0;
+        j.friction = 0.0;
+    }
+    if !gravity {
+        m.gravity = Vec3::zeros();
+    }
+    m
+}
+
+/// Config without contacts nearby and without joint limits.
+pub fn free_config(dt: f64) -> SimConfig {
+    SimConfig { dt, joint_limits: false, max_kinetic_energy: 1e9, ..Default::default() }
+}
+
+/// Far-away ground.
+pub fn no_ground() -> Terrain {
+    Terrain::Flat { height: -1e4 }
+}
+
+/// A single rigid box (the floating base only), `size` full sides (m), `mass` (kg).
+pub fn box_model(size: Vec3, mass: f64) -> Model {
+    use hilo_model::spatial::{Inertia, Mat3, Se3};
+    use hilo_model::{Body, Collision, CollisionKind, Frame, FrameKind, Shape};
+    let i = Mat3::from_diagonal(&Vec3::new(
+        mass * (size.y * size.y + size.z * size.z) / 12.0,
+        mass * (size.x * size.x + size.z * size.z) / 12.0,
+        mass * (size.x * size.x + size.y * size.y) / 12.0,
+    ));
+    Model {
+        name: "box".into(),
+        bodies: vec![Body { name: "box".into(), parent: 0, placement: Se3::identity(), inertia: Inertia { mass, com: Vec3::zeros(), inertia: i } }],
+        joints: vec![],
+        frames: vec![Frame { name: "box".into(), body: 0, placement: Se3::identity(), kind: FrameKind::Body }],
+        collisions: vec![Collision { name: "box".into(), body: 0, placement: Se3::identity(), shape: Shape::Box { size }, kind: CollisionKind::Other }],
+        legs: vec![],
+        gravity: Vec3::new(0.0, 0.0, -9.81),
+        default_joint_pos: vec![],
+        standing_height: size.z / 2.0,
+    }
+}

@@ -1,4 +1,6 @@
 //! Integration tests of hilo-sim (one binary).
 mod alloc_counter;
 mod common;
+mod contact;
+mod dynamics;
 mod stand;
