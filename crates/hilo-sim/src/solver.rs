@@ -8,6 +8,7 @@
 
 use crate::config::SimConfig;
 use crate::contact::point_jacobian_column;
+use crate::linalg::{axpy, dot};
 use crate::world::Workspace;
 use hilo_model::spatial::{Mat3, Vec3};
 use hilo_model::{Data, Model};
@@ -39,9 +40,7 @@ pub(crate) fn solve(model: &Model, data: &Data, cfg: &SimConfig, chains: &[Vec<u
                 let jv = jr[r * nv + d];
                 let mcol = &minv[d * nv..(d + 1) * nv];
                 let wcol = &mut wr[r * nv..(r + 1) * nv];
-                for k in 0..nv {
-                    wcol[k] += mcol[k] * jv;
-                }
+                axpy(jv, mcol, wcol);
             }
         }
         let mut a = Mat3::zeros();
@@ -92,9 +91,7 @@ pub(crate) fn solve(model: &Model, data: &Data, cfg: &SimConfig, chains: &[Vec<u
         let wr = &ws.w[3 * i * nv..3 * (i + 1) * nv];
         for r in 0..3 {
             if l[r] != 0.0 {
-                for k in 0..nv {
-                    v[k] += wr[r * nv + k] * l[r];
-                }
+                axpy(l[r], &wr[r * nv..(r + 1) * nv], v);
             }
         }
     }
@@ -107,9 +104,7 @@ pub(crate) fn solve(model: &Model, data: &Data, cfg: &SimConfig, chains: &[Vec<u
         let tot = lf + ll;
         if tot != 0.0 {
             let mcol = &minv[d * nv..(d + 1) * nv];
-            for k in 0..nv {
-                v[k] += mcol[k] * tot;
-            }
+            axpy(tot, mcol, v);
         }
     }
 
@@ -135,9 +130,7 @@ pub(crate) fn solve(model: &Model, data: &Data, cfg: &SimConfig, chains: &[Vec<u
             if delta != 0.0 {
                 ws.limit_impulse[j] = new;
                 let mcol = &minv[d * nv..(d + 1) * nv];
-                for k in 0..nv {
-                    v[k] += mcol[k] * sgn * delta;
-                }
+                axpy(sgn * delta, mcol, v);
                 max_change = max_change.max(delta.abs());
             }
         }
@@ -149,11 +142,7 @@ pub(crate) fn solve(model: &Model, data: &Data, cfg: &SimConfig, chains: &[Vec<u
             let mut u = Vec3::zeros();
             for r in 0..3 {
                 let row = &jr[r * nv..(r + 1) * nv];
-                let mut s = 0.0;
-                for k in 0..nv {
-                    s += row[k] * v[k];
-                }
-                u[r] = s;
+                u[r] = dot(row, v);
             }
             let target = if c.distance >= 0.0 {
                 -c.distance / dt
@@ -176,9 +165,7 @@ pub(crate) fn solve(model: &Model, data: &Data, cfg: &SimConfig, chains: &[Vec<u
             for r in 0..3 {
                 if delta[r] != 0.0 {
                     let wcol = &wr[r * nv..(r + 1) * nv];
-                    for k in 0..nv {
-                        v[k] += wcol[k] * delta[r];
-                    }
+                    axpy(delta[r], wcol, v);
                 }
             }
             max_change = max_change.max(delta.amax());
@@ -197,9 +184,7 @@ pub(crate) fn solve(model: &Model, data: &Data, cfg: &SimConfig, chains: &[Vec<u
             if delta != 0.0 {
                 ws.friction_impulse[j] = new;
                 let mcol = &minv[d * nv..(d + 1) * nv];
-                for k in 0..nv {
-                    v[k] += mcol[k] * delta;
-                }
+                axpy(delta, mcol, v);
                 max_change = max_change.max(delta.abs());
             }
         }

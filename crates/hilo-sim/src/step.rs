@@ -8,7 +8,7 @@
 //! frictionloss as a box-constrained row).
 
 use crate::error::SimError;
-use crate::linalg::{cholesky, cholesky_inverse, mat_vec};
+use crate::linalg::{cholesky, cholesky_inverse, mat_vec, quad_form};
 use crate::sensors::gaussian;
 use crate::world::World;
 use hilo_model::config::{base_rotation, integrate};
@@ -119,15 +119,7 @@ impl World {
         }
 
         // kinetic energy at v⁺ with M(q), deepest penetration
-        let m = data.mass_matrix.as_slice();
-        let mut ke = 0.0;
-        for c in 0..nv {
-            let mut s = 0.0;
-            for r in 0..nv {
-                s += m[r + c * nv] * ws.v_new[r];
-            }
-            ke += 0.5 * s * ws.v_new[c];
-        }
+        let ke = quad_form(data.mass_matrix.as_slice(), nv, &ws.v_new);
         let mut pen = (0.0, 0);
         for c in &ws.contacts {
             if -c.distance > pen.0 {
