@@ -3,4 +3,6 @@ mod alloc_counter;
 mod common;
 mod contact;
 mod dynamics;
+mod motor;
+mod safety;
 mod stand;
