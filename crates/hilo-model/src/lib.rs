@@ -48,3 +48,6 @@ pub use error::{IkError, ModelError};
 pub use leg_ik::LegGeometry;
 pub use model::{Body, Collision, CollisionKind, Frame, FrameKind, Joint, Leg, Model, Motor, Shape, TorqueSpeedCurve, BASE};
 pub use spatial::{Force, Inertia, Motion, Se3};
+
+#[cfg(test)]
+pub(crate) use algo::kinematics::joint_rotation as kinematics_joint_rotation_for_tests;

@@ -16,6 +16,13 @@ pub fn skew(a: &Vec3) -> Mat3 {
     Mat3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
 }
 
+/// Exact test for the identity matrix (cheaper than `==`, which iterates generically).
+#[inline]
+pub fn is_identity(r: &Mat3) -> bool {
+    let s = r.as_slice();
+    s[0] == 1.0 && s[4] == 1.0 && s[8] == 1.0 && s[1] == 0.0 && s[2] == 0.0 && s[3] == 0.0 && s[5] == 0.0 && s[6] == 0.0 && s[7] == 0.0
+}
+
 /// `r · m · rᵀ` for a symmetric `m` (rotating an inertia tensor), computing the six distinct
 /// entries only.
 #[inline]

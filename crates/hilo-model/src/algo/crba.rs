@@ -1,10 +1,11 @@
 //! Composite rigid-body algorithm: the joint-space mass matrix `M(q)`.
 
 use crate::algo::kinematics::joint_placement;
+use crate::algo::principal::{rot_kind, rot_sym, rot_vec, RotKind};
 use crate::config::base_placement;
 use crate::data::Data;
 use crate::model::{Model, BASE};
-use crate::spatial::{rotate_symmetric, skew, Inertia, Mat3, Se3, Vec3};
+use crate::spatial::{skew, Inertia, Mat3, Se3, Vec3};
 use nalgebra::DMatrix;
 
 /// A rigid inertia in "origin form" (mass, first moment `h = m·c`, rotational inertia about the
@@ -23,9 +24,9 @@ impl OriginInertia {
 
     /// The same inertia expressed in the parent frame of `li`.
     #[inline]
-    fn in_parent(&self, li: &Se3) -> Self {
-        let hr = li.rot * self.h;
-        let ir = rotate_symmetric(&li.rot, &self.io);
+    fn in_parent(&self, li: &Se3, kind: RotKind) -> Self {
+        let hr = rot_vec(kind, &li.rot, &self.h);
+        let ir = rot_sym(kind, &li.rot, &self.io);
         let t = &li.trans;
         // shift of origin: −[t]×[hr]× − [hr]×[t]× − m[t]×[t]×, with [a]×[b]× = b aᵀ − (a·b) I
         let cross = hr * t.transpose() + t * hr.transpose();
@@ -57,7 +58,7 @@ pub fn crba<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> &'a DMatrix<f64
         }
     }
     for i in (1..nb).rev() {
-        let child = data.ycrb[i].in_parent(&data.li_m_i[i]);
+        let child = data.ycrb[i].in_parent(&data.li_m_i[i], rot_kind(model, i));
         data.ycrb[model.bodies[i].parent].add_assign(&child);
     }
     let nv = model.nv();
@@ -74,8 +75,9 @@ pub fn crba<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> &'a DMatrix<f64
         let mut k = i;
         loop {
             let li = &data.li_m_i[k];
-            f_lin = li.rot * f_lin;
-            f_ang = li.rot * f_ang + li.trans.cross(&f_lin);
+            let kind = rot_kind(model, k);
+            f_lin = rot_vec(kind, &li.rot, &f_lin);
+            f_ang = rot_vec(kind, &li.rot, &f_ang) + li.trans.cross(&f_lin);
             k = model.bodies[k].parent;
             if k == BASE {
                 let col = &mut m[j * nv..j * nv + 6];

@@ -3,7 +3,7 @@
 use crate::config::base_placement;
 use crate::data::Data;
 use crate::model::{Model, BASE};
-use crate::spatial::{Mat3, Motion, Se3, Vec3};
+use crate::spatial::{is_identity, Mat3, Motion, Se3, Vec3};
 
 /// Rotation about a unit axis by `angle` (Rodrigues), written out to avoid temporaries.
 #[inline]
@@ -30,7 +30,7 @@ pub(crate) fn joint_placement(model: &Model, i: usize, qj: f64) -> Se3 {
     let b = &model.bodies[i];
     let r = joint_rotation(&model.joints[i - 1].axis, qj);
     // most URDF joints do not rotate their frame; skipping the product saves ~10 % of ABA
-    let rot = if b.placement.rot == Mat3::identity() { r } else { b.placement.rot * r };
+    let rot = if is_identity(&b.placement.rot) { r } else { b.placement.rot * r };
     Se3 { rot, trans: b.placement.trans }
 }
 

@@ -5,4 +5,5 @@ pub mod centroidal;
 pub mod crba;
 pub mod jacobian;
 pub mod kinematics;
+pub(crate) mod principal;
 pub mod rnea;
