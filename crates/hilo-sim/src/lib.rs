@@ -16,6 +16,8 @@
 //! [`BatchSim`] steps many worlds in parallel with rayon into one contiguous observation buffer.
 //! No step allocates.
 
+#![allow(clippy::neg_cmp_op_on_partial_ord, reason = "`!(x > 0.0)` deliberately rejects NaN too")]
+
 pub mod batch;
 pub mod bench;
 pub mod config;

@@ -169,10 +169,8 @@ impl World {
         s.imu.linear_acceleration = r.transpose() * (acc - self.model.gravity);
         s.imu.angular_velocity = s.base_angular_velocity;
         s.imu.quaternion = s.base_quaternion;
-        for j in 0..nj {
-            s.joint_pos[j] = q[7 + j];
-            s.joint_vel[j] = v[6 + j];
-        }
+        s.joint_pos.copy_from_slice(&q[7..7 + nj]);
+        s.joint_vel.copy_from_slice(&v[6..6 + nj]);
         s.foot_force.iter_mut().for_each(|f| *f = Vec3::zeros());
         for c in &self.ws.contacts {
             if let Some(leg) = self.collision_leg[c.collision] {

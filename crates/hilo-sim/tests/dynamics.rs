@@ -1,7 +1,6 @@
 //! Contact-free dynamics against analytic solutions and conservation laws.
 use crate::common::*;
 use hilo_model::config::SplitMix64;
-use hilo_model::spatial::Vec3;
 use hilo_model::{centroidal, Data};
 use hilo_sim::World;
 

@@ -1,8 +1,11 @@
 //! Integration tests of hilo-sim (one binary).
 mod alloc_counter;
+mod batch;
 mod common;
 mod contact;
 mod dynamics;
 mod motor;
 mod safety;
+mod sensors;
 mod stand;
+mod terrain;

@@ -1,0 +1,48 @@
+//! Sensors: IMU at rest, foot forces, noise statistics, config TOML.
+use crate::common::*;
+use hilo_sim::{SensorNoise, SimConfig, SimError};
+
+#[test]
+fn standing_sensors_read_gravity_and_weight() {
+    let mut w = go1_standing(SimConfig::default(), 100.0, 2.0);
+    w.step_n(2000).unwrap();
+    let s = w.sensors();
+    let mg = w.model().total_mass() * 9.81;
+    // specific force at rest: −g in base axes (the base is slightly pitched under PD)
+    let r = hilo_model::config::base_rotation(w.q());
+    let expect = r.transpose() * hilo_model::spatial::Vec3::new(0.0, 0.0, 9.81);
+    assert!((s.imu.linear_acceleration - expect).norm() < 1e-6);
+    assert!(s.imu.angular_velocity.norm() < 1e-6);
+    let total: hilo_model::spatial::Vec3 = s.foot_force.iter().sum();
+    assert!((total.z - mg).abs() < 1e-3 * mg && total.xy().norm() < 1e-3 * mg);
+    assert!(s.foot_contact.iter().all(|&c| c));
+    assert_eq!(s.num_contacts, 4);
+}
+
+#[test]
+fn noise_has_the_configured_spread() {
+    let mut w = go1_standing(SimConfig::default(), 100.0, 2.0);
+    w.step_n(500).unwrap();
+    w.set_sensor_noise(SensorNoise { gyro: 0.01, joint_pos: 0.002, ..Default::default() });
+    w.seed(5);
+    let (mut s2, mut j2, n) = (0.0, 0.0, 2000);
+    for _ in 0..n {
+        w.step().unwrap();
+        let s = w.sensors();
+        s2 += (s.imu.angular_velocity - s.base_angular_velocity).norm_squared() / 3.0;
+        j2 += (s.joint_pos_measured[4] - s.joint_pos[4]).powi(2);
+    }
+    let (gyro, jp) = ((s2 / n as f64).sqrt(), (j2 / n as f64).sqrt());
+    println!("noise: gyro std {gyro:.5} (0.01), joint std {jp:.6} (0.002)");
+    assert!((gyro - 0.01).abs() < 0.0005 && (jp - 0.002).abs() < 0.0002);
+}
+
+#[test]
+fn config_from_toml_with_defaults_and_validation() {
+    let c = SimConfig::from_toml("dt = 0.002\niterations = 50").unwrap();
+    assert_eq!(c.dt, 0.002);
+    assert_eq!(c.iterations, 50);
+    assert_eq!(c.erp, SimConfig::default().erp);
+    assert!(matches!(SimConfig::from_toml("dtt = 0.002"), Err(SimError::Toml(_))));
+    assert!(matches!(SimConfig::from_toml("dt = -1.0"), Err(SimError::Config { .. })));
+}
