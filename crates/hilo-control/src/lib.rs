@@ -10,6 +10,8 @@
 //! - [`estimator`]: base velocity/position estimation (CAJun cheap filter, MIT linear Kalman filter).
 //! - [`swing`]: swing-leg key points, Raibert landing, smooth interpolation, IK → joint PD.
 //! - [`stance`]: CoM PD → reference acceleration, GRF/MPC forces, τ = −Jᵀf, velocity feedback.
+//! - [`wbc`]: whole-body impulse control (MIT WBIC): task-priority KinWBC, prioritised
+//!   accelerations, relaxation QP over floating-base accelerations and contact forces.
 //! - [`controller`]: [`controller::LocomotionController`], gait + estimator + swing + stance per tick.
 //! - [`bench`](mod@bench): timing entry point used by `hilo bench control`.
 //!
@@ -29,6 +31,7 @@ pub mod params;
 pub mod qp;
 pub mod stance;
 pub mod swing;
+pub mod wbc;
 
 #[cfg(test)]
 pub(crate) mod testutil;

@@ -69,3 +69,28 @@ pub const GAIT_BOUND: GaitNumbers = (1.0, 0.6, [0.1 * PI, 0.1 * PI, -0.8 * PI, -
 pub const GAIT_FREQUENCY_RANGE: [f64; 2] = [0.001, 4.0];
 /// Limits of the swing ratio (FE policy range [0.01, 0.99], facts §3 convention A).
 pub const GAIT_SWING_RATIO_RANGE: [f64; 2] = [0.01, 0.99];
+
+// ---------------------------------------------------------------------------------------------
+// Whole-body impulse control, MIT WBIC (facts §2.4, MIT:.../Controllers/WBC/WBIC/*)
+
+/// Singular-value threshold of the KinWBC pseudo-inverses (facts §2.4 "SVD pinv threshold 1e-3").
+pub const WBC_KIN_PINV_THRESHOLD: f64 = 1e-3;
+/// Threshold of the dynamically consistent inverses (JA⁻¹Jᵀ)⁺ (facts §2.4 "threshold 1e-4").
+pub const WBC_DYN_PINV_THRESHOLD: f64 = 1e-4;
+/// Relaxation weight of the floating-base acceleration δ_fb (facts §2.4 "W_fb 0.1·I₆").
+pub const WBC_W_FB: f64 = 0.1;
+/// Relaxation weight of the contact forces δ_f (facts §2.4 "W_f I").
+pub const WBC_W_F: f64 = 1.0;
+/// Friction coefficient of the WBIC QP (facts §2.4 "μ 0.4").
+pub const WBC_MU: f64 = 0.4;
+/// Normal-force bounds of a contact, N (facts §2.4 "0 ≤ Fz ≤ 1500").
+pub const WBC_FZ_BOUNDS: [f64; 2] = [0.0, 1500.0];
+/// Task gains (kp 1/s², kd 1/s): body position, body orientation, swing foot (facts §2.4 "Task gains
+/// body 100/10, ori 100/10, foot 500/10").
+pub const WBC_GAINS_BODY: [f64; 2] = [100.0, 10.0];
+/// Orientation task gains (facts §2.4).
+pub const WBC_GAINS_ORI: [f64; 2] = [100.0, 10.0];
+/// Swing-foot task gains (facts §2.4).
+pub const WBC_GAINS_FOOT: [f64; 2] = [500.0, 10.0];
+/// Time step of the central difference that gives J̇q̇, s (a numerical choice, not a published value).
+pub const WBC_JDOT_EPS: f64 = 1e-6;
