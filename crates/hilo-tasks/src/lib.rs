@@ -1,0 +1,9 @@
+//! # hilo-tasks
+//!
+//! Where the simulator, the controllers and the learning library meet. Today: the bridge
+//! between hilo-sim's sensors/commands and hilo-control's [`hilo_control::io`] types
+//! ([`bridge`]), and controller-only runs with locomotion metrics ([`walk`]). The reference
+//! tasks of the thesis (gait transitions, CAJun jumping, ...) arrive as modules here.
+
+pub mod bridge;
+pub mod walk;

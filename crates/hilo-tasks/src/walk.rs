@@ -1,0 +1,304 @@
+//! Controller-only runs: a [`LocomotionController`] drives a robot in a [`World`] along a
+//! velocity command, and the run is measured the way locomotion papers do (speed tracking RMSE,
+//! falls, cost of transport).
+
+use crate::bridge::{robot_state, sim_command};
+use hilo_control::controller::{Command, ControllerConfig, LocomotionController};
+use hilo_control::gait::GaitPreset;
+use hilo_control::stance::StanceSolver;
+use hilo_model::spatial::Vec3;
+use hilo_model::rpy::quaternion_wxyz_to_rpy;
+use hilo_sim::{MotorCommand as SimCommand, SensorNoise, SimConfig, SimError, Terrain, World};
+use serde::Serialize;
+use thiserror::Error;
+
+/// Why a run could not be made or completed.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum WalkError {
+    /// Unknown robot or unsupported model.
+    #[error("{0}")]
+    Setup(String),
+    /// A configuration value out of range.
+    #[error("invalid walk config field {field}: {reason}")]
+    Invalid {
+        /// Field at fault.
+        field: &'static str,
+        /// Why.
+        reason: String,
+    },
+    /// The simulation diverged or rejected a command.
+    #[error("simulation failed at t = {time:.3} s: {source}")]
+    Sim {
+        /// Simulated time (s).
+        time: f64,
+        /// The simulator's error.
+        source: SimError,
+    },
+}
+
+/// A horizontal push on the base.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Push {
+    /// Start time (s).
+    pub time: f64,
+    /// Duration (s).
+    pub duration: f64,
+    /// Force on the base, world axes (N).
+    pub force: [f64; 3],
+}
+
+/// One controller run.
+#[derive(Debug, Clone, Serialize)]
+pub struct WalkConfig {
+    /// Built-in robot name.
+    pub robot: String,
+    /// Gait preset.
+    #[serde(skip)]
+    pub gait: GaitPreset,
+    /// Stance force solver.
+    #[serde(skip)]
+    pub solver: StanceSolver,
+    /// Commanded forward speed (m/s, yaw frame).
+    pub speed: f64,
+    /// Commanded lateral speed (m/s, yaw frame).
+    pub lateral: f64,
+    /// Commanded yaw rate (rad/s).
+    pub yaw_rate: f64,
+    /// Commanded base height (m); the robot's standing height − 0.02 m when `None`.
+    pub height: Option<f64>,
+    /// Time over which the command ramps from zero (s).
+    pub ramp: f64,
+    /// Run length (s).
+    pub seconds: f64,
+    /// Start of the measurement window (s); tracking before it is not scored.
+    pub settle: f64,
+    /// Physics step (s).
+    pub sim_dt: f64,
+    /// Controller period (s), a multiple of `sim_dt`.
+    pub control_dt: f64,
+    /// Terrain.
+    #[serde(skip)]
+    pub terrain: Terrain,
+    /// Sensor noise on (IMU, joints).
+    pub noise: bool,
+    /// Controller uses the simulator's true base position/velocity instead of its estimator.
+    pub use_truth: bool,
+    /// Optional push.
+    pub push: Option<Push>,
+    /// Seed of the sensor noise.
+    pub seed: u64,
+}
+
+impl Default for WalkConfig {
+    fn default() -> Self {
+        WalkConfig {
+            robot: "go1".into(),
+            gait: GaitPreset::SlowTrot,
+            solver: StanceSolver::Qp,
+            speed: 0.5,
+            lateral: 0.0,
+            yaw_rate: 0.0,
+            height: None,
+            ramp: 1.0,
+            seconds: 10.0,
+            settle: 2.0,
+            sim_dt: 0.001,
+            control_dt: 0.002,
+            terrain: Terrain::Flat { height: 0.0 },
+            noise: true,
+            use_truth: false,
+            push: None,
+            seed: 1,
+        }
+    }
+}
+
+/// What a run measured.
+#[derive(Debug, Clone, Serialize)]
+pub struct WalkReport {
+    /// Robot.
+    pub robot: String,
+    /// Gait name.
+    pub gait: String,
+    /// Stance solver name.
+    pub solver: String,
+    /// Commanded (forward, lateral) speed (m/s) and yaw rate (rad/s).
+    pub command: [f64; 3],
+    /// Simulated duration actually run (s).
+    pub duration: f64,
+    /// Whether the robot fell (base below 0.15 m above the terrain or tilted beyond 60°).
+    pub fell: bool,
+    /// Time of the fall (s).
+    pub fall_time: Option<f64>,
+    /// Mean forward speed in the measurement window (m/s, yaw frame).
+    pub mean_speed: f64,
+    /// RMS of (actual − commanded) planar velocity in the yaw frame over the window (m/s).
+    pub speed_rmse: f64,
+    /// RMS of (actual − commanded) yaw rate over the window (rad/s).
+    pub yaw_rate_rmse: f64,
+    /// Mean yaw rate over the window (rad/s).
+    pub mean_yaw_rate: f64,
+    /// Mechanical cost of transport over the window: ∫Σ max(τ·q̇, 0) dt / (m g d).
+    pub cost_of_transport: f64,
+    /// Horizontal distance travelled in the window (m).
+    pub distance: f64,
+    /// Wall-clock seconds of the run.
+    pub wall_seconds: f64,
+}
+
+/// One rendered-frame sample of a run.
+#[derive(Debug, Clone)]
+pub struct Frame {
+    /// Time (s).
+    pub time: f64,
+    /// Configuration (model convention).
+    pub q: Vec<f64>,
+    /// Foot contact flags (simulator truth).
+    pub contacts: [bool; 4],
+    /// Commanded velocity in the world (m/s).
+    pub command_world: Vec3,
+}
+
+/// A gait preset by name (walk, crawl, slow-trot, rapid-trot, fly-trot, pace, pronk, bound).
+pub fn gait_by_name(name: &str) -> Option<GaitPreset> {
+    let n = name.to_ascii_lowercase().replace('_', "-");
+    GaitPreset::ALL.into_iter().find(|g| gait_name(*g) == n)
+}
+
+/// The CLI name of a gait preset.
+pub fn gait_name(g: GaitPreset) -> &'static str {
+    match g {
+        GaitPreset::Walk => "walk",
+        GaitPreset::Crawl => "crawl",
+        GaitPreset::SlowTrot => "slow-trot",
+        GaitPreset::RapidTrot => "rapid-trot",
+        GaitPreset::FlyTrot => "fly-trot",
+        GaitPreset::Pace => "pace",
+        GaitPreset::Pronk => "pronk",
+        GaitPreset::Bound => "bound",
+    }
+}
+
+fn solver_name(s: StanceSolver) -> &'static str {
+    match s {
+        StanceSolver::ClosedForm => "closed-form",
+        StanceSolver::Qp => "qp",
+        StanceSolver::Mpc => "mpc",
+    }
+}
+
+/// Runs `cfg`; `on_frame` is called every `frame_dt` seconds of simulated time (e.g. 1/30 for a
+/// GIF; `None` for no frames).
+pub fn run_walk(cfg: &WalkConfig, frame_dt: Option<f64>, mut on_frame: impl FnMut(&Frame)) -> Result<WalkReport, WalkError> {
+    let bad = |field: &'static str, reason: String| Err(WalkError::Invalid { field, reason });
+    if !(cfg.sim_dt > 0.0 && cfg.sim_dt <= 0.005) {
+        return bad("sim_dt", format!("{} is outside (0, 0.005] s", cfg.sim_dt));
+    }
+    let substeps = (cfg.control_dt / cfg.sim_dt).round() as usize;
+    if substeps == 0 || ((substeps as f64) * cfg.sim_dt - cfg.control_dt).abs() > 1e-9 {
+        return bad("control_dt", format!("{} is not a positive multiple of sim_dt {}", cfg.control_dt, cfg.sim_dt));
+    }
+    if !(cfg.seconds > 0.0 && cfg.seconds <= 3600.0) {
+        return bad("seconds", format!("{} is outside (0, 3600]", cfg.seconds));
+    }
+    for (field, v) in [("speed", cfg.speed), ("lateral", cfg.lateral), ("yaw_rate", cfg.yaw_rate)] {
+        if !v.is_finite() || v.abs() > 5.0 {
+            return bad(field, format!("{v} is outside [-5, 5]"));
+        }
+    }
+    let model = hilo_model::robots::by_name(&cfg.robot).map_err(|e| WalkError::Setup(e.to_string()))?;
+    let mut ccfg = ControllerConfig { gait: cfg.gait.params(), use_truth: cfg.use_truth, ..ControllerConfig::default() };
+    ccfg.stance.solver = cfg.solver;
+    let mut ctrl = LocomotionController::new(&model, ccfg).map_err(|e| WalkError::Setup(e.to_string()))?;
+    let height = cfg.height.unwrap_or(model.standing_height - 0.02);
+    let sim_cfg = SimConfig { dt: cfg.sim_dt, ..SimConfig::default() };
+    let mut world = World::new(model.clone(), cfg.terrain.clone(), sim_cfg).map_err(|e| WalkError::Setup(e.to_string()))?;
+    world.seed(cfg.seed);
+    if cfg.noise {
+        world.set_sensor_noise(SensorNoise::default());
+    }
+    let ground0 = cfg.terrain.height(0.0, 0.0);
+    world.reset_standing(model.standing_height + ground0).map_err(|e| WalkError::Sim { time: 0.0, source: e })?;
+    let p0 = world.sensors().base_position;
+    ctrl.reset(nalgebra::Vector3::new(p0.x, p0.y, p0.z), nalgebra::Vector3::zeros());
+    let mass = model.total_mass();
+    let g = -model.gravity.z;
+    let nj = model.nj();
+    let mut sim_cmd = SimCommand::zeros(nj);
+    let steps = (cfg.seconds / cfg.control_dt).round() as usize;
+    let t0 = std::time::Instant::now();
+    let (mut n, mut se_v, mut se_w, mut sum_vx, mut sum_w, mut energy) = (0usize, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let mut start_xy: Option<(f64, f64)> = None;
+    let mut end_xy = (p0.x, p0.y);
+    let mut fall_time = None;
+    let mut next_frame = 0.0;
+    for k in 0..steps {
+        let t = k as f64 * cfg.control_dt;
+        let ramp = if cfg.ramp > 0.0 { (t / cfg.ramp).min(1.0) } else { 1.0 };
+        let (vx, vy, wz) = (cfg.speed * ramp, cfg.lateral * ramp, cfg.yaw_rate * ramp);
+        let sensors = world.sensors();
+        let yaw = quaternion_wxyz_to_rpy(sensors.base_quaternion).z;
+        if let Some(dt) = frame_dt {
+            if t + 1e-9 >= next_frame {
+                let (s, c) = yaw.sin_cos();
+                let cw = Vec3::new(c * vx - s * vy, s * vx + c * vy, 0.0);
+                let contacts = [0, 1, 2, 3].map(|l| sensors.foot_contact.get(l).copied().unwrap_or(false));
+                on_frame(&Frame { time: t, q: world.q().to_vec(), contacts, command_world: cw });
+                next_frame += dt;
+            }
+        }
+        let state = robot_state(sensors);
+        let cmd = ctrl.step(&state, &Command::walk(vx, vy, wz, height), cfg.control_dt);
+        sim_command(&cmd, &mut sim_cmd);
+        world.set_command(&sim_cmd).map_err(|e| WalkError::Sim { time: t, source: e })?;
+        let pushing = cfg.push.filter(|p| t >= p.time && t < p.time + p.duration);
+        let force = pushing.map(|p| Vec3::new(p.force[0], p.force[1], p.force[2])).unwrap_or_else(Vec3::zeros);
+        world.set_external_wrench(force, Vec3::zeros());
+        for _ in 0..substeps {
+            world.step().map_err(|e| WalkError::Sim { time: world.time(), source: e })?;
+            let s = world.sensors();
+            if t >= cfg.settle {
+                energy += s.joint_torque.iter().zip(&s.joint_vel).map(|(tau, qd)| (tau * qd).max(0.0)).sum::<f64>() * cfg.sim_dt;
+            }
+        }
+        let s = world.sensors();
+        let r = hilo_model::config::base_rotation(&world.q()[..7]);
+        let ground = cfg.terrain.height(s.base_position.x, s.base_position.y);
+        if s.base_position.z - ground < 0.15 || r[(2, 2)] < 0.5 {
+            fall_time = Some(world.time());
+            break;
+        }
+        if t >= cfg.settle {
+            let (sy, cy) = yaw.sin_cos();
+            let vw = s.base_linear_velocity_world;
+            let (fwd, lat) = (cy * vw.x + sy * vw.y, -sy * vw.x + cy * vw.y);
+            let w_world = r * s.base_angular_velocity;
+            se_v += (fwd - vx).powi(2) + (lat - vy).powi(2);
+            se_w += (w_world.z - wz).powi(2);
+            sum_vx += fwd;
+            sum_w += w_world.z;
+            n += 1;
+            start_xy.get_or_insert((s.base_position.x, s.base_position.y));
+            end_xy = (s.base_position.x, s.base_position.y);
+        }
+    }
+    let nf = n.max(1) as f64;
+    let distance = start_xy.map(|(x, y)| ((end_xy.0 - x).powi(2) + (end_xy.1 - y).powi(2)).sqrt()).unwrap_or(0.0);
+    Ok(WalkReport {
+        robot: model.name.clone(),
+        gait: gait_name(cfg.gait).into(),
+        solver: solver_name(cfg.solver).into(),
+        command: [cfg.speed, cfg.lateral, cfg.yaw_rate],
+        duration: world.time(),
+        fell: fall_time.is_some(),
+        fall_time,
+        mean_speed: sum_vx / nf,
+        speed_rmse: (se_v / nf).sqrt(),
+        yaw_rate_rmse: (se_w / nf).sqrt(),
+        mean_yaw_rate: sum_w / nf,
+        cost_of_transport: if distance > 0.05 { energy / (mass * g * distance) } else { f64::NAN },
+        distance,
+        wall_seconds: t0.elapsed().as_secs_f64(),
+    })
+}

@@ -1,0 +1,3 @@
+//! hilo-tasks tests: controllers in closed loop with the simulator.
+
+mod walk;
