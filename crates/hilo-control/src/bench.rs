@@ -1,5 +1,5 @@
 //! Timing entry point for `hilo bench control`: median wall time of the GRF solvers and the
-//! convex MPC on fixed, representative problems (Go1-like mass properties, FE/CAJun defaults).
+//! convex MPC, the whole-body controller and full controller steps on fixed, representative problems (Go1-like mass properties, FE/CAJun defaults).
 //!
 //! Each case is warmed up, then timed in `samples` batches of `batch` calls; the reported value
 //! is the median batch mean in µs. Solves are warm-started from the previous call, as in a
@@ -78,6 +78,12 @@ pub struct ControlBenchReport {
     pub controller_step_qp: BenchCase,
     /// Full controller step, convex MPC stance (N = 10, built and solved every step).
     pub controller_step_mpc: BenchCase,
+    /// One `Wbic::step` on Go1 (nv 18) in trot: 2 stance feet, tasks trunk orientation > trunk
+    /// position > 2 swing feet, moving state; model terms, J̇q̇, KinWBC, WBIC and the 12-variable
+    /// relaxation QP.
+    pub wbc_step: BenchCase,
+    /// Full controller step, closed-form stance + WBC (`use_wbc`).
+    pub controller_step_wbc: BenchCase,
 }
 
 fn time<F: FnMut()>(opts: &BenchOptions, mut f: F) -> (f64, f64) {
@@ -173,9 +179,9 @@ pub fn bench_control(opts: &BenchOptions) -> ControlBenchReport {
     };
     let (mpc_stand_solve, mpc_stand_build_solve, mpc_stand_solve_cold) = run_mpc("stand", x_stand, [0.0, 0.0], &stand_contacts);
     let (mpc_trot_solve, mpc_trot_build_solve, mpc_trot_solve_cold) = run_mpc("trot", x_trot, [1.0, 0.0], &trot_contacts);
-    let controller_case = |name: &str, solver: crate::stance::StanceSolver| {
+    let controller_case = |name: &str, solver: crate::stance::StanceSolver, use_wbc: bool| {
         let model = hilo_model::robots::go1();
-        let mut cfg = crate::controller::ControllerConfig::default();
+        let mut cfg = crate::controller::ControllerConfig { use_wbc, ..Default::default() };
         cfg.stance.solver = solver;
         let mut c = crate::controller::LocomotionController::new(&model, cfg).expect("go1 has the analytic leg layout");
         let mut s = crate::io::RobotState::at_rest(c.robot.standing_joints, c.robot.gravity);
@@ -186,9 +192,11 @@ pub fn bench_control(opts: &BenchOptions) -> ControlBenchReport {
         });
         case(name, t, 0, 0, 0, 0)
     };
-    let controller_step_closed_form = controller_case("controller_step_closed_form", crate::stance::StanceSolver::ClosedForm);
-    let controller_step_qp = controller_case("controller_step_qp", crate::stance::StanceSolver::Qp);
-    let controller_step_mpc = controller_case("controller_step_mpc", crate::stance::StanceSolver::Mpc);
+    let controller_step_closed_form = controller_case("controller_step_closed_form", crate::stance::StanceSolver::ClosedForm, false);
+    let controller_step_qp = controller_case("controller_step_qp", crate::stance::StanceSolver::Qp, false);
+    let controller_step_mpc = controller_case("controller_step_mpc", crate::stance::StanceSolver::Mpc, false);
+    let controller_step_wbc = controller_case("controller_step_wbc", crate::stance::StanceSolver::ClosedForm, true);
+    let wbc_step = bench_wbc(opts);
     ControlBenchReport {
         options: *opts,
         controller_step_closed_form,
@@ -203,12 +211,38 @@ pub fn bench_control(opts: &BenchOptions) -> ControlBenchReport {
         mpc_trot_solve,
         mpc_trot_build_solve,
         mpc_trot_solve_cold,
+        wbc_step,
+        controller_step_wbc,
     }
+}
+
+fn bench_wbc(opts: &BenchOptions) -> BenchCase {
+    use crate::wbc::{Task, Wbic, WbicConfig};
+    let model = hilo_model::robots::go1();
+    let feet = model.foot_frames();
+    let mut w = Wbic::new(&model, &feet, 6, WbicConfig::default());
+    let mut q = model.standing_configuration();
+    q[4] = 0.02;
+    let v: Vec<f64> = (0..model.nv()).map(|k| 0.2 * ((k as f64) * 0.7).sin()).collect();
+    let contacts = [true, false, false, true];
+    let mg2 = model.total_mass() * model.gravity.norm() / 2.0;
+    let forces = [Vector3::new(1.0, 0.5, mg2), Vector3::zeros(), Vector3::zeros(), Vector3::new(-1.0, 0.5, mg2)];
+    let tasks = [
+        Task::orientation(0, Matrix3::identity(), Vector3::zeros(), Vector3::zeros(), 100.0, 10.0),
+        Task::position(0, Vector3::new(0.0, 0.0, model.standing_height), Vector3::new(1.0, 0.0, 0.0), Vector3::zeros(), 100.0, 10.0),
+        Task::position(feet[1], Vector3::new(0.19, 0.13, 0.05), Vector3::new(1.5, 0.0, 0.2), Vector3::zeros(), 500.0, 10.0),
+        Task::position(feet[2], Vector3::new(-0.19, -0.13, 0.05), Vector3::new(1.5, 0.0, 0.2), Vector3::zeros(), 500.0, 10.0),
+    ];
+    let t = time(opts, || {
+        black_box(w.step(black_box(&q), black_box(&v), &contacts, &forces, &tasks));
+    });
+    let _ = w.step(&q, &v, &contacts, &forces, &tasks);
+    case("wbc_step", t, 12, 10, w.qp_solver().iterations(), w.qp_solver().active_set().len())
 }
 
 impl ControlBenchReport {
     /// All cases in report order.
-    pub fn cases(&self) -> [&BenchCase; 12] {
+    pub fn cases(&self) -> [&BenchCase; 14] {
         [
             &self.closed_form_grf,
             &self.grf_qp,
@@ -222,6 +256,8 @@ impl ControlBenchReport {
             &self.controller_step_closed_form,
             &self.controller_step_qp,
             &self.controller_step_mpc,
+            &self.wbc_step,
+            &self.controller_step_wbc,
         ]
     }
 }
@@ -240,5 +276,6 @@ mod tests {
         assert!(r.cases().iter().all(|c| c.median_us.is_finite() && c.median_us > 0.0));
         let json = serde_json::to_string(&r).unwrap();
         assert!(json.contains("mpc_trot_build_solve"));
+        assert!(json.contains("wbc_step") && r.wbc_step.vars == 12);
     }
 }

@@ -15,8 +15,9 @@ use crate::legs::{LegsState, Quadruped, QuadrupedError};
 use crate::qp::QpStatus;
 use crate::stance::{BodyState, BodyTarget, StanceConfig, StanceController, StanceOutput};
 use crate::swing::{SwingConfig, SwingController, SwingInput, level_rotation};
+use crate::wbc::{Task, Wbic, WbicConfig};
 use hilo_model::Model;
-use nalgebra::{Vector3, Vector6};
+use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3, Vector6};
 
 /// Controller settings.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -39,6 +40,12 @@ pub struct ControllerConfig {
     pub swing: SwingConfig,
     /// Stance settings (solver, gains, weights, velocity feedback).
     pub stance: StanceConfig,
+    /// Run the whole-body controller ([`crate::wbc`]) after the stance solver: the stance forces
+    /// become its reference forces, the swing targets its foot tasks, and its q_des, q̇_des, τ
+    /// replace the per-leg commands (stance legs keep the stance kp/kd, swing legs the swing ones).
+    pub use_wbc: bool,
+    /// Whole-body controller settings (used when `use_wbc`).
+    pub wbc: WbicConfig,
 }
 
 impl Default for ControllerConfig {
@@ -54,6 +61,8 @@ impl Default for ControllerConfig {
             use_truth: false,
             swing: SwingConfig::default(),
             stance: StanceConfig::default(),
+            use_wbc: false,
+            wbc: WbicConfig::default(),
         }
     }
 }
@@ -112,6 +121,9 @@ pub struct LocomotionController {
     stance: StanceController,
     info: StepInfo,
     initialised: bool,
+    wbc: Wbic,
+    wbc_q: Vec<f64>,
+    wbc_v: Vec<f64>,
 }
 
 impl LocomotionController {
@@ -132,6 +144,9 @@ impl LocomotionController {
             stance,
             info: StepInfo { contacts: [true; NUM_LEGS], trust: [1.0; NUM_LEGS], body, stance: out, ik_clamped: 0 },
             initialised: false,
+            wbc: Wbic::new(model, &model.foot_frames(), 2 + NUM_LEGS, config.wbc),
+            wbc_q: vec![0.0; model.nq()],
+            wbc_v: vec![0.0; model.nv()],
         })
     }
 
@@ -160,6 +175,11 @@ impl LocomotionController {
     /// The stance controller (MPC access).
     pub fn stance(&self) -> &StanceController {
         &self.stance
+    }
+
+    /// The whole-body controller (its last step when `config.use_wbc`).
+    pub fn wbc(&self) -> &Wbic {
+        &self.wbc
     }
 
     /// One control tick of `dt` seconds.
@@ -215,6 +235,7 @@ impl LocomotionController {
         let w_h = r_level * legs.omega;
         let mut m = MotorCommand::default();
         let mut clamped = 0;
+        let mut foot_targets = [(Vector3::zeros(), Vector3::zeros()); NUM_LEGS];
         let sc = self.config.stance;
         for l in 0..NUM_LEGS {
             let js = robot.joints[l];
@@ -247,6 +268,7 @@ impl LocomotionController {
                 };
                 let tgt = self.swing.leg_target(&robot, &legs, l, &u);
                 clamped += tgt.clamped as usize;
+                foot_targets[l] = (tgt.foot, robot.legs[l].jacobian(tgt.q) * Vector3::from(tgt.qd));
                 for k in 0..3 {
                     let j = js[k];
                     m.q_des[j] = tgt.q[k];
@@ -257,8 +279,59 @@ impl LocomotionController {
                 }
             }
         }
+        if self.config.use_wbc {
+            self.whole_body(s, cmd, &body, contacts, &out, &foot_targets, &mut m);
+        }
         self.info = StepInfo { contacts, trust, body, stance: out, ik_clamped: clamped };
         m
+    }
+
+    /// WBIC on top of the stance/swing plan: tasks trunk orientation > trunk position > swing feet
+    /// (MIT gains, facts §2.4), reference forces = stance forces in world axes.
+    #[allow(clippy::too_many_arguments)]
+    fn whole_body(&mut self, s: &RobotState, cmd: &Command, body: &BodyState, contacts: [bool; NUM_LEGS], out: &StanceOutput, foot_targets: &[(Vector3<f64>, Vector3<f64>); NUM_LEGS], m: &mut MotorCommand) {
+        use crate::params::{WBC_GAINS_BODY, WBC_GAINS_FOOT, WBC_GAINS_ORI};
+        let robot = self.robot;
+        self.wbc.config = self.config.wbc;
+        let rot = body.rot;
+        let [w, x, y, z] = s.imu_quaternion;
+        let quat = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, x, y, z));
+        let q = &mut self.wbc_q;
+        q[..3].copy_from_slice(body.position.as_slice());
+        q[3..7].copy_from_slice(&[quat.w, quat.i, quat.j, quat.k]);
+        q[7..].copy_from_slice(&s.joint_pos);
+        let v = &mut self.wbc_v;
+        v[..3].copy_from_slice((rot.transpose() * body.velocity).as_slice());
+        v[3..6].copy_from_slice(&s.imu_gyro);
+        v[6..].copy_from_slice(&s.joint_vel);
+        let yaw = rot[(1, 0)].atan2(rot[(0, 0)]);
+        let r_des: Matrix3<f64> = *Rotation3::from_euler_angles(cmd.roll_pitch[0], cmd.roll_pitch[1], yaw).matrix();
+        let r_yaw = hilo_model::rpy::yaw_matrix(yaw);
+        let feet = self.wbc.model().legs.iter().map(|l| l.foot_frame);
+        let mut tasks = [Task::position(0, Vector3::zeros(), Vector3::zeros(), Vector3::zeros(), 0.0, 0.0); 2 + NUM_LEGS];
+        tasks[0] = Task::orientation(0, r_des, Vector3::new(0.0, 0.0, cmd.yaw_rate), Vector3::zeros(), WBC_GAINS_ORI[0], WBC_GAINS_ORI[1]);
+        let p_des = Vector3::new(body.position.x, body.position.y, cmd.height);
+        tasks[1] = Task::position(0, p_des, r_yaw * Vector3::new(cmd.velocity[0], cmd.velocity[1], 0.0), Vector3::zeros(), WBC_GAINS_BODY[0], WBC_GAINS_BODY[1]);
+        let mut nt = 2;
+        for (l, frame) in feet.enumerate() {
+            if !contacts[l] {
+                let (p_b, v_b) = foot_targets[l];
+                tasks[nt] = Task::position(frame, body.position + rot * p_b, body.velocity + rot * v_b, Vector3::zeros(), WBC_GAINS_FOOT[0], WBC_GAINS_FOOT[1]);
+                nt += 1;
+            }
+        }
+        let forces: [Vector3<f64>; NUM_LEGS] = std::array::from_fn(|l| if contacts[l] { rot * out.forces_base[l] } else { Vector3::zeros() });
+        self.wbc.step(&self.wbc_q, &self.wbc_v, &contacts, &forces, &tasks[..nt]);
+        let dq = self.wbc.delta_q();
+        let qd = self.wbc.qd_cmd();
+        let tau = self.wbc.joint_torques();
+        for l in 0..NUM_LEGS {
+            for j in robot.joints[l] {
+                m.q_des[j] = (s.joint_pos[j] + dq[6 + j]).clamp(robot.lower[j], robot.upper[j]);
+                m.qd_des[j] = qd[6 + j];
+                m.tau_ff[j] = tau[j].clamp(-robot.effort[j], robot.effort[j]);
+            }
+        }
     }
 }
 

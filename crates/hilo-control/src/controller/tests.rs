@@ -76,3 +76,34 @@ fn standing_still_commands_hold_posture() {
         }
     }
 }
+
+/// With `use_wbc` at rest in a stand (all feet planned in stance), the WBC's reference forces
+/// are the stance forces and its torques stay close to the stance torques plus the leg gravity,
+/// the floating-base rows of the dynamics hold, and the command is finite.
+#[test]
+fn wbc_option_standing_matches_the_stance_torques() {
+    use crate::gait::GaitPreset;
+    let model = hilo_model::robots::go1();
+    let mut cfg = ControllerConfig { use_wbc: true, use_truth: true, ..Default::default() };
+    cfg.gait = GaitPreset::Pronk.params();
+    cfg.gait.swing_ratio = 0.01;
+    let mut c = LocomotionController::new(&model, cfg).unwrap();
+    let mut s = RobotState::at_rest(c.robot.standing_joints, c.robot.gravity);
+    s.truth = Some(crate::io::BaseTruth { position_world: [0.0, 0.0, model.standing_height], linear_velocity_world: [0.0; 3] });
+    let cmd = Command::walk(0.0, 0.0, 0.0, model.standing_height);
+    let mut cfg_ref = cfg;
+    cfg_ref.use_wbc = false;
+    let mut c_ref = LocomotionController::new(&model, cfg_ref).unwrap();
+    let m = c.step(&s, &cmd, 0.002);
+    let m_ref = c_ref.step(&s, &cmd, 0.002);
+    assert!(m.is_finite());
+    assert!(c.info().contacts.iter().all(|&x| x), "all feet should be in stance");
+    let w = c.wbc();
+    assert_eq!(w.status(), crate::qp::QpStatus::Solved);
+    assert!(w.tau()[..6].iter().all(|x| x.abs() < 1e-8));
+    let total: f64 = w.forces().iter().map(|f| f.z).sum();
+    assert!((total - c.robot.mass * c.robot.gravity).abs() < 0.1 * c.robot.mass * c.robot.gravity, "support {total}");
+    for j in 0..12 {
+        assert!((m.tau_ff[j] - m_ref.tau_ff[j]).abs() < 3.0, "joint {j}: wbc {} vs stance {}", m.tau_ff[j], m_ref.tau_ff[j]);
+    }
+}

@@ -1,0 +1,96 @@
+//! `Wbic::step` and `LocomotionController::step` with `use_wbc` allocate nothing once
+//! constructed: a counting global allocator wraps 300 steps with changing contacts and tasks.
+#![allow(unsafe_code, reason = "a counting GlobalAlloc wrapper needs unsafe; it only forwards to System")]
+
+use hilo_control::controller::{Command, ControllerConfig, LocomotionController};
+use hilo_control::io::RobotState;
+use hilo_control::stance::StanceSolver;
+use hilo_control::wbc::{Task, Wbic, WbicConfig};
+use hilo_model::nalgebra::{Matrix3, Vector3};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+struct Counting;
+
+thread_local! {
+    static ARMED: Cell<bool> = const { Cell::new(false) };
+    static COUNT: Cell<usize> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if ARMED.with(|a| a.get()) {
+            COUNT.with(|c| c.set(c.get() + 1));
+        }
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn counted<F: FnMut()>(mut f: F) -> usize {
+    COUNT.with(|n| n.set(0));
+    ARMED.with(|a| a.set(true));
+    f();
+    ARMED.with(|a| a.set(false));
+    COUNT.with(|n| n.get())
+}
+
+#[test]
+fn wbic_step_does_not_allocate() {
+    let model = hilo_model::robots::go1();
+    let feet = model.foot_frames();
+    let mut w = Wbic::new(&model, &feet, 6, WbicConfig::default());
+    let mut q = model.standing_configuration();
+    let mut v = vec![0.0; model.nv()];
+    let f = [Vector3::new(0.0, 0.0, 30.0); 4];
+    let tasks = [
+        Task::orientation(0, Matrix3::identity(), Vector3::zeros(), Vector3::zeros(), 100.0, 10.0),
+        Task::position(0, Vector3::new(0.0, 0.0, 0.27), Vector3::new(0.5, 0.0, 0.0), Vector3::zeros(), 100.0, 10.0),
+        Task::position(feet[1], Vector3::new(0.2, 0.1, 0.05), Vector3::zeros(), Vector3::zeros(), 500.0, 10.0),
+        Task::position(feet[2], Vector3::new(-0.2, -0.1, 0.05), Vector3::zeros(), Vector3::zeros(), 500.0, 10.0),
+    ];
+    let _ = w.step(&q, &v, &[true; 4], &f, &tasks[..2]);
+    let mut acc = 0.0;
+    let n = counted(|| {
+        for k in 0..300 {
+            v[6 + k % 12] = 0.1 * (k as f64 * 0.1).sin();
+            q[7 + k % 12] += 1e-4;
+            let trot = (k / 50) % 2 == 0;
+            let (c, t) = if trot { ([true, false, false, true], &tasks[..]) } else { ([true; 4], &tasks[..2]) };
+            let _ = w.step(&q, &v, &c, &f, t);
+            acc += w.joint_torques()[2];
+        }
+    });
+    assert!(acc.is_finite());
+    assert_eq!(n, 0, "{n} allocations in 300 WBIC steps");
+}
+
+#[test]
+fn controller_step_with_wbc_does_not_allocate() {
+    let model = hilo_model::robots::go1();
+    for solver in [StanceSolver::ClosedForm, StanceSolver::Qp, StanceSolver::Mpc] {
+        let mut cfg = ControllerConfig { use_wbc: true, ..Default::default() };
+        cfg.stance.solver = solver;
+        let mut c = LocomotionController::new(&model, cfg).unwrap();
+        let mut s = RobotState::at_rest(c.robot.standing_joints, c.robot.gravity);
+        let cmd = Command::walk(0.5, 0.0, 0.2, model.standing_height);
+        let _ = c.step(&s, &cmd, 0.002);
+        let mut acc = 0.0;
+        let n = counted(|| {
+            for k in 0..300 {
+                s.time = k as f64 * 0.002;
+                s.joint_vel[1] = 0.1 * (k as f64 * 0.05).sin();
+                s.imu_gyro[2] = 0.2;
+                let m = c.step(&s, &cmd, 0.002);
+                acc += m.tau_ff[2];
+            }
+        });
+        assert!(acc.is_finite());
+        assert_eq!(n, 0, "{solver:?}: {n} allocations in 300 steps");
+    }
+}
