@@ -6,8 +6,8 @@
 //! 1. **Model terms** at (q, v): mass matrix A (CRBA, armature included), h = b + g (RNEA with
 //!    q̈ = 0), A⁻¹ (dense, Cholesky), stance-contact Jacobian J_c (world-axes point Jacobians of
 //!    the active contact frames, 3 rows each), task Jacobians J_t, and J̇q̇ of every row by a
-//!    central difference of J along the motion with constant v (q(±ε), exact quaternion
-//!    exponential; error O(ε²)).
+//!    central difference of J(q)v = the frame velocity along the motion with constant v (q(±ε),
+//!    exact quaternion exponential; error O(ε²)).
 //! 2. **KinWBC** (task-priority IK): N₀ = I − J_c⁺J_c; for each task in priority order
 //!    J_pre = J_t N, Δq += J_pre⁺(e_t − J_t Δq), q̇ += J_pre⁺(ẋ_des − J_t q̇), N ← N(I − J_pre⁺J_pre);
 //!    pseudo-inverses drop singular values ≤ 1e-3. The joint part of Δq and q̇ gives q_des = q + Δq
@@ -41,7 +41,7 @@ mod tests;
 use crate::io::{MotorCommand, NUM_JOINTS};
 use crate::params;
 use crate::qp::{ConstraintSide, QpProblem, QpSolver, QpStatus};
-use hilo_model::{Data, Model, ReferenceFrame, crba, forward_kinematics, frame_jacobian, nonlinear_effects};
+use hilo_model::{Data, Model, ReferenceFrame, crba, forward_kinematics, forward_kinematics_velocity, frame_jacobian, frame_velocity, nonlinear_effects};
 use linalg::{cholesky, cholesky_inverse, cholesky_solve, matmul, matvec, matvec_add, sym_pinv};
 use nalgebra::{DMatrix, Matrix3, Quaternion, Rotation3, UnitQuaternion, Vector3};
 
@@ -302,16 +302,21 @@ impl Wbic {
         let eps = self.config.jdot_eps;
         for sgn in [1.0, -1.0] {
             integrate(q, v, sgn * eps, &mut self.q_fd);
-            forward_kinematics(&self.model, &mut self.data_fd, &self.q_fd);
+            // J(q±) v is the frame velocity at (q±, v)
+            forward_kinematics_velocity(&self.model, &mut self.data_fd, &self.q_fd, v);
             let s = sgn / (2.0 * eps);
             for (a, &i) in self.active.iter().enumerate() {
-                frame_jacobian(&self.model, &self.data_fd, self.contact_frames[i], ReferenceFrame::World, &mut self.jac6);
-                accumulate_jv(&self.jac6, 0, v, s, &mut self.jc_dv[3 * a..3 * a + 3]);
+                let fv = frame_velocity(&self.model, &self.data_fd, self.contact_frames[i], ReferenceFrame::World);
+                for k in 0..3 {
+                    self.jc_dv[3 * a + k] += s * fv.lin[k];
+                }
             }
             for (t, task) in tasks.iter().enumerate() {
-                frame_jacobian(&self.model, &self.data_fd, task.frame, ReferenceFrame::World, &mut self.jac6);
-                let r0 = if task.kind == TaskKind::Position { 0 } else { 3 };
-                accumulate_jv(&self.jac6, r0, v, s, &mut self.jt_dv[3 * t..3 * t + 3]);
+                let fv = frame_velocity(&self.model, &self.data_fd, task.frame, ReferenceFrame::World);
+                let x = if task.kind == TaskKind::Position { fv.lin } else { fv.ang };
+                for k in 0..3 {
+                    self.jt_dv[3 * t + k] += s * x[k];
+                }
             }
         }
 
@@ -353,7 +358,9 @@ impl Wbic {
                 self.r[k] = tasks[t].vel_des[k] - self.r[k];
             }
             matvec_add(&self.jbar, &self.r, &mut self.qd_cmd, nv, 3);
-            project_out(&mut self.n_kin, &self.jbar, &self.jpre, 3, nv, &mut self.m1, &mut self.m2);
+            if t + 1 < nt {
+                project_out(&mut self.n_kin, &self.jbar, &self.jpre, 3, nv, &mut self.m1, &mut self.m2);
+            }
         }
 
         // 3. WBIC prioritised accelerations
@@ -379,7 +386,9 @@ impl Wbic {
                 self.r[k] = xdd - self.jt_dv[3 * t + k] - self.r[k];
             }
             matvec_add(&self.jbar, &self.r, &mut self.qdd_task, nv, 3);
-            project_out(&mut self.n_dyn, &self.jbar, &self.jpre, 3, nv, &mut self.m1, &mut self.m2);
+            if t + 1 < nt {
+                project_out(&mut self.n_dyn, &self.jbar, &self.jpre, 3, nv, &mut self.m1, &mut self.m2);
+            }
         }
 
         // 4. relaxation QP
@@ -600,16 +609,6 @@ fn copy_rows(j6: &DMatrix<f64>, r0: usize, out: &mut [f64], nv: usize) {
     }
 }
 
-fn accumulate_jv(j6: &DMatrix<f64>, r0: usize, v: &[f64], s: f64, out: &mut [f64]) {
-    for k in 0..3 {
-        let mut acc = 0.0;
-        for (c, vc) in v.iter().enumerate() {
-            acc += j6[(r0 + k, c)] * vc;
-        }
-        out[k] += s * acc;
-    }
-}
-
 fn set_identity(m: &mut [f64], n: usize) {
     m[..n * n].fill(0.0);
     for i in 0..n {
@@ -642,11 +641,18 @@ fn wpinv(j: &[f64], winv: Option<&[f64]>, k: usize, nv: usize, thr: f64, w: &mut
     matmul(w, lpinv, out, nv, k, k);
 }
 
-/// N ← N − N (J̄ J_pre).
-fn project_out(n: &mut [f64], jbar: &[f64], jpre: &[f64], k: usize, nv: usize, m1: &mut [f64], m2: &mut [f64]) {
-    matmul(jbar, jpre, m1, nv, k, nv);
-    matmul(n, m1, m2, nv, nv, nv);
-    for (a, b) in n[..nv * nv].iter_mut().zip(&m2[..nv * nv]) {
-        *a -= b;
+/// N ← N − (N J̄) J_pre (O(nv²k) instead of the O(nv³) N (J̄ J_pre)).
+fn project_out(n: &mut [f64], jbar: &[f64], jpre: &[f64], k: usize, nv: usize, m1: &mut [f64], _m2: &mut [f64]) {
+    matmul(n, jbar, m1, nv, nv, k);
+    for i in 0..nv {
+        for c in 0..k {
+            let a = m1[i * k + c];
+            if a != 0.0 {
+                let row = &jpre[c * nv..(c + 1) * nv];
+                for (x, y) in n[i * nv..(i + 1) * nv].iter_mut().zip(row) {
+                    *x -= a * y;
+                }
+            }
+        }
     }
 }
