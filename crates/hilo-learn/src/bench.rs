@@ -69,8 +69,11 @@ pub struct NetBench {
     pub matmul_gflops: f64,
     /// update_gflops / matmul_gflops.
     pub update_vs_matmul: f64,
-    /// Median µs per environment of deterministic actor inference at `inference_batch`.
+    /// Median µs per environment of deterministic actor inference at `inference_batch`, on one
+    /// thread (the allocation-free [`PolicyInference::new`] path).
     pub inference_us_per_env: f64,
+    /// The same with the batch split over rayon's threads ([`PolicyInference::parallel`]).
+    pub inference_parallel_us_per_env: f64,
     /// Median µs of actor inference for one observation.
     pub inference_batch1_us: f64,
 }
@@ -82,8 +85,8 @@ pub struct LearnBenchReport {
     pub config: LearnBenchConfig,
     /// Threads available to rayon.
     pub rayon_threads: usize,
-    /// `MATMUL_NUM_THREADS` if set.
-    pub matmul_threads_env: Option<String>,
+    /// Microkernel of the blocked gemm on this CPU (`avx512`, `avx2` or `portable`).
+    pub gemm_kernel: String,
     /// One entry per network size.
     pub nets: Vec<NetBench>,
 }
@@ -172,6 +175,10 @@ fn bench_net(cfg: &LearnBenchConfig, hidden: &[usize]) -> NetBench {
     let inf_s = time_median(cfg.repeats.max(1) * 20, || {
         std::hint::black_box(inf.act(&ppo.ac, &obs, nb));
     });
+    let mut infp = PolicyInference::parallel(&ppo.ac, nb);
+    let infp_s = time_median(cfg.repeats.max(1) * 20, || {
+        std::hint::black_box(infp.act(&ppo.ac, &obs, nb));
+    });
     let mut inf1 = PolicyInference::new(&ppo.ac, 1);
     let inf1_s = time_median(cfg.repeats.max(1) * 200, || {
         std::hint::black_box(inf1.act(&ppo.ac, &obs[..cfg.obs_dim], 1));
@@ -189,6 +196,7 @@ fn bench_net(cfg: &LearnBenchConfig, hidden: &[usize]) -> NetBench {
         matmul_gflops,
         update_vs_matmul: update_gflops / matmul_gflops,
         inference_us_per_env: inf_s * 1e6 / nb as f64,
+        inference_parallel_us_per_env: infp_s * 1e6 / nb as f64,
         inference_batch1_us: inf1_s * 1e6,
     }
 }
@@ -198,7 +206,7 @@ pub fn bench_learn(cfg: &LearnBenchConfig) -> LearnBenchReport {
     LearnBenchReport {
         config: cfg.clone(),
         rayon_threads: rayon::current_num_threads(),
-        matmul_threads_env: std::env::var("MATMUL_NUM_THREADS").ok(),
+        gemm_kernel: crate::nn::gemm::kernel_name().to_string(),
         nets: cfg.hidden.iter().map(|h| bench_net(cfg, h)).collect(),
     }
 }

@@ -6,7 +6,7 @@
 //! - [`env`]: the batched environment contract (observation groups, terminated vs truncated,
 //!   per-term rewards, auto-reset) and toy tasks (pendulum, point mass, cart-pole);
 //! - [`wrappers`]: observation normalisation, action rescaling, reward scaling;
-//! - [`nn`]: a hand-written f32 MLP on `matrixmultiply` with explicit backward and Adam;
+//! - [`nn`]: a hand-written f32 MLP on an allocation-free blocked gemm, explicit backward, Adam;
 //! - [`policy`]: the Gaussian actor-critic and its batched inference path;
 //! - [`ppo`]: PPO with rsl_rl semantics (Schulman et al. 2017);
 //! - [`es`]: ARS V2-t (Mania et al. 2018) and CMA-ES (Hansen 2016);

@@ -77,14 +77,25 @@ impl ActorCritic {
 }
 
 /// Batched deterministic inference (action means) without any training bookkeeping.
+///
+/// Made by [`PolicyInference::new`] it runs on the calling thread and **allocates nothing** per
+/// call (all buffers, the gemm packing buffer included, are sized here; tested with a counting
+/// allocator in `tests/alloc.rs`). To run one batch over cores, either give each thread its own
+/// `PolicyInference` over a slice of the environments, or use [`PolicyInference::parallel`]
+/// (rayon's scheduler may then allocate internally).
 #[derive(Debug, Clone)]
 pub struct PolicyInference {
     ws: MlpWorkspace,
 }
 
 impl PolicyInference {
-    /// Buffers for up to `capacity` observation rows.
+    /// Buffers for up to `capacity` observation rows; single-threaded and allocation-free.
     pub fn new(ac: &ActorCritic, capacity: usize) -> Self {
+        PolicyInference { ws: ac.actor.workspace(capacity).sequential() }
+    }
+
+    /// Like [`PolicyInference::new`], but large batches are split over rayon's threads.
+    pub fn parallel(ac: &ActorCritic, capacity: usize) -> Self {
         PolicyInference { ws: ac.actor.workspace(capacity) }
     }
 

@@ -7,7 +7,7 @@
 //! pre-activations are never kept.
 
 use super::activation::Activation;
-use super::gemm::{matmul, matmul_a_bt, matmul_at_b};
+use super::gemm::{matmul_a_bt, matmul_at_b, matmul_par, reserve_scratch, Par};
 use crate::rng::Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -83,9 +83,16 @@ pub struct Mlp {
 }
 
 /// Preallocated buffers for forward and backward passes up to `capacity` rows.
+///
+/// With [`Par::Seq`] (see [`MlpWorkspace::sequential`]) passes run on the calling thread and
+/// allocate nothing; with [`Par::Rayon`] (the default) large batches use rayon's threads, and
+/// this code still allocates nothing itself, but rayon's job queue may.
 #[derive(Debug, Clone)]
 pub struct MlpWorkspace {
     capacity: usize,
+    par: Par,
+    /// Per-chunk column sums for the parallel bias gradient, `[chunks, max width]`.
+    colsum: Vec<f32>,
     /// Outputs of each layer, `[capacity, sizes[l + 1]]`.
     acts: Vec<Vec<f32>>,
     /// Two back-propagation buffers, `[capacity, max width]`.
@@ -96,8 +103,11 @@ impl MlpWorkspace {
     /// Buffers for batches of up to `capacity` rows of `spec`.
     pub fn new(spec: &MlpSpec, capacity: usize) -> Self {
         let maxw = *spec.sizes.iter().max().expect("nonempty");
+        reserve_scratch();
         MlpWorkspace {
             capacity,
+            par: Par::Rayon,
+            colsum: vec![0.0; capacity.div_ceil(COLSUM_ROWS) * maxw],
             acts: spec.sizes[1..].iter().map(|&w| vec![0.0; capacity * w]).collect(),
             delta: [vec![0.0; capacity * maxw], vec![0.0; capacity * maxw]],
         }
@@ -107,19 +117,38 @@ impl MlpWorkspace {
     pub fn capacity(&self) -> usize {
         self.capacity
     }
-}
 
-fn bias_act_rows(z: &mut [f32], bias: &[f32], act: Activation) {
-    // Dispatch once so that each inner loop is monomorphic and vectorises.
-    match act {
-        Activation::Elu => bias_act_impl(z, bias, |v| Activation::Elu.apply(v)),
-        Activation::Tanh => bias_act_impl(z, bias, |v| Activation::Tanh.apply(v)),
-        Activation::Relu => bias_act_impl(z, bias, |v| v.max(0.0)),
-        Activation::Identity => bias_act_impl(z, bias, |v| v),
+    /// The same workspace running every pass on the calling thread (allocation-free).
+    pub fn sequential(mut self) -> Self {
+        self.par = Par::Seq;
+        self
+    }
+
+    /// Threading of the passes.
+    pub fn par(&self) -> Par {
+        self.par
+    }
+
+    /// Sets the threading of the passes.
+    pub fn set_par(&mut self, par: Par) {
+        self.par = par;
     }
 }
 
-fn bias_act_impl(z: &mut [f32], bias: &[f32], f: impl Fn(f32) -> f32 + Sync + Copy) {
+/// Rows per chunk of the parallel column sums.
+const COLSUM_ROWS: usize = ROW_CHUNK * 4;
+
+fn bias_act_rows(par: Par, z: &mut [f32], bias: &[f32], act: Activation) {
+    // Dispatch once so that each inner loop is monomorphic and vectorises.
+    match act {
+        Activation::Elu => bias_act_impl(par, z, bias, |v| Activation::Elu.apply(v)),
+        Activation::Tanh => bias_act_impl(par, z, bias, |v| Activation::Tanh.apply(v)),
+        Activation::Relu => bias_act_impl(par, z, bias, |v| v.max(0.0)),
+        Activation::Identity => bias_act_impl(par, z, bias, |v| v),
+    }
+}
+
+fn bias_act_impl(par: Par, z: &mut [f32], bias: &[f32], f: impl Fn(f32) -> f32 + Sync + Copy) {
     let w = bias.len();
     let rows = |rows: &mut [f32]| {
         for row in rows.chunks_exact_mut(w) {
@@ -128,61 +157,56 @@ fn bias_act_impl(z: &mut [f32], bias: &[f32], f: impl Fn(f32) -> f32 + Sync + Co
             }
         }
     };
-    if z.len() >= PAR_MIN_ELEMS {
+    if par == Par::Rayon && z.len() >= PAR_MIN_ELEMS {
         z.par_chunks_mut(ROW_CHUNK * w).for_each(rows);
     } else {
         rows(z);
     }
 }
 
-fn mul_derivative(delta: &mut [f32], y: &[f32], act: Activation) {
+fn mul_derivative(par: Par, delta: &mut [f32], y: &[f32], act: Activation) {
     match act {
-        Activation::Elu => mul_derivative_impl(delta, y, |y| Activation::Elu.derivative_from_output(y)),
-        Activation::Tanh => mul_derivative_impl(delta, y, |y| 1.0 - y * y),
-        Activation::Relu => mul_derivative_impl(delta, y, |y| if y > 0.0 { 1.0 } else { 0.0 }),
+        Activation::Elu => mul_derivative_impl(par, delta, y, |y| Activation::Elu.derivative_from_output(y)),
+        Activation::Tanh => mul_derivative_impl(par, delta, y, |y| 1.0 - y * y),
+        Activation::Relu => mul_derivative_impl(par, delta, y, |y| if y > 0.0 { 1.0 } else { 0.0 }),
         Activation::Identity => {}
     }
 }
 
-fn mul_derivative_impl(delta: &mut [f32], y: &[f32], f: impl Fn(f32) -> f32 + Sync + Copy) {
+fn mul_derivative_impl(par: Par, delta: &mut [f32], y: &[f32], f: impl Fn(f32) -> f32 + Sync + Copy) {
     let g = |(d, y): (&mut [f32], &[f32])| {
         for (d, &y) in d.iter_mut().zip(y) {
             *d *= f(y);
         }
     };
-    if delta.len() >= PAR_MIN_ELEMS {
+    if par == Par::Rayon && delta.len() >= PAR_MIN_ELEMS {
         delta.par_chunks_mut(ROW_CHUNK * 64).zip(y.par_chunks(ROW_CHUNK * 64)).for_each(g);
     } else {
         g((delta, y));
     }
 }
 
-/// Column sums of `d` (`[rows, w]`) into `out`, in a fixed chunk order (deterministic).
-fn col_sums(d: &[f32], w: usize, out: &mut [f32]) {
+/// Column sums of `d` (`[rows, w]`) into `out`, in a fixed chunk order (deterministic);
+/// `partial` holds one row of `w` per chunk of [`COLSUM_ROWS`] rows.
+fn col_sums(par: Par, d: &[f32], w: usize, out: &mut [f32], partial: &mut [f32]) {
     out.fill(0.0);
     let rows = d.len() / w;
-    if d.len() < PAR_MIN_ELEMS {
-        for row in d.chunks_exact(w) {
-            for (o, &x) in out.iter_mut().zip(row) {
+    let sum_rows = |c: &[f32], s: &mut [f32]| {
+        for row in c.chunks_exact(w) {
+            for (o, &x) in s.iter_mut().zip(row) {
                 *o += x;
             }
         }
+    };
+    if par == Par::Seq || d.len() < PAR_MIN_ELEMS {
+        sum_rows(d, out);
         return;
     }
-    let chunk = ROW_CHUNK * 4;
-    let partial: Vec<Vec<f32>> = d[..rows * w]
-        .par_chunks(chunk * w)
-        .map(|c| {
-            let mut s = vec![0.0f32; w];
-            for row in c.chunks_exact(w) {
-                for (o, &x) in s.iter_mut().zip(row) {
-                    *o += x;
-                }
-            }
-            s
-        })
-        .collect();
-    for p in &partial {
+    let chunks = rows.div_ceil(COLSUM_ROWS);
+    let partial = &mut partial[..chunks * w];
+    partial.fill(0.0);
+    d[..rows * w].par_chunks(COLSUM_ROWS * w).zip(partial.par_chunks_mut(w)).for_each(|(c, s)| sum_rows(c, s));
+    for p in partial.chunks_exact(w) {
         for (o, &x) in out.iter_mut().zip(p) {
             *o += x;
         }
@@ -242,11 +266,12 @@ impl Mlp {
         assert_eq!(grad.len(), self.params.len(), "grad: one entry per parameter");
         let out_w = spec.output_dim();
         assert!(d_out.len() >= batch * out_w, "d_out: [batch, output]");
-        let MlpWorkspace { acts, delta, .. } = ws;
+        let MlpWorkspace { acts, delta, colsum, par, .. } = ws;
+        let par = *par;
         let [d_a, d_b] = delta;
         let (mut cur, mut next) = (d_a, d_b);
         cur[..batch * out_w].copy_from_slice(&d_out[..batch * out_w]);
-        mul_derivative(&mut cur[..batch * out_w], &acts[nl - 1][..batch * out_w], spec.activation(nl - 1));
+        mul_derivative(par, &mut cur[..batch * out_w], &acts[nl - 1][..batch * out_w], spec.activation(nl - 1));
         let mut d_input = d_input;
         for l in (0..nl).rev() {
             let (i, o) = (spec.sizes[l], spec.sizes[l + 1]);
@@ -254,15 +279,15 @@ impl Mlp {
             let input: &[f32] = if l == 0 { &x[..batch * i] } else { &acts[l - 1][..batch * i] };
             let d = &cur[..batch * o];
             let (gw, gb) = grad[wo..bo + o].split_at_mut(i * o);
-            matmul_at_b(batch, i, o, input, d, 0.0, gw);
-            col_sums(d, o, gb);
+            matmul_at_b(par, batch, i, o, input, d, 0.0, gw);
+            col_sums(par, d, o, gb, colsum);
             let w = &self.params[wo..bo];
             if l > 0 {
-                matmul_a_bt(batch, o, i, d, w, 0.0, &mut next[..batch * i]);
-                mul_derivative(&mut next[..batch * i], &acts[l - 1][..batch * i], spec.activation(l - 1));
+                matmul_a_bt(par, batch, o, i, d, w, 0.0, &mut next[..batch * i]);
+                mul_derivative(par, &mut next[..batch * i], &acts[l - 1][..batch * i], spec.activation(l - 1));
                 std::mem::swap(&mut cur, &mut next);
             } else if let Some(di) = d_input.as_deref_mut() {
-                matmul_a_bt(batch, o, i, d, w, 0.0, &mut di[..batch * i]);
+                matmul_a_bt(par, batch, o, i, d, w, 0.0, &mut di[..batch * i]);
             }
         }
     }
@@ -281,8 +306,8 @@ pub fn forward_with<'w>(spec: &MlpSpec, params: &[f32], x: &[f32], batch: usize,
         let (before, rest) = ws.acts.split_at_mut(l);
         let input: &[f32] = if l == 0 { &x[..batch * i] } else { &before[l - 1][..batch * i] };
         let out = &mut rest[0][..batch * o];
-        matmul(batch, i, o, input, &params[wo..bo], 0.0, out);
-        bias_act_rows(out, &params[bo..bo + o], spec.activation(l));
+        matmul_par(ws.par, batch, i, o, input, &params[wo..bo], 0.0, out);
+        bias_act_rows(ws.par, out, &params[bo..bo + o], spec.activation(l));
     }
     &ws.acts[nl - 1][..batch * spec.output_dim()]
 }

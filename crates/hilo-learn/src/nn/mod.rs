@@ -1,4 +1,4 @@
-//! Networks: a hand-written f32 MLP on `matrixmultiply`, Adam, gradient clipping.
+//! Networks: a hand-written f32 MLP on an allocation-free blocked gemm, Adam, gradient clipping.
 //!
 //! Chosen over candle by measurement (see `docs/decisions.md`, "Networks").
 

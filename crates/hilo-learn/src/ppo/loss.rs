@@ -74,7 +74,18 @@ pub fn ppo_loss(inp: &LossInputs<'_>, c: LossCoefs, d_mu: &mut [f32], d_log_std:
     let a_dim = inp.log_std.len();
     let m = inp.values.len();
     let inv_m = 1.0 / m as f32;
-    let inv_var: Vec<f32> = inp.log_std.iter().map(|s| (-2.0 * s).exp()).collect();
+    // 1/σ² per action component; on the stack for up to 64 components (allocation-free).
+    let mut stack = [0.0f32; 64];
+    let heap: Vec<f32>;
+    let inv_var: &[f32] = if a_dim <= stack.len() {
+        for (v, s) in stack.iter_mut().zip(inp.log_std) {
+            *v = (-2.0 * s).exp();
+        }
+        &stack[..a_dim]
+    } else {
+        heap = inp.log_std.iter().map(|s| (-2.0 * s).exp()).collect();
+        &heap
+    };
     d_log_std.fill(0.0);
     let mut t = LossTerms::default();
     for i in 0..m {

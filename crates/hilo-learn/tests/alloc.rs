@@ -1,0 +1,165 @@
+//! Hot paths allocate nothing: a global allocator counts the allocations made on the current
+//! thread while armed (pattern of `crates/hilo-model/tests/alloc_counter.rs`).
+#![allow(unsafe_code, reason = "a counting GlobalAlloc wrapper needs unsafe; it only forwards to System")]
+
+use hilo_learn::env::EnvSpec;
+use hilo_learn::nn::{clip_global_norm, Activation, Adam, Mlp, MlpSpec};
+use hilo_learn::policy::{ActorCritic, ActorCriticConfig, PolicyInference};
+use hilo_learn::ppo::{Ppo, PpoConfig};
+use hilo_learn::rng::Rng;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+struct Counting;
+
+thread_local! {
+    static ARMED: Cell<bool> = const { Cell::new(false) };
+    static COUNT: Cell<usize> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if ARMED.with(|a| a.get()) {
+            COUNT.with(|c| c.set(c.get() + 1));
+        }
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        if ARMED.with(|a| a.get()) {
+            COUNT.with(|c| c.set(c.get() + 1));
+        }
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Number of allocations `f` makes on this thread.
+fn allocations<F: FnOnce()>(f: F) -> usize {
+    COUNT.with(|c| c.set(0));
+    ARMED.with(|a| a.set(true));
+    f();
+    ARMED.with(|a| a.set(false));
+    COUNT.with(|c| c.get())
+}
+
+fn actor_critic(rng: &mut Rng) -> ActorCritic {
+    let cfg = ActorCriticConfig { actor_hidden: vec![512, 256, 128], critic_hidden: vec![64, 64], ..ActorCriticConfig::default() };
+    ActorCritic::new(&cfg, 48, 48, 12, rng)
+}
+
+#[test]
+fn the_counter_sees_allocations() {
+    assert!(allocations(|| drop(std::hint::black_box(vec![1u8; 16]))) >= 1);
+}
+
+#[test]
+fn batched_policy_inference_allocates_nothing() {
+    let mut rng = Rng::new(3);
+    let ac = actor_critic(&mut rng);
+    let mut obs = vec![0.0f32; 1024 * 48];
+    rng.fill_normal_f32(&mut obs);
+    // Sizes that leave edge tiles and span several gemm row blocks, and batch 1.
+    for batch in [1024, 333, 1] {
+        let mut inf = PolicyInference::new(&ac, batch);
+        let n = allocations(|| {
+            for _ in 0..3 {
+                std::hint::black_box(inf.act(&ac, &obs, batch));
+            }
+        });
+        assert_eq!(n, 0, "batch {batch}: {n} allocations in policy inference");
+    }
+}
+
+#[test]
+fn mlp_forward_backward_adam_step_allocates_nothing() {
+    let mut rng = Rng::new(4);
+    for act in [Activation::Elu, Activation::Tanh] {
+        let mut mlp = Mlp::new(MlpSpec::new(48, &[256, 128], 12, act), &mut rng);
+        let batch = 4096; // large enough that the parallel mode would use rayon
+        let mut ws = mlp.workspace(batch).sequential();
+        let mut x = vec![0.0f32; batch * 48];
+        let mut d_out = vec![0.0f32; batch * 12];
+        rng.fill_normal_f32(&mut x);
+        rng.fill_normal_f32(&mut d_out);
+        let mut grad = vec![0.0f32; mlp.params.len()];
+        let mut d_in = vec![0.0f32; batch * 48];
+        let mut adam = Adam::new(mlp.params.len());
+        let mut step = |mlp: &mut Mlp| {
+            std::hint::black_box(mlp.forward(&x, batch, &mut ws));
+            mlp.backward(&x, batch, &mut ws, &d_out, &mut grad, Some(&mut d_in));
+            clip_global_norm(&mut [&mut grad], 1.0);
+            adam.step(&mut mlp.params, &grad, 1e-3);
+        };
+        let n = allocations(|| {
+            step(&mut mlp);
+            step(&mut mlp);
+        });
+        assert_eq!(n, 0, "{act:?}: {n} allocations in forward + backward + clip + Adam");
+    }
+}
+
+/// The parallel mode inside a rayon pool: the code itself allocates nothing on the thread that
+/// drives the step (work stolen by the other workers runs the same allocation-free code).
+#[test]
+fn parallel_mlp_step_inside_a_rayon_pool_allocates_nothing_on_the_driving_thread() {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().expect("pool");
+    let mut rng = Rng::new(5);
+    let mut mlp = Mlp::new(MlpSpec::new(48, &[256, 128], 12, Activation::Elu), &mut rng);
+    let batch = 8192;
+    let mut x = vec![0.0f32; batch * 48];
+    let mut d_out = vec![0.0f32; batch * 12];
+    rng.fill_normal_f32(&mut x);
+    rng.fill_normal_f32(&mut d_out);
+    let mut grad = vec![0.0f32; mlp.params.len()];
+    let mut adam = Adam::new(mlp.params.len());
+    let n = pool.install(|| {
+        let mut ws = mlp.workspace(batch);
+        let mut step = |mlp: &mut Mlp| {
+            std::hint::black_box(mlp.forward(&x, batch, &mut ws));
+            mlp.backward(&x, batch, &mut ws, &d_out, &mut grad, None);
+            adam.step(&mut mlp.params, &grad, 1e-3);
+        };
+        step(&mut mlp); // warm-up: rayon's per-worker queues and packing buffers reach size
+        allocations(|| {
+            for _ in 0..3 {
+                step(&mut mlp);
+            }
+        })
+    });
+    assert_eq!(n, 0, "{n} allocations in a parallel MLP step on the driving worker");
+}
+
+/// A whole PPO update (gather, forward, loss, backward, clip, Adam; epochs × minibatches) at a
+/// size where nothing is dispatched to rayon allocates nothing either.
+#[test]
+fn small_ppo_update_allocates_nothing() {
+    let spec = EnvSpec { num_envs: 512, obs_dim: 8, critic_obs_dim: 8, act_dim: 2, reward_terms: vec![], metrics: vec![] };
+    let ac_cfg = ActorCriticConfig { actor_hidden: vec![32, 32], critic_hidden: vec![32, 32], ..ActorCriticConfig::default() };
+    let cfg = PpoConfig { num_steps_per_env: 1, num_learning_epochs: 2, num_mini_batches: 4, ..PpoConfig::default() };
+    let mut ppo = Ppo::new(&spec, &ac_cfg, cfg, 0).expect("ppo");
+    let fill = |ppo: &mut Ppo, rng: &mut Rng| {
+        let s = &mut ppo.storage;
+        rng.fill_normal_f32(&mut s.obs);
+        s.critic_obs.copy_from_slice(&s.obs);
+        rng.fill_normal_f32(&mut s.actions);
+        rng.fill_normal_f32(&mut s.advantages);
+        rng.fill_normal_f32(&mut s.returns);
+        s.log_std.copy_from_slice(&ppo.ac.log_std);
+        s.step = s.num_steps;
+    };
+    let mut rng = Rng::new(1);
+    fill(&mut ppo, &mut rng);
+    ppo.update();
+    fill(&mut ppo, &mut rng);
+    let n = allocations(|| {
+        std::hint::black_box(ppo.update());
+    });
+    println!("PPO update (2 epochs × 4 minibatches of 128): {n} allocations");
+    assert_eq!(n, 0, "PPO update allocated {n} times");
+}
+
