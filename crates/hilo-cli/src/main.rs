@@ -11,7 +11,7 @@ use clap::{Parser, Subcommand};
     name = "hilo",
     version,
     about,
-    after_help = "Examples:\n  hilo list\n  hilo demo --robot go1\n  hilo train pendulum --out runs/pendulum\n  hilo plot runs/pendulum\n  hilo export urdf --robot go1 -o go1.urdf\n  hilo bench dynamics --robot go1 --json\n  hilo bench control --json\n  hilo bench learn --json"
+    after_help = "Examples:\n  hilo list\n  hilo demo --robot go1\n  hilo walk --speed 1.0 --gif walk.gif\n  hilo train pendulum --out runs/pendulum\n  hilo plot runs/pendulum\n  hilo export urdf --robot go1 -o go1.urdf\n  hilo bench dynamics --robot go1 --json\n  hilo bench control --json\n  hilo bench learn --json"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -29,6 +29,9 @@ enum Command {
     /// Write a built-in robot as URDF or MJCF.
     #[command(after_help = "Examples:\n  hilo export urdf --robot go1 -o go1.urdf\n  hilo export mjcf --robot a1 -o a1.xml")]
     Export(cmd::export::ExportArgs),
+    /// Run the low-level controller alone in the simulator (metrics, GIF, plots).
+    #[command(after_help = "Examples:\n  hilo walk --robot go1 --gait slow-trot --speed 1.0 --seconds 10 --gif walk.gif\n  hilo walk --gait fly-trot --solver mpc --speed 2.0 --plots out/")]
+    Walk(cmd::walk::WalkArgs),
     /// Train a policy (writes metrics.jsonl, checkpoints and plots).
     #[command(after_help = "Example:\n  hilo train pendulum --iterations 100 --out runs/pendulum")]
     Train(cmd::train::TrainArgs),
@@ -48,6 +51,7 @@ fn main() {
         Command::Export(a) => cmd::export::run(&a),
         Command::Bench(a) => cmd::bench::run(&a),
         Command::Train(a) => cmd::train::run(&a),
+        Command::Walk(a) => cmd::walk::run(&a),
         Command::Plot(a) => cmd::plot::run(&a),
     };
     if let Err(e) = result {

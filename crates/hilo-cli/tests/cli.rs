@@ -77,3 +77,19 @@ fn train_pendulum_writes_metrics_checkpoint_and_plots() {
     // 4 × 16 steps end no 200-step episode: only the throughput curve has data
     assert!(ok && out.contains("steps_per_second.png") && !out.contains("return.png"), "{out}");
 }
+
+#[test]
+fn walk_writes_a_gif_with_30_frames_per_second_and_plots() {
+    let gif = tmp("walk.gif");
+    let plots = tmp("walkplots");
+    let (ok, out, err) = hilo(&["walk", "--seconds", "1", "--speed", "0.3", "--gif", gif.to_str().unwrap(), "--plots", plots.to_str().unwrap(), "--json"]);
+    assert!(ok, "{err}");
+    let report: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(report["fell"], false);
+    assert!(err.contains("30 frames"), "{err}");
+    assert!(plots.join("gait_diagram.png").exists() && plots.join("com_trajectory.png").exists());
+    let (ok, _, err) = hilo(&["walk", "--gait", "gallop"]);
+    assert!(!ok && err.contains("gallop") && err.contains("slow-trot"), "{err}");
+    let (ok, _, err) = hilo(&["walk", "--terrain", "type = \"lava\""]);
+    assert!(!ok && err.contains("--terrain"), "{err}");
+}

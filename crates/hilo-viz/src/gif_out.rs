@@ -1,7 +1,9 @@
-//! Animated GIF output: frames are quantised to a fixed 256-colour palette (6×6×6 colour cube
-//! plus 40 greys), which is fast, deterministic and good enough for flat-shaded renders.
+//! Animated GIF output: frames are quantised to a fixed 256-colour palette (6×6×6 colour cube,
+//! 39 greys and the scene's sky colour, so the largest flat area never bands), which is fast,
+//! deterministic and good enough for flat-shaded renders.
 
 use crate::canvas::Canvas;
+use crate::scene::SKY;
 use crate::error::VizError;
 use std::fs::File;
 use std::io::BufWriter;
@@ -16,19 +18,23 @@ fn palette() -> Vec<u8> {
             }
         }
     }
-    for k in 0..40u32 {
-        let v = (k * 255 / 39) as u8;
+    for k in 0..39u32 {
+        let v = (k * 255 / 38) as u8;
         p.extend_from_slice(&[v, v, v]);
     }
+    p.extend_from_slice(&[SKY.0, SKY.1, SKY.2]);
     p
 }
 
 #[inline]
 fn index(r: u8, g: u8, b: u8) -> u8 {
+    if (r, g, b) == (SKY.0, SKY.1, SKY.2) {
+        return 255;
+    }
     let (mx, mn) = (r.max(g).max(b), r.min(g).min(b));
     if mx - mn < 12 {
         // near-grey: the finer grey ramp
-        return 216 + ((r as u32 + g as u32 + b as u32) * 39 / (3 * 255)) as u8;
+        return 216 + ((r as u32 + g as u32 + b as u32) * 38 / (3 * 255)) as u8;
     }
     let q = |c: u8| ((c as u32 * 5 + 127) / 255) as u8;
     q(r) * 36 + q(g) * 6 + q(b)

@@ -61,8 +61,8 @@ pub fn draw_robot(scene: &mut Scene, model: &Model, data: &Data, contacts: &[boo
     }
 }
 
-/// Draws a velocity arrow starting above the base (`v_world` in m/s, drawn 0.5 s long).
+/// Draws a velocity arrow starting just above the base (`v_world` in m/s, drawn 0.5 s long).
 pub fn draw_velocity_arrow(scene: &mut Scene, base: &Vec3, v_world: &Vec3, color: Rgb) {
-    let from = base + Vec3::new(0.0, 0.0, 0.15);
+    let from = base + Vec3::new(0.0, 0.0, 0.08);
     scene.draw_arrow(&from, &(from + v_world * 0.5), 0.01, color);
 }

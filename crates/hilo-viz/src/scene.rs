@@ -40,11 +40,14 @@ pub struct Scene {
 
 const NEAR: f64 = 0.05;
 
+/// Background colour of 3-D scenes.
+pub const SKY: Rgb = Rgb(214, 228, 240);
+
 impl Scene {
     /// A scene of `width` × `height` px with a sky background.
     pub fn new(width: usize, height: usize, camera: Camera) -> Self {
         let mut s = Scene {
-            canvas: Canvas::new(width, height, Rgb(214, 228, 240)),
+            canvas: Canvas::new(width, height, SKY),
             camera,
             light: Vec3::new(0.4, 0.3, 1.0).normalize(),
             right: Vec3::x(),
@@ -64,7 +67,7 @@ impl Scene {
         self.right = if r.norm() < 1e-9 { Vec3::x() } else { r.normalize() };
         self.up = self.right.cross(&self.fwd);
         self.focal = (self.canvas.height as f64 / 2.0) / (camera.fov_y / 2.0).tan();
-        self.canvas.clear(Rgb(214, 228, 240));
+        self.canvas.clear(SKY);
     }
 
     /// Pixel coordinates and depth of a world point; `None` behind the near plane.

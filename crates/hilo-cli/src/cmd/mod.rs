@@ -5,7 +5,9 @@ pub mod demo;
 pub mod export;
 pub mod list;
 pub mod plot;
+pub mod progress;
 pub mod train;
+pub mod walk;
 
 use anyhow::{Context, Result};
 use hilo_model::{robots, Model};

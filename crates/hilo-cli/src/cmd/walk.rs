@@ -1,0 +1,146 @@
+//! `hilo walk`: the low-level controller alone drives a robot in the simulator along a velocity
+//! command; prints the locomotion metrics and optionally writes a GIF and plots.
+
+use anyhow::{anyhow, Context, Result};
+use clap::{Args, ValueEnum};
+use hilo_control::stance::StanceSolver;
+use hilo_model::spatial::Vec3;
+use hilo_sim::Terrain;
+use hilo_tasks::walk::{gait_by_name, run_walk, WalkConfig};
+use hilo_viz::animation::{Ground, RobotGif};
+use hilo_viz::gait_diagram::GaitDiagram;
+use hilo_viz::plot::{LinePlot, Series};
+use std::path::PathBuf;
+
+/// Stance force solver.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum Solver {
+    /// CAJun closed-form clipped least squares.
+    ClosedForm,
+    /// One-step friction-pyramid QP.
+    Qp,
+    /// Convex MPC (10 × 25 ms).
+    Mpc,
+}
+
+/// Arguments of `hilo walk`.
+#[derive(Args, Debug)]
+pub struct WalkArgs {
+    /// Built-in robot (go1, a1).
+    #[arg(long, default_value = "go1")]
+    robot: String,
+    /// Gait: walk, crawl, slow-trot, rapid-trot, fly-trot, pace, pronk, bound.
+    #[arg(long, default_value = "slow-trot")]
+    gait: String,
+    /// Stance solver.
+    #[arg(long, value_enum, default_value = "qp")]
+    solver: Solver,
+    /// Forward speed command (m/s).
+    #[arg(long, default_value_t = 0.5)]
+    speed: f64,
+    /// Lateral speed command (m/s).
+    #[arg(long, default_value_t = 0.0)]
+    lateral: f64,
+    /// Yaw-rate command (rad/s).
+    #[arg(long, default_value_t = 0.0)]
+    yaw_rate: f64,
+    /// Simulated seconds.
+    #[arg(long, default_value_t = 10.0)]
+    seconds: f64,
+    /// Terrain as a TOML table, e.g. 'type = "stairs"\nstep_height = 0.05\nstep_depth = 0.3'.
+    #[arg(long)]
+    terrain: Option<String>,
+    /// Use the simulator's true base state instead of the state estimator.
+    #[arg(long)]
+    truth: bool,
+    /// Write an animated GIF (30 fps, 640 × 360).
+    #[arg(long)]
+    gif: Option<PathBuf>,
+    /// Write gait-diagram and CoM-trajectory PNGs into this folder.
+    #[arg(long)]
+    plots: Option<PathBuf>,
+    /// Print the report as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Runs the walk.
+pub fn run(a: &WalkArgs) -> Result<()> {
+    let gait = gait_by_name(&a.gait).ok_or_else(|| anyhow!("unknown gait '{}' (walk, crawl, slow-trot, rapid-trot, fly-trot, pace, pronk, bound)", a.gait))?;
+    let terrain = match &a.terrain {
+        None => Terrain::Flat { height: 0.0 },
+        Some(t) => Terrain::from_toml(&t.replace("\\n", "\n")).with_context(|| "in --terrain")?,
+    };
+    let solver = match a.solver {
+        Solver::ClosedForm => StanceSolver::ClosedForm,
+        Solver::Qp => StanceSolver::Qp,
+        Solver::Mpc => StanceSolver::Mpc,
+    };
+    let cfg = WalkConfig { robot: a.robot.clone(), gait, solver, speed: a.speed, lateral: a.lateral, yaw_rate: a.yaw_rate, seconds: a.seconds, terrain: terrain.clone(), use_truth: a.truth, ..WalkConfig::default() };
+    let model = super::robot(&a.robot)?;
+    let mut gif = match &a.gif {
+        Some(p) => Some(RobotGif::create(p, &model, 640, 360, 30.0).with_context(|| format!("cannot create {}", p.display()))?),
+        None => None,
+    };
+    let height = |x: f64, y: f64| terrain.height(x, y);
+    let ground = match terrain {
+        Terrain::Flat { height: 0.0 } => Ground::Flat,
+        _ => Ground::Heights { height: &height, floor: -0.6, tile: 0.05 },
+    };
+    let (mut contacts, mut com) = (Vec::new(), Vec::new());
+    let mut next_gif = 0.0;
+    let mut gif_err = None;
+    let bar = super::progress::bar((a.seconds * 100.0) as u64, "simulating");
+    let report = run_walk(&cfg, Some(0.01), |f| {
+        contacts.push(f.contacts.to_vec());
+        com.push((f.time, f.q[0], f.q[1], f.q[2]));
+        bar.set_position((f.time * 100.0) as u64);
+        if let Some(g) = gif.as_mut() {
+            if f.time + 1e-9 >= next_gif && gif_err.is_none() {
+                let cmd = Vec3::new(f.command_world.x, f.command_world.y, 0.0);
+                if let Err(e) = g.push(&f.q, &f.contacts, Some(cmd), &ground) {
+                    gif_err = Some(e);
+                }
+                next_gif += 1.0 / 30.0;
+            }
+        }
+    })?;
+    bar.finish_and_clear();
+    if let Some(e) = gif_err {
+        return Err(e).context("writing the GIF");
+    }
+    if let (Some(g), Some(p)) = (gif, &a.gif) {
+        let n = g.finish()?;
+        eprintln!("wrote {} ({} frames)", p.display(), n);
+    }
+    if let Some(dir) = &a.plots {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        let title = format!("{} {} {:.2} m/s", report.robot, report.gait, a.speed);
+        GaitDiagram { title: title.clone(), legs: ["FR", "FL", "RR", "RL"].map(String::from).to_vec(), dt: 0.01, contacts }.save(&dir.join("gait_diagram.png"))?;
+        LinePlot::new(&format!("CoM trajectory: {title}"), "time [s]", "m")
+            .with(Series::line("x", com.iter().map(|c| (c.0, c.1)).collect()))
+            .with(Series::line("y", com.iter().map(|c| (c.0, c.2)).collect()))
+            .with(Series::line("z", com.iter().map(|c| (c.0, c.3)).collect()))
+            .save(&dir.join("com_trajectory.png"))?;
+        eprintln!("wrote {}/gait_diagram.png and com_trajectory.png", dir.display());
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        println!(
+            "{} {} ({} stance) at {:.2} m/s for {:.1} s: {}; mean speed {:.3} m/s, speed RMSE {:.3} m/s, yaw-rate RMSE {:.3} rad/s, CoT {:.3}, {:.1}x real time",
+            report.robot,
+            report.gait,
+            report.solver,
+            a.speed,
+            report.duration,
+            report.fall_time.map(|t| format!("FELL at {t:.2} s")).unwrap_or_else(|| "no fall".into()),
+            report.mean_speed,
+            report.speed_rmse,
+            report.yaw_rate_rmse,
+            report.cost_of_transport,
+            report.duration / report.wall_seconds.max(1e-9)
+        );
+    }
+    Ok(())
+}
