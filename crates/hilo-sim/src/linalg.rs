@@ -34,49 +34,72 @@ pub(crate) fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
     }
 }
 
-/// In-place Cholesky `A = L Lᵀ`; the lower triangle of `a` (row-major: `L[i][k]` at
-/// `i·n + k`) becomes `L`. Returns false when `A` is not positive definite.
-pub(crate) fn cholesky(a: &mut [f64], n: usize) -> bool {
-    for j in 0..n {
-        let (head, tail) = a.split_at_mut(j * n);
-        let row_j = &mut tail[..n];
-        // L[j][k] for k < j: (A[j][k] − L[j][..k]·L[k][..k]) / L[k][k]
-        for k in 0..j {
-            let row_k = &head[k * n..k * n + k + 1];
-            let s = row_j[k] - dot(&row_j[..k], &row_k[..k]);
-            row_j[k] = s / row_k[k];
+/// Inverse of the symmetric positive-definite `a` (n × n) into `out`, by Cholesky of the
+/// order-reversed matrix. For a kinematic tree numbered parents-first (hilo's dof order), the
+/// reversed order puts leaves first, so the factor has no fill-in (Featherstone's LTL
+/// factorisation, RBDA §6.5) and structural zeros are skipped; all inner loops are contiguous
+/// row updates. `l` and `x` are n × n scratch, `col` is n scratch. Returns false when `a` is
+/// not positive definite.
+pub(crate) fn spd_inverse(a: &[f64], n: usize, l: &mut [f64], x: &mut [f64], col: &mut [f64], out: &mut [f64]) -> bool {
+    // reversed copy: L ← P A Pᵀ, then right-looking Cholesky on its lower triangle (row-major)
+    for i in 0..n {
+        for j in 0..n {
+            l[i * n + j] = a[(n - 1 - i) * n + (n - 1 - j)];
         }
-        let d = row_j[j] - dot(&row_j[..j], &row_j[..j]);
+    }
+    for j in 0..n {
+        let d = l[j * n + j];
         if !(d > 0.0) || !d.is_finite() {
             return false;
         }
-        row_j[j] = d.sqrt();
+        let ljj = d.sqrt();
+        l[j * n + j] = ljj;
+        let inv = 1.0 / ljj;
+        for i in (j + 1)..n {
+            let v = l[i * n + j] * inv;
+            l[i * n + j] = v;
+            col[i] = v;
+        }
+        for i in (j + 1)..n {
+            let lij = col[i];
+            if lij != 0.0 {
+                axpy(-lij, &col[j + 1..=i], &mut l[i * n + j + 1..=i * n + i]);
+            }
+        }
+    }
+    // X = L⁻¹ row by row: x_i = (e_i − Σ_{k<i} L[i][k] x_k) / L[i][i]
+    x.iter_mut().for_each(|v| *v = 0.0);
+    for i in 0..n {
+        let (done, rest) = x.split_at_mut(i * n);
+        let xi = &mut rest[..n];
+        xi[i] = 1.0;
+        for k in 0..i {
+            let lik = l[i * n + k];
+            if lik != 0.0 {
+                axpy(-lik, &done[k * n..=k * n + k], &mut xi[..=k]);
+            }
+        }
+        let inv = 1.0 / l[i * n + i];
+        xi[..=i].iter_mut().for_each(|v| *v *= inv);
+    }
+    // Y = Xᵀ X (reversed order), written back un-reversed: out[a][b] = Y[n−1−a][n−1−b]
+    let y = l; // L no longer needed
+    y.iter_mut().for_each(|v| *v = 0.0);
+    for k in 0..n {
+        let xk = &x[k * n..=k * n + k];
+        for a in 0..=k {
+            let xa = xk[a];
+            if xa != 0.0 {
+                axpy(xa, xk, &mut y[a * n..=a * n + k]);
+            }
+        }
+    }
+    for i in 0..n {
+        for j in 0..n {
+            out[i * n + j] = y[(n - 1 - i) * n + (n - 1 - j)];
+        }
     }
     true
-}
-
-/// Writes `A⁻¹ = L⁻ᵀ L⁻¹` (full, symmetric) into `out`, given `L` from [`cholesky`] in `l`;
-/// `tmp` (n × n) receives `(L⁻¹)ᵀ` row-major.
-pub(crate) fn cholesky_inverse(l: &[f64], n: usize, tmp: &mut [f64], out: &mut [f64]) {
-    // column c of X = L⁻¹ is stored as row c of tmp: tmp[c][r] = X[r][c], zero for r < c
-    for c in 0..n {
-        let xc = &mut tmp[c * n..(c + 1) * n];
-        xc[..c].iter_mut().for_each(|x| *x = 0.0);
-        xc[c] = 1.0 / l[c * n + c];
-        for r in (c + 1)..n {
-            let lr = &l[r * n..r * n + r + 1];
-            let s = dot(&lr[c..r], &xc[c..r]);
-            xc[r] = -s / lr[r];
-        }
-    }
-    // A⁻¹[i][j] = Σ_{k ≥ max(i, j)} X[k][i] X[k][j]
-    for i in 0..n {
-        for j in 0..=i {
-            let s = dot(&tmp[i * n + i..(i + 1) * n], &tmp[j * n + i..(j + 1) * n]);
-            out[i * n + j] = s;
-            out[j * n + i] = s;
-        }
-    }
 }
 
 /// `y = A x` for symmetric `a`.
@@ -95,4 +118,27 @@ pub(crate) fn quad_form(a: &[f64], n: usize, x: &[f64]) -> f64 {
         s += x[r] * dot(&a[r * n..(r + 1) * n], x);
     }
     0.5 * s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spd_inverse_matches_nalgebra_on_the_go1_mass_matrix() {
+        let m = hilo_model::robots::go1();
+        let mut d = hilo_model::Data::new(&m);
+        let mut rng = hilo_model::config::SplitMix64::new(3);
+        let q = hilo_model::config::random_configuration(&m, &mut rng);
+        let mm = hilo_model::crba(&m, &mut d, &q).clone();
+        let n = m.nv();
+        let (mut l, mut x, mut col, mut out) = (vec![0.0; n * n], vec![0.0; n * n], vec![0.0; n], vec![0.0; n * n]);
+        assert!(spd_inverse(mm.as_slice(), n, &mut l, &mut x, &mut col, &mut out));
+        let inv = mm.clone().try_inverse().unwrap();
+        let err = (0..n * n).map(|k| (out[k] - inv.as_slice()[k]).abs()).fold(0.0, f64::max);
+        assert!(err < 1e-9 * inv.amax(), "{err}");
+        let mut bad = mm.clone();
+        bad[(3, 3)] = -1.0;
+        assert!(!spd_inverse(bad.as_slice(), n, &mut l, &mut x, &mut col, &mut out));
+    }
 }

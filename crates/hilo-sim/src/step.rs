@@ -8,7 +8,7 @@
 //! frictionloss as a box-constrained row).
 
 use crate::error::SimError;
-use crate::linalg::{cholesky, cholesky_inverse, mat_vec, quad_form};
+use crate::linalg::{mat_vec, quad_form, spd_inverse};
 use crate::sensors::gaussian;
 use crate::world::World;
 use hilo_model::config::{base_rotation, integrate};
@@ -78,12 +78,11 @@ impl World {
         for j in 0..nj {
             ws.mt[(6 + j) * (nv + 1)] += ws.diag[j];
         }
-        if !cholesky(&mut ws.mt, nv) {
+        if !spd_inverse(&ws.mt, nv, &mut ws.tmp, &mut ws.tmp2, &mut ws.dv, &mut ws.minv) {
             let e = SimError::Diverged { step: self.steps, reason: crate::error::Divergence::SingularMassMatrix };
             self.diverged = Some(e.clone());
             return Err(e);
         }
-        cholesky_inverse(&ws.mt, nv, &mut ws.tmp, &mut ws.minv);
 
         // free velocity
         mat_vec(&ws.minv, nv, &ws.force, &mut ws.dv);

@@ -17,10 +17,12 @@ use hilo_model::{center_of_mass, crba, CollisionKind, Data, Model};
 /// Per-step scratch space, allocated once.
 #[derive(Clone, Debug)]
 pub(crate) struct Workspace {
-    /// `M + dt·D` (nv × nv), overwritten by its Cholesky factor.
+    /// `M + dt·D` (nv × nv).
     pub(crate) mt: Vec<f64>,
-    /// Scratch nv × nv (`L⁻¹`).
+    /// Scratch nv × nv (Cholesky factor).
     pub(crate) tmp: Vec<f64>,
+    /// Scratch nv × nv (inverse factor).
+    pub(crate) tmp2: Vec<f64>,
     /// `(M + dt·D)⁻¹` (nv × nv).
     pub(crate) minv: Vec<f64>,
     /// Generalised force of the step (nv).
@@ -63,6 +65,7 @@ impl Workspace {
         Self {
             mt: vec![0.0; nv * nv],
             tmp: vec![0.0; nv * nv],
+            tmp2: vec![0.0; nv * nv],
             minv: vec![0.0; nv * nv],
             force: vec![0.0; nv],
             dv: vec![0.0; nv],
