@@ -3,7 +3,7 @@
 #![allow(unsafe_code, reason = "a counting GlobalAlloc wrapper needs unsafe; it only forwards to System")]
 
 use hilo_learn::env::EnvSpec;
-use hilo_learn::nn::{clip_global_norm, Activation, Adam, Mlp, MlpSpec};
+use hilo_learn::nn::{clip_global_norm, Activation, Adam, Conv2d, Conv2dSpec, Gru, LeakyRelu, MaxPool2d, Mlp, MlpSpec};
 use hilo_learn::policy::{ActorCritic, ActorCriticConfig, PolicyInference};
 use hilo_learn::ppo::{Ppo, PpoConfig};
 use hilo_learn::rng::Rng;
@@ -163,3 +163,41 @@ fn small_ppo_update_allocates_nothing() {
     assert_eq!(n, 0, "PPO update allocated {n} times");
 }
 
+
+#[test]
+fn conv_pool_and_gru_forward_backward_allocate_nothing() {
+    let mut rng = Rng::new(6);
+    let batch = 4;
+    let conv = Conv2d::new(Conv2dSpec::new(1, 2, 5), &mut rng);
+    let mut cws = conv.workspace(batch, 16, 48);
+    let pool = MaxPool2d::new(2, 2);
+    let mut pws = pool.workspace(batch, 2, 12, 44);
+    let act = LeakyRelu::default();
+    let gru = Gru::new(32, 64, &mut rng);
+    let mut gws = gru.workspace(batch, 8);
+    let mut x = vec![0.0f32; batch * 16 * 48];
+    rng.fill_normal_f32(&mut x);
+    let mut xs = vec![0.0f32; 8 * batch * 32];
+    rng.fill_normal_f32(&mut xs);
+    let h0 = vec![0.0f32; batch * 64];
+    let d_pool = vec![1.0f32; batch * 2 * 6 * 22];
+    let d_hs = vec![1.0f32; 8 * batch * 64];
+    let mut y = vec![0.0f32; batch * 2 * 12 * 44];
+    let mut dy = vec![0.0f32; y.len()];
+    let mut dx = vec![0.0f32; x.len()];
+    let mut g_conv = vec![0.0f32; conv.params.len()];
+    let mut g_gru = vec![0.0f32; gru.num_params()];
+    let mut dxs = vec![0.0f32; xs.len()];
+    let mut dh0 = vec![0.0f32; h0.len()];
+    let n = allocations(|| {
+        y.copy_from_slice(conv.forward(&x, batch, &mut cws));
+        act.forward(&mut y);
+        std::hint::black_box(pool.forward(&y, batch, &mut pws));
+        pool.backward(batch, &pws, &d_pool, &mut dy);
+        act.backward(&mut dy, &y);
+        conv.backward(batch, &mut cws, &dy, &mut g_conv, Some(&mut dx));
+        std::hint::black_box(gru.forward(&xs, &h0, 8, batch, &mut gws));
+        gru.backward(&xs, 8, batch, &mut gws, &d_hs, &mut g_gru, Some(&mut dxs), Some(&mut dh0));
+    });
+    assert_eq!(n, 0, "{n} allocations in conv/pool/GRU forward + backward");
+}
