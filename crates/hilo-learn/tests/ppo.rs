@@ -127,13 +127,20 @@ fn time_outs_are_bootstrapped_and_terminations_are_not() {
     assert_eq!(ppo.storage.dones, vec![false, true, true]);
 }
 
-/// Raw pendulum return (200 steps, mean over random starts) above which the task counts as
-/// swung up and balanced: the untrained policy gets about −1170, a policy that never swings up
-/// −700 to −1500, a good swing-up −150 to −250. Seeds 1–4 of this budget give −212 to −400.
-const PENDULUM_SOLVED: f64 = -450.0;
+/// Raw pendulum return (200 steps, mean over random starts) that every seed must beat: the
+/// untrained policy gets about −1170, a policy that never swings up −700 to −1500, a good
+/// swing-up −150 to −250.
+const PENDULUM_SWUNG_UP: f64 = -500.0;
+/// ... and that the median of the seeds must beat (a good swing-up for most seeds).
+const PENDULUM_MEDIAN: f64 = -300.0;
+/// Seeds trained (in parallel threads) for [`PENDULUM_ITERS`] iterations × 128 envs × 16 steps.
+/// Seeds 1–8 gave −220, −276, −195, −347, −214, −235, −168, −175 (AVX-512 and AVX2 kernels
+/// alike; seeds 1–3 with the portable non-FMA kernel, i.e. other rounding: −230, −274, −240).
+/// At 100 iterations the spread was wider (−178 to −400, two of eight below −300).
+const PENDULUM_SEEDS: [u64; 3] = [1, 2, 3];
+const PENDULUM_ITERS: usize = 150;
 
-#[test]
-fn ppo_swings_up_the_pendulum() {
+fn train_pendulum(seed: u64) -> (f64, f64, u64) {
     let env = BatchEnv::new(128, 200, |_| Pendulum::new());
     let env = ScaleReward::new(RescaleAction::new(env, vec![-2.0], vec![2.0]), 0.1);
     let ac = ActorCriticConfig {
@@ -144,12 +151,27 @@ fn ppo_swings_up_the_pendulum() {
         actor_output_scale: 0.1,
     };
     let ppo = PpoConfig { num_steps_per_env: 16, gamma: 0.95, entropy_coef: 0.0, ..PpoConfig::default() };
-    let rc = RunnerConfig { seed: 1, save_interval: 0, log_dir: None, progress: false };
+    let rc = RunnerConfig { seed, save_interval: 0, log_dir: None, progress: false };
     let mut runner = OnPolicyRunner::new(env, ac, ppo, rc).unwrap();
     let before = runner.evaluate(200, 99) * 10.0;
-    let logs = runner.learn(100).unwrap();
+    let logs = runner.learn(PENDULUM_ITERS).unwrap();
     let after = runner.evaluate(400, 99) * 10.0;
-    eprintln!("pendulum: deterministic return before {before:.1}, after 100 iterations ({} steps) {after:.1}", logs.last().unwrap().total_steps);
-    assert!(before < -700.0, "untrained policy already good? {before}");
-    assert!(after > PENDULUM_SOLVED, "PPO did not swing up the pendulum: return {after:.1}");
+    (before, after, logs.last().unwrap().total_steps)
+}
+
+#[test]
+fn ppo_swings_up_the_pendulum() {
+    let results: Vec<(f64, f64, u64)> = std::thread::scope(|s| {
+        let handles: Vec<_> = PENDULUM_SEEDS.iter().map(|&seed| s.spawn(move || train_pendulum(seed))).collect();
+        handles.into_iter().map(|h| h.join().expect("training thread")).collect()
+    });
+    for (seed, (before, after, steps)) in PENDULUM_SEEDS.iter().zip(&results) {
+        eprintln!("pendulum seed {seed}: deterministic return before {before:.1}, after {PENDULUM_ITERS} iterations ({steps} steps) {after:.1}");
+        assert!(*before < -700.0, "seed {seed}: untrained policy already good? {before}");
+        assert!(*after > PENDULUM_SWUNG_UP, "seed {seed}: PPO did not swing up the pendulum: return {after:.1}");
+    }
+    let mut after: Vec<f64> = results.iter().map(|r| r.1).collect();
+    after.sort_by(f64::total_cmp);
+    let median = after[after.len() / 2];
+    assert!(median > PENDULUM_MEDIAN, "median return over seeds {median:.1} (all: {after:?})");
 }
