@@ -106,6 +106,12 @@ def scenario_controls(h, scenario, nstep, dt):
     return qdes
 
 
+def menagerie_options(xml):
+    """The menagerie Go1's solver settings (facts.md §1.4): elliptic cones, impratio 100, condim 6 feet."""
+    xml = re.sub(r'<option ', '<option cone="elliptic" impratio="100" ', xml, count=1)
+    return xml.replace('priority="1" condim="3"', 'priority="1" condim="6"')
+
+
 def time_mujoco(xml, h, scenario, nstep, dt, warmup=500):
     kp, kd = (100.0, 2.0) if scenario == "stand" else (60.0, 1.5)
     m = mujoco.MjModel.from_xml_string(pd_actuator_xml(xml, kp, kd))
@@ -157,17 +163,24 @@ def main():
 
     bench = {}
     for scenario in ("stand", "trot"):
-        mj = time_mujoco(xml, h, scenario, a.steps, a.dt)
-        runs = {}
-        for threads in (1, 2):
-            r = json.loads(run([os.path.join(TARGET, "release", "examples", "bench_sim"), scenario, str(threads), str(a.steps)]))
-            runs[threads] = r
+        # interleave MuJoCo and hilo twice and keep each one's best (the machine may be shared)
+        mj, mjm, runs = [], [], {1: [], 2: []}
+        for _ in range(2):
+            mj.append(time_mujoco(xml, h, scenario, a.steps, a.dt))
+            mjm.append(time_mujoco(menagerie_options(xml), h, scenario, a.steps, a.dt))
+            for threads in (1, 2):
+                runs[threads].append(json.loads(run([os.path.join(TARGET, "release", "examples", "bench_sim"), scenario, str(threads), str(a.steps)])))
+        best = lambda rs: max(rs, key=lambda r: r["steps_per_second"])
+        mj, mjm, h1, h2 = best(mj), best(mjm), best(runs[1]), best(runs[2])
         bench[scenario] = {
             "mujoco_1t_steps_per_second": mj["steps_per_second"], "mujoco_final_base_height": mj["final_base_height"],
-            "hilo_1t_steps_per_second": runs[1]["steps_per_second"], "hilo_2t_steps_per_second": runs[2]["steps_per_second"],
-            "hilo_final_base_height": runs[1]["final_base_height"],
-            "speedup_1t": runs[1]["steps_per_second"] / mj["steps_per_second"],
-            "scaling_2t_over_1t": runs[2]["steps_per_second"] / runs[1]["steps_per_second"],
+            "mujoco_menagerie_opts_1t_steps_per_second": mjm["steps_per_second"],
+            "mujoco_menagerie_opts_final_base_height": mjm["final_base_height"],
+            "hilo_1t_steps_per_second": h1["steps_per_second"], "hilo_2t_steps_per_second": h2["steps_per_second"],
+            "hilo_final_base_height": h1["final_base_height"], "hilo_mean_contacts": h1["mean_contacts"],
+            "speedup_1t": h1["steps_per_second"] / mj["steps_per_second"],
+            "speedup_1t_vs_menagerie_opts": h1["steps_per_second"] / mjm["steps_per_second"],
+            "scaling_2t_over_1t": h2["steps_per_second"] / h1["steps_per_second"],
         }
     out["bench"] = bench
     text = json.dumps(out, indent=1)

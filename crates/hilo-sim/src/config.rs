@@ -11,7 +11,8 @@ pub struct SimConfig {
     pub dt: f64,
     /// Maximum projected Gauss–Seidel sweeps per step. Default 30 (PyBullet in FE uses 30).
     pub iterations: usize,
-    /// Early exit when the largest impulse change of a sweep is below this (N·s). Default 1e-7.
+    /// Early exit when the largest impulse change of a sweep is below this (N·s). Default 1e-7
+    /// (a standing Go1 foot carries ≈ 0.06 N·s per 2 ms step).
     pub tolerance: f64,
     /// Baumgarte error-reduction parameter: fraction of the penetration removed per step. Default 0.2.
     pub erp: f64,

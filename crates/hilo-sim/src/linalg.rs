@@ -42,10 +42,8 @@ pub(crate) fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
 /// not positive definite.
 pub(crate) fn spd_inverse(a: &[f64], n: usize, l: &mut [f64], x: &mut [f64], col: &mut [f64], out: &mut [f64]) -> bool {
     // reversed copy: L ← P A Pᵀ, then right-looking Cholesky on its lower triangle (row-major)
-    for i in 0..n {
-        for j in 0..n {
-            l[i * n + j] = a[(n - 1 - i) * n + (n - 1 - j)];
-        }
+    for (dst, src) in l[..n * n].chunks_exact_mut(n).zip(a[..n * n].chunks_exact(n).rev()) {
+        dst.iter_mut().zip(src.iter().rev()).for_each(|(d, s)| *d = *s);
     }
     for j in 0..n {
         let d = l[j * n + j];
@@ -94,10 +92,8 @@ pub(crate) fn spd_inverse(a: &[f64], n: usize, l: &mut [f64], x: &mut [f64], col
             }
         }
     }
-    for i in 0..n {
-        for j in 0..n {
-            out[i * n + j] = y[(n - 1 - i) * n + (n - 1 - j)];
-        }
+    for (dst, src) in out[..n * n].chunks_exact_mut(n).zip(y[..n * n].chunks_exact(n).rev()) {
+        dst.iter_mut().zip(src.iter().rev()).for_each(|(d, s)| *d = *s);
     }
     true
 }

@@ -22,3 +22,39 @@ fn standing_go1_sinks_less_than_2mm() {
         assert!(s.foot_contact.iter().all(|&c| c));
     }
 }
+
+#[test]
+fn limp_go1_collapses_onto_knees_and_trunk_without_passing_through() {
+    use hilo_model::CollisionKind;
+    for dt in [0.001, 0.002] {
+        let model = hilo_model::robots::go1();
+        let mut w = hilo_sim::World::new(model.clone(), hilo_sim::Terrain::default(), SimConfig { dt, ..Default::default() }).unwrap();
+        w.reset_standing(model.standing_height + 0.05).unwrap();
+        w.step_n((2.0 / dt) as usize).unwrap();
+        let kinds: Vec<CollisionKind> = w.contacts().iter().filter(|c| c.impulse.x > 0.0).map(|c| model.collisions[c.collision].kind).collect();
+        let deepest = w.contacts().iter().map(|c| -c.distance).fold(0.0, f64::max);
+        let (ke, _) = w.energy();
+        println!("limp collapse dt {dt}: base z {:.4}, contact kinds {:?}, deepest {:.3} mm, KE {:.2e} J", w.q()[2], kinds, deepest * 1e3, ke);
+        assert!(kinds.iter().any(|k| matches!(k, CollisionKind::Knee | CollisionKind::Trunk)));
+        assert!(deepest < 0.002);
+        assert!(ke < 1e-3);
+    }
+}
+
+#[test]
+fn upside_down_go1_rests_on_its_trunk_box() {
+    use hilo_model::CollisionKind;
+    let model = hilo_model::robots::go1();
+    let mut w = hilo_sim::World::new(model.clone(), hilo_sim::Terrain::default(), SimConfig { dt: 0.002, ..Default::default() }).unwrap();
+    w.set_command(&hilo_sim::MotorCommand::pd(&model.default_joint_pos, 100.0, 2.0)).unwrap();
+    let mut q = model.standing_configuration();
+    q[2] = 0.2;
+    q[3..7].copy_from_slice(&[0.0, 1.0, 0.0, 0.0]); // 180° about x
+    w.reset(&q, &vec![0.0; model.nv()]).unwrap();
+    w.step_n(1500).unwrap();
+    let trunk = w.contacts().iter().filter(|c| c.impulse.x > 0.0 && model.collisions[c.collision].kind == CollisionKind::Trunk).count();
+    let half = 0.114 / 2.0;
+    println!("upside down: base z {:.5} (box half height {half}), trunk contacts {trunk}", w.q()[2]);
+    assert!(trunk >= 3);
+    assert!((w.q()[2] - half).abs() < 0.002);
+}
