@@ -8,7 +8,7 @@
 //! selected once at run time, and a portable 4 × 8 one (written so that LLVM vectorises it).
 //!
 //! **Memory.** Packing buffers live in a per-thread buffer that is sized once for the largest
-//! blocks (`KC · NC + MC · KC` floats, ≈ 1.3 MiB) on the first product a thread computes, or up
+//! blocks (`KC · NC + MC · KC` floats, ≈ 1.1 MiB) on the first product a thread computes, or up
 //! front with [`reserve_scratch`]; after that no call allocates.
 //!
 //! **Threads.** [`Par::Rayon`] splits the rows of C into one contiguous range per rayon thread
