@@ -94,3 +94,32 @@ pub const WBC_GAINS_ORI: [f64; 2] = [100.0, 10.0];
 pub const WBC_GAINS_FOOT: [f64; 2] = [500.0, 10.0];
 /// Time step of the central difference that gives J̇q̇, s (a numerical choice, not a published value).
 pub const WBC_JDOT_EPS: f64 = 1e-6;
+
+// ---------------------------------------------------------------------------------------------
+// Tuned in hilo-sim: closed-loop sweep of issue 4 (Go1 and A1, walk 0.3, trot 0.5/1.0/1.5,
+// fly trot 2.0/2.5 m/s with the MPC), `cargo run --release -p hilo-tasks --example walk_sweep`;
+// the measurements behind each number are in docs/control.md. These are the defaults of
+// `ControllerConfig` (via `StanceConfig::tuned`, `SwingConfig::tuned`); the reference values above
+// stay the defaults of the individual components.
+
+/// CoM PD velocity gains (x, y, z), 1/s. CAJun's 10 leaves a 20–30 % speed deficit in hilo-sim
+/// (slow trot 1 m/s: mean 0.75 m/s); 30 gives mean 0.94 m/s; 50 makes the Go1 rapid trot at
+/// 1.5 m/s fall.
+pub const TUNED_KD_POS: [f64; 3] = [30.0, 30.0, 10.0];
+/// CoM PD orientation gains (roll, pitch, yaw), 1/s² (CAJun 50, 50, 0).
+pub const TUNED_KP_ORI: [f64; 3] = [200.0, 200.0, 0.0];
+/// CoM PD angular-velocity gains, 1/s (CAJun 10); yaw 30 cuts the yaw-rate lag at a 1 rad/s
+/// command from 15 % to 10 %.
+pub const TUNED_KD_ORI: [f64; 3] = [20.0, 20.0, 30.0];
+/// Clip of the angular acceleration, rad/s² (JC uses ±(50, 50, 20), facts §2.3).
+pub const TUNED_ANG_MAX: [f64; 3] = [50.0, 50.0, 30.0];
+/// Stance joint kd of the velocity feedback q̇_des = J⁻¹(−v_des − ω_des × p), N·m·s/rad (JC 1).
+pub const TUNED_STANCE_KD: f64 = 5.0;
+/// Swing joint PD gains (kp N·m/rad, kd N·m·s/rad), between CJ (30, 1) and FE A1 (100, 2):
+/// with CJ's the 4 Hz swings lag, the feet land late and the rapid/fly trots fall.
+pub const TUNED_SWING_PD: [f64; 2] = [60.0, 2.0];
+/// Swing apex clearance, m (CJ 0.1; FE fly trot 0.08, LM/LC 0.08, MIT 0.06).
+pub const TUNED_SWING_CLEARANCE: f64 = 0.06;
+/// MPC state weights (roll, pitch, yaw, x, y, z, ωx, ωy, ωz, vx, vy, vz, g). FE's (z 10, v 0.1)
+/// leaves the fly trot 20–35 % slow; z 20 and v_xy 30 track 2.0/2.5 m/s to < 0.12 m/s RMSE.
+pub const TUNED_MPC_STATE_WEIGHT: [f64; 13] = [1.0, 1.0, 0.0, 0.0, 0.0, 20.0, 0.0, 0.0, 0.1, 30.0, 30.0, 0.1, 0.0];

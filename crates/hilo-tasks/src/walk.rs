@@ -4,7 +4,7 @@
 
 use crate::bridge::{robot_state, sim_command};
 use hilo_control::controller::{Command, ControllerConfig, LocomotionController};
-use hilo_control::gait::GaitPreset;
+use hilo_control::gait::{GaitParams, GaitPreset};
 use hilo_control::stance::StanceSolver;
 use hilo_model::spatial::Vec3;
 use hilo_model::rpy::quaternion_wxyz_to_rpy;
@@ -80,7 +80,7 @@ pub struct WalkConfig {
     /// Terrain.
     #[serde(skip)]
     pub terrain: Terrain,
-    /// Sensor noise on (IMU, joints).
+    /// IMU sensor noise on (MIT simulator magnitudes, facts §1.4).
     pub noise: bool,
     /// Controller uses the simulator's true base position/velocity instead of its estimator.
     pub use_truth: bool,
@@ -88,6 +88,16 @@ pub struct WalkConfig {
     pub push: Option<Push>,
     /// Seed of the sensor noise.
     pub seed: u64,
+    /// Controller settings to start from (`None`: [`ControllerConfig::default`]); `gait`,
+    /// `solver` and `use_truth` above always override theirs.
+    #[serde(skip)]
+    pub controller: Option<ControllerConfig>,
+    /// Gait parameters replacing the preset's (`None`: `gait.params()`).
+    #[serde(skip)]
+    pub gait_params: Option<GaitParams>,
+    /// Vertical feed-forward acceleration added while at least two feet are in planned stance,
+    /// as a multiple of g (hops: ≈ swing / (1 − swing) supports the flight phases); 0 = none.
+    pub hop_feedforward: f64,
 }
 
 impl Default for WalkConfig {
@@ -110,6 +120,9 @@ impl Default for WalkConfig {
             use_truth: false,
             push: None,
             seed: 1,
+            controller: None,
+            gait_params: None,
+            hop_feedforward: 0.0,
         }
     }
 }
@@ -143,6 +156,12 @@ pub struct WalkReport {
     pub cost_of_transport: f64,
     /// Horizontal distance travelled in the window (m).
     pub distance: f64,
+    /// Mean base height above the terrain in the window (m).
+    pub mean_height: f64,
+    /// Fraction of planned-swing leg ticks with the foot touching the ground (window).
+    pub swing_contact_fraction: f64,
+    /// Fraction of planned-stance leg ticks with the foot off the ground (window).
+    pub stance_air_fraction: f64,
     /// Wall-clock seconds of the run.
     pub wall_seconds: f64,
 }
@@ -208,7 +227,7 @@ pub fn run_walk(cfg: &WalkConfig, frame_dt: Option<f64>, mut on_frame: impl FnMu
         }
     }
     let model = hilo_model::robots::by_name(&cfg.robot).map_err(|e| WalkError::Setup(e.to_string()))?;
-    let mut ccfg = ControllerConfig { gait: cfg.gait.params(), use_truth: cfg.use_truth, ..ControllerConfig::default() };
+    let mut ccfg = ControllerConfig { gait: cfg.gait_params.unwrap_or_else(|| cfg.gait.params()), use_truth: cfg.use_truth, ..cfg.controller.unwrap_or_default() };
     ccfg.stance.solver = cfg.solver;
     let mut ctrl = LocomotionController::new(&model, ccfg).map_err(|e| WalkError::Setup(e.to_string()))?;
     let height = cfg.height.unwrap_or(model.standing_height - 0.02);
@@ -216,7 +235,9 @@ pub fn run_walk(cfg: &WalkConfig, frame_dt: Option<f64>, mut on_frame: impl FnMu
     let mut world = World::new(model.clone(), cfg.terrain.clone(), sim_cfg).map_err(|e| WalkError::Setup(e.to_string()))?;
     world.seed(cfg.seed);
     if cfg.noise {
-        world.set_sensor_noise(SensorNoise::default());
+        // MIT simulator IMU noise (facts §1.4): 0.005 acc, 0.005 gyro, 0.003 quat; no joint noise
+        // (`SensorNoise::default()` is all zeros).
+        world.set_sensor_noise(SensorNoise { gyro: 0.005, accel: 0.005, orientation: 0.003, ..SensorNoise::default() });
     }
     let ground0 = cfg.terrain.height(0.0, 0.0);
     world.reset_standing(model.standing_height + ground0).map_err(|e| WalkError::Sim { time: 0.0, source: e })?;
@@ -229,6 +250,7 @@ pub fn run_walk(cfg: &WalkConfig, frame_dt: Option<f64>, mut on_frame: impl FnMu
     let steps = (cfg.seconds / cfg.control_dt).round() as usize;
     let t0 = std::time::Instant::now();
     let (mut n, mut se_v, mut se_w, mut sum_vx, mut sum_w, mut energy) = (0usize, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let (mut sum_h, mut swing_ticks, mut swing_touch, mut stance_ticks, mut stance_air) = (0.0, 0usize, 0usize, 0usize, 0usize);
     let mut start_xy: Option<(f64, f64)> = None;
     let mut end_xy = (p0.x, p0.y);
     let mut fall_time = None;
@@ -249,7 +271,14 @@ pub fn run_walk(cfg: &WalkConfig, frame_dt: Option<f64>, mut on_frame: impl FnMu
             }
         }
         let state = robot_state(sensors);
-        let cmd = ctrl.step(&state, &Command::walk(vx, vy, wz, height), cfg.control_dt);
+        let mut command = Command::walk(vx, vy, wz, height);
+        if cfg.hop_feedforward != 0.0 {
+            let stance = (0..4).filter(|&l| ctrl.gait.leg_phase(l).contact).count();
+            if stance >= 2 {
+                command.accel_ff[2] = cfg.hop_feedforward * g;
+            }
+        }
+        let cmd = ctrl.step(&state, &command, cfg.control_dt);
         sim_command(&cmd, &mut sim_cmd);
         world.set_command(&sim_cmd).map_err(|e| WalkError::Sim { time: t, source: e })?;
         let pushing = cfg.push.filter(|p| t >= p.time && t < p.time + p.duration);
@@ -278,6 +307,18 @@ pub fn run_walk(cfg: &WalkConfig, frame_dt: Option<f64>, mut on_frame: impl FnMu
             se_w += (w_world.z - wz).powi(2);
             sum_vx += fwd;
             sum_w += w_world.z;
+            sum_h += s.base_position.z - ground;
+            let planned = ctrl.info().contacts;
+            for (l, &c) in planned.iter().enumerate() {
+                let touch = s.foot_contact.get(l).copied().unwrap_or(false);
+                if c {
+                    stance_ticks += 1;
+                    stance_air += !touch as usize;
+                } else {
+                    swing_ticks += 1;
+                    swing_touch += touch as usize;
+                }
+            }
             n += 1;
             start_xy.get_or_insert((s.base_position.x, s.base_position.y));
             end_xy = (s.base_position.x, s.base_position.y);
@@ -299,6 +340,9 @@ pub fn run_walk(cfg: &WalkConfig, frame_dt: Option<f64>, mut on_frame: impl FnMu
         mean_yaw_rate: sum_w / nf,
         cost_of_transport: if distance > 0.05 { energy / (mass * g * distance) } else { f64::NAN },
         distance,
+        mean_height: sum_h / nf,
+        swing_contact_fraction: swing_touch as f64 / swing_ticks.max(1) as f64,
+        stance_air_fraction: stance_air as f64 / stance_ticks.max(1) as f64,
         wall_seconds: t0.elapsed().as_secs_f64(),
     })
 }

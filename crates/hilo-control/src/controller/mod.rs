@@ -49,7 +49,8 @@ pub struct ControllerConfig {
 }
 
 impl Default for ControllerConfig {
-    /// Slow trot, Kalman filter, CJ swing, closed-form stance with velocity feedback.
+    /// Slow trot, Kalman filter, swing and stance tuned in hilo-sim ([`SwingConfig::tuned`],
+    /// [`StanceConfig::tuned`]: closed-form stance with velocity feedback).
     fn default() -> Self {
         ControllerConfig {
             gait: GaitPreset::SlowTrot.params(),
@@ -59,8 +60,8 @@ impl Default for ControllerConfig {
             trust_ramp: 0.2,
             use_contact_sensors: false,
             use_truth: false,
-            swing: SwingConfig::default(),
-            stance: StanceConfig::default(),
+            swing: SwingConfig::tuned(),
+            stance: StanceConfig::tuned(),
             use_wbc: false,
             wbc: WbicConfig::default(),
         }

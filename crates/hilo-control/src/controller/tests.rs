@@ -38,7 +38,7 @@ fn controller_runs_on_synthetic_trot_and_estimates_velocity() {
                     if info.contacts[l] {
                         assert_eq!(m.q_des[j], s.joint_pos[j]);
                     } else {
-                        assert_eq!(m.kp[j], 30.0);
+                        assert_eq!(m.kp[j], cfg.swing.kp);
                     }
                 }
                 let fz: f64 = (0..4).map(|l| (info.body.rot * info.stance.forces_base[l]).z).sum();

@@ -55,6 +55,14 @@ pub struct ComPdGains {
     pub ang_max: [f64; 3],
 }
 
+impl ComPdGains {
+    /// Gains tuned in hilo-sim ([`params::TUNED_KD_POS`] and following; CAJun height gain and
+    /// linear clips).
+    pub fn tuned() -> Self {
+        ComPdGains { kd_pos: params::TUNED_KD_POS, kp_ori: params::TUNED_KP_ORI, kd_ori: params::TUNED_KD_ORI, ang_max: params::TUNED_ANG_MAX, ..ComPdGains::default() }
+    }
+}
+
 impl Default for ComPdGains {
     fn default() -> Self {
         ComPdGains {
@@ -86,6 +94,15 @@ pub struct StanceConfig {
     pub kp: f64,
     /// Joint kd in stance on q̇_des − q̇ (JC 1; FE 0).
     pub kd: f64,
+}
+
+impl StanceConfig {
+    /// The settings tuned in hilo-sim (defaults of `ControllerConfig`): [`ComPdGains::tuned`],
+    /// stance kd [`params::TUNED_STANCE_KD`], MPC state weights [`params::TUNED_MPC_STATE_WEIGHT`].
+    pub fn tuned() -> Self {
+        let mpc = MpcConfig { state_weight: params::TUNED_MPC_STATE_WEIGHT, ..MpcConfig::default() };
+        StanceConfig { gains: ComPdGains::tuned(), mpc, kd: params::TUNED_STANCE_KD, ..StanceConfig::default() }
+    }
 }
 
 impl Default for StanceConfig {

@@ -44,6 +44,13 @@ impl Default for SwingConfig {
 }
 
 impl SwingConfig {
+    /// Gains and clearance tuned in hilo-sim ([`crate::params::TUNED_SWING_PD`],
+    /// [`crate::params::TUNED_SWING_CLEARANCE`]) with CJ geometry.
+    pub fn tuned() -> Self {
+        let [kp, kd] = crate::params::TUNED_SWING_PD;
+        SwingConfig { kp, kd, clearance: crate::params::TUNED_SWING_CLEARANCE, ..Default::default() }
+    }
+
     /// FE's A1 swing gains (facts §1.3: kp 100, kd 2) with CJ geometry.
     pub fn fe_a1() -> Self {
         SwingConfig { kp: 100.0, kd: 2.0, ..Default::default() }
