@@ -98,6 +98,147 @@ pub(crate) fn spd_inverse(a: &[f64], n: usize, l: &mut [f64], x: &mut [f64], col
     true
 }
 
+/// Scratch for [`floating_base_inverse`], sized once per model.
+#[derive(Clone, Debug)]
+pub(crate) struct BlockInverse {
+    /// Joint-dof blocks `(first dof, size)`: one per subtree hanging from the base, contiguous.
+    pub(crate) blocks: Vec<(usize, usize)>,
+    ainv: Vec<f64>,
+    b: Vec<f64>,
+    e: Vec<f64>,
+    s: Vec<f64>,
+    sinv: Vec<f64>,
+    small: Vec<f64>,
+    l: Vec<f64>,
+    x: Vec<f64>,
+    col: Vec<f64>,
+}
+
+impl BlockInverse {
+    /// The block structure of `model`'s mass matrix, or `None` when a base subtree's dofs are
+    /// not contiguous (then the general [`spd_inverse`] is used).
+    pub(crate) fn new(model: &hilo_model::Model) -> Option<Self> {
+        let mut blocks: Vec<(usize, usize)> = Vec::new();
+        let mut roots: Vec<usize> = Vec::new();
+        for j in 0..model.nj() {
+            // the child of the base whose subtree holds joint j
+            let mut b = j + 1;
+            while model.bodies[b].parent != hilo_model::BASE {
+                b = model.bodies[b].parent;
+            }
+            if roots.last() == Some(&b) {
+                blocks.last_mut()?.1 += 1;
+            } else if roots.contains(&b) {
+                return None; // subtree not contiguous in dof order
+            } else {
+                roots.push(b);
+                blocks.push((6 + j, 1));
+            }
+        }
+        let sum2: usize = blocks.iter().map(|&(_, k)| k * k).sum();
+        let sum6: usize = blocks.iter().map(|&(_, k)| 6 * k).sum();
+        let kmax = blocks.iter().map(|&(_, k)| k).max().unwrap_or(0).max(6);
+        Some(Self {
+            blocks,
+            ainv: vec![0.0; sum2],
+            b: vec![0.0; sum6],
+            e: vec![0.0; sum6],
+            s: vec![0.0; 36],
+            sinv: vec![0.0; 36],
+            small: vec![0.0; kmax * kmax],
+            l: vec![0.0; kmax * kmax],
+            x: vec![0.0; kmax * kmax],
+            col: vec![0.0; kmax],
+        })
+    }
+}
+
+/// Inverse of a floating-base mass matrix by the Schur complement on the base: with `A_b` the
+/// (independent) joint blocks of the base's subtrees and `C_b` their coupling to the base,
+/// `B_b = A_b⁻¹ C_b`, `S = M_bb − Σ C_bᵀ B_b`, then `M⁻¹_bb = S⁻¹`, `M⁻¹_b,base = −B_b S⁻¹`
+/// and `M⁻¹_bc = δ_bc A_b⁻¹ + B_b S⁻¹ B_cᵀ`. Writes the full symmetric inverse of the
+/// `n × n` matrix `a` into `out`; false when not positive definite.
+pub(crate) fn floating_base_inverse(a: &[f64], n: usize, w: &mut BlockInverse, out: &mut [f64]) -> bool {
+    let (mut o2, mut o6) = (0, 0);
+    for &(s0, k) in &w.blocks {
+        for i in 0..k {
+            w.small[i * k..(i + 1) * k].copy_from_slice(&a[(s0 + i) * n + s0..(s0 + i) * n + s0 + k]);
+        }
+        if !spd_inverse(&w.small[..k * k], k, &mut w.l, &mut w.x, &mut w.col, &mut w.ainv[o2..o2 + k * k]) {
+            return false;
+        }
+        for i in 0..k {
+            for c in 0..6 {
+                let mut s = 0.0;
+                for m in 0..k {
+                    s += w.ainv[o2 + i * k + m] * a[(s0 + m) * n + c];
+                }
+                w.b[o6 + i * 6 + c] = s;
+            }
+        }
+        o2 += k * k;
+        o6 += 6 * k;
+    }
+    for r in 0..6 {
+        w.s[r * 6..r * 6 + 6].copy_from_slice(&a[r * n..r * n + 6]);
+    }
+    o6 = 0;
+    for &(s0, k) in &w.blocks {
+        for r in 0..6 {
+            for c in 0..6 {
+                let mut t = 0.0;
+                for m in 0..k {
+                    t += a[(s0 + m) * n + r] * w.b[o6 + m * 6 + c];
+                }
+                w.s[r * 6 + c] -= t;
+            }
+        }
+        o6 += 6 * k;
+    }
+    if !spd_inverse(&w.s, 6, &mut w.l, &mut w.x, &mut w.col, &mut w.sinv) {
+        return false;
+    }
+    for r in 0..6 {
+        out[r * n..r * n + 6].copy_from_slice(&w.sinv[r * 6..r * 6 + 6]);
+    }
+    o6 = 0;
+    for &(s0, k) in &w.blocks {
+        for i in 0..k {
+            for c in 0..6 {
+                let mut e = 0.0;
+                for m in 0..6 {
+                    e -= w.b[o6 + i * 6 + m] * w.sinv[m * 6 + c];
+                }
+                w.e[o6 + i * 6 + c] = e;
+                out[(s0 + i) * n + c] = e;
+                out[c * n + s0 + i] = e;
+            }
+        }
+        o6 += 6 * k;
+    }
+    let (mut ob2, mut ob6) = (0, 0);
+    for &(sb, kb) in &w.blocks {
+        let mut oc6 = 0;
+        for &(sc, kc) in &w.blocks {
+            for i in 0..kb {
+                let ei = &w.e[ob6 + i * 6..ob6 + i * 6 + 6];
+                for j in 0..kc {
+                    let bj = &w.b[oc6 + j * 6..oc6 + j * 6 + 6];
+                    let mut v = -(ei[0] * bj[0] + ei[1] * bj[1] + ei[2] * bj[2] + ei[3] * bj[3] + ei[4] * bj[4] + ei[5] * bj[5]);
+                    if sb == sc {
+                        v += w.ainv[ob2 + i * kb + j];
+                    }
+                    out[(sb + i) * n + sc + j] = v;
+                }
+            }
+            oc6 += 6 * kc;
+        }
+        ob2 += kb * kb;
+        ob6 += 6 * kb;
+    }
+    true
+}
+
 /// `y = A x` for symmetric `a`.
 #[inline]
 pub(crate) fn mat_vec(a: &[f64], n: usize, x: &[f64], y: &mut [f64]) {
@@ -133,6 +274,12 @@ mod tests {
         let inv = mm.clone().try_inverse().unwrap();
         let err = (0..n * n).map(|k| (out[k] - inv.as_slice()[k]).abs()).fold(0.0, f64::max);
         assert!(err < 1e-9 * inv.amax(), "{err}");
+        let mut bw = BlockInverse::new(&m).unwrap();
+        assert_eq!(bw.blocks, vec![(6, 3), (9, 3), (12, 3), (15, 3)]);
+        let mut out2 = vec![0.0; n * n];
+        assert!(floating_base_inverse(mm.as_slice(), n, &mut bw, &mut out2));
+        let err2 = (0..n * n).map(|k| (out2[k] - inv.as_slice()[k]).abs()).fold(0.0, f64::max);
+        assert!(err2 < 1e-9 * inv.amax(), "{err2}");
         let mut bad = mm.clone();
         bad[(3, 3)] = -1.0;
         assert!(!spd_inverse(bad.as_slice(), n, &mut l, &mut x, &mut col, &mut out));

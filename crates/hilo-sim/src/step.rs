@@ -8,7 +8,7 @@
 //! frictionloss as a box-constrained row).
 
 use crate::error::SimError;
-use crate::linalg::{mat_vec, quad_form, spd_inverse};
+use crate::linalg::{floating_base_inverse, mat_vec, quad_form, spd_inverse};
 use crate::sensors::gaussian;
 use crate::world::World;
 use hilo_model::config::{base_rotation, integrate};
@@ -78,7 +78,11 @@ impl World {
         for j in 0..nj {
             ws.mt[(6 + j) * (nv + 1)] += ws.diag[j];
         }
-        if !spd_inverse(&ws.mt, nv, &mut ws.tmp, &mut ws.tmp2, &mut ws.dv, &mut ws.minv) {
+        let ok = match &mut ws.block_inverse {
+            Some(b) => floating_base_inverse(&ws.mt, nv, b, &mut ws.minv),
+            None => spd_inverse(&ws.mt, nv, &mut ws.tmp, &mut ws.tmp2, &mut ws.dv, &mut ws.minv),
+        };
+        if !ok {
             let e = SimError::Diverged { step: self.steps, reason: crate::error::Divergence::SingularMassMatrix };
             self.diverged = Some(e.clone());
             return Err(e);

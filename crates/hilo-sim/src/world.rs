@@ -23,6 +23,8 @@ pub(crate) struct Workspace {
     pub(crate) tmp: Vec<f64>,
     /// Scratch nv × nv (inverse factor).
     pub(crate) tmp2: Vec<f64>,
+    /// Floating-base block inverse scratch (when the model's subtrees are contiguous).
+    pub(crate) block_inverse: Option<crate::linalg::BlockInverse>,
     /// `(M + dt·D)⁻¹` (nv × nv).
     pub(crate) minv: Vec<f64>,
     /// Generalised force of the step (nv).
@@ -66,6 +68,7 @@ impl Workspace {
             mt: vec![0.0; nv * nv],
             tmp: vec![0.0; nv * nv],
             tmp2: vec![0.0; nv * nv],
+            block_inverse: crate::linalg::BlockInverse::new(model),
             minv: vec![0.0; nv * nv],
             force: vec![0.0; nv],
             dv: vec![0.0; nv],
