@@ -35,6 +35,9 @@ enum Command {
     /// Train a policy (writes metrics.jsonl, checkpoints and plots).
     #[command(after_help = "Example:\n  hilo train pendulum --iterations 100 --out runs/pendulum")]
     Train(cmd::train::TrainArgs),
+    /// Evaluate a trained policy (metrics, plots).
+    #[command(after_help = "Example:\n  hilo eval gait-transition --checkpoint checkpoints/gait_transition --json")]
+    Eval(cmd::eval::EvalArgs),
     /// Learning curves of a run as PNG (DIR/plots/*.png).
     #[command(after_help = "Example:\n  hilo plot runs/pendulum")]
     Plot(cmd::plot::PlotArgs),
@@ -52,6 +55,7 @@ fn main() {
         Command::Bench(a) => cmd::bench::run(&a),
         Command::Train(a) => cmd::train::run(&a),
         Command::Walk(a) => cmd::walk::run(&a),
+        Command::Eval(a) => cmd::eval::run(&a),
         Command::Plot(a) => cmd::plot::run(&a),
     };
     if let Err(e) = result {

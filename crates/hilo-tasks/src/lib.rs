@@ -6,4 +6,5 @@
 //! tasks of the thesis (gait transitions, CAJun jumping, ...) arrive as modules here.
 
 pub mod bridge;
+pub mod gait_transition;
 pub mod walk;

@@ -1,3 +1,4 @@
 //! hilo-tasks tests: controllers in closed loop with the simulator.
 
+mod gait_transition;
 mod walk;

@@ -17,6 +17,19 @@ use std::path::PathBuf;
 pub enum Task {
     /// Pendulum swing-up with PPO (toy task; ~1 min on 2 cores).
     Pendulum,
+    /// Energy-efficient gait transitions over convex MPC (thesis ch.3; A1 by default).
+    GaitTransition,
+}
+
+/// Algorithm of `hilo train gait-transition`.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum AlgoArg {
+    /// CMA-ES (thesis).
+    Cmaes,
+    /// Augmented random search.
+    Ars,
+    /// PPO.
+    Ppo,
 }
 
 /// Arguments of `hilo train`.
@@ -24,9 +37,9 @@ pub enum Task {
 pub struct TrainArgs {
     /// Task to train.
     task: Task,
-    /// PPO iterations.
-    #[arg(long, default_value_t = 100)]
-    iterations: usize,
+    /// Iterations (PPO updates or ES generations; gait-transition default 40).
+    #[arg(long)]
+    iterations: Option<usize>,
     /// Parallel environments.
     #[arg(long, default_value_t = 128)]
     envs: usize,
@@ -36,15 +49,34 @@ pub struct TrainArgs {
     /// Output folder (metrics.jsonl, checkpoints, plots).
     #[arg(short, long, default_value = "runs/pendulum")]
     out: PathBuf,
+    /// gait-transition: training algorithm.
+    #[arg(long, value_enum, default_value = "cmaes")]
+    algo: AlgoArg,
+    /// gait-transition: extended observation (IMU, joint angles, gait phases).
+    #[arg(long)]
+    extended_obs: bool,
+    /// gait-transition: robot (a1, go1).
+    #[arg(long, default_value = "a1")]
+    robot: String,
+    /// gait-transition: ES population (CMA-ES λ, ARS 2 × directions) or PPO environments.
+    #[arg(long, default_value_t = 16)]
+    popsize: usize,
+    /// gait-transition: CMA-ES σ0 / ARS noise.
+    #[arg(long, default_value_t = 0.03)]
+    sigma: f64,
+    /// gait-transition: start from the reference's zero-output policy instead of the trot prior.
+    #[arg(long)]
+    no_prior: bool,
 }
 
 /// Runs the training.
 pub fn run(a: &TrainArgs) -> Result<()> {
-    if a.iterations == 0 || a.envs == 0 {
-        bail!("--iterations and --envs must be positive (got {} and {})", a.iterations, a.envs);
+    if a.iterations == Some(0) || a.envs == 0 {
+        bail!("--iterations and --envs must be positive (got {} and {})", a.iterations.unwrap_or(0), a.envs);
     }
     std::fs::create_dir_all(&a.out).with_context(|| format!("cannot create {}", a.out.display()))?;
     match a.task {
+        Task::GaitTransition => return train_gait_transition(a),
         Task::Pendulum => {
             let env = BatchEnv::new(a.envs, 200, |_| Pendulum::new());
             let env = ScaleReward::new(RescaleAction::new(env, vec![-2.0], vec![2.0]), 0.1);
@@ -54,15 +86,57 @@ pub fn run(a: &TrainArgs) -> Result<()> {
             let mut runner = OnPolicyRunner::new(env, ac, ppo, cfg)?;
             let before = runner.evaluate(200, 99);
             let t0 = std::time::Instant::now();
-            let logs = runner.learn(a.iterations)?;
+            let logs = runner.learn(a.iterations.unwrap_or(100))?;
             let wall = t0.elapsed().as_secs_f64();
             let after = runner.evaluate(200, 99);
             let last = logs.last().context("no iteration ran")?;
-            println!("pendulum PPO: {} iterations, {} steps in {:.1} s ({:.0} steps/s)", a.iterations, last.total_steps, wall, last.total_steps as f64 / wall);
+            println!("pendulum PPO: {} iterations, {} steps in {:.1} s ({:.0} steps/s)", a.iterations.unwrap_or(100), last.total_steps, wall, last.total_steps as f64 / wall);
             println!("deterministic return (x0.1 reward scale): before {before:.2}, after {after:.2}");
         }
     }
     let pngs = super::plot::plot_dir(&a.out)?;
     println!("wrote {} and {} plots in {}", a.out.join("metrics.jsonl").display(), pngs.len(), a.out.join("plots").display());
+    Ok(())
+}
+
+fn train_gait_transition(a: &TrainArgs) -> Result<()> {
+    use hilo_tasks::gait_transition::train::{train, Algo, TrainConfig};
+    use hilo_tasks::gait_transition::GaitTransitionConfig;
+    let algo = match a.algo {
+        AlgoArg::Cmaes => Algo::Cmaes,
+        AlgoArg::Ars => Algo::Ars,
+        AlgoArg::Ppo => Algo::Ppo,
+    };
+    super::robot(&a.robot)?;
+    let out = if a.out == PathBuf::from("runs/pendulum") { PathBuf::from("runs/gait_transition") } else { a.out.clone() };
+    let env = GaitTransitionConfig { robot: a.robot.clone(), extended_obs: a.extended_obs, ..GaitTransitionConfig::default() };
+    let cfg = TrainConfig { algo, env, iterations: a.iterations.unwrap_or(40), popsize: a.popsize, sigma0: a.sigma, seed: a.seed, trot_prior: !a.no_prior, out: out.clone(), ..TrainConfig::default() };
+    let bar = super::progress::bar(cfg.iterations as u64, &format!("gait-transition {}", algo.name()));
+    let r = train(&cfg, |l| {
+        bar.set_position(l.iteration as u64);
+        bar.set_message(format!("gait-transition {} return {:.0}", algo.name(), l.mean_return));
+        if !std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+            let ev = l.eval.map(|e| format!(" eval {:.0} (alive {:.0} speed {:.0} energy {:.0}, {} steps{})", e.ret, e.terms[0], e.terms[1], e.terms[2], e.steps, if e.fell { ", fell" } else { "" })).unwrap_or_default();
+            eprintln!("iter {:>4} {:>7.1} s  mean {:>8.0} max {:>8.0} falls {:.2}{ev}", l.iteration, l.wall_s, l.mean_return, l.max_return, l.fall_rate);
+        }
+    })
+    .map_err(anyhow::Error::msg)?;
+    bar.finish_and_clear();
+    println!(
+        "gait-transition {}: {} iterations in {:.1} s ({:.1} s/iter); best eval return {:.0} (alive {:.0}, speed {:.0}, energy {:.0}; {} of {} steps{})",
+        algo.name(),
+        cfg.iterations,
+        r.wall_seconds,
+        r.wall_seconds / cfg.iterations as f64,
+        r.best.ret,
+        r.best.terms[0],
+        r.best.terms[1],
+        r.best.terms[2],
+        r.best.steps,
+        cfg.env.episode_steps,
+        if r.best.fell { ", fell" } else { "" }
+    );
+    let pngs = super::plot::plot_dir(&out)?;
+    println!("wrote {}, {} and {} plots in {}", out.join("metrics.jsonl").display(), out.join("policy.safetensors").display(), pngs.len(), out.join("plots").display());
     Ok(())
 }

@@ -1,0 +1,469 @@
+//! Evaluation of a gait policy against the hand-tuned gaits of thesis Table 3.1 (§3.4.2).
+//!
+//! Each speed bin v runs one episode: v̄ ramps at 1 m/s² to v and holds; the last
+//! [`EvalConfig::measure_seconds`] are measured. Per bin: cost of transport (battery energy of
+//! eq. 3.20 over m g d, the quantity the energy penalty of eq. 3.3 estimates, with the same m),
+//! speed tracking error (the mean speed penalty s² of eq. 3.3 and the mean |v − v̄|), falls, and
+//! the gait classified from the commanded parameters as walk / trot / fly-trot / other. The hand
+//! gaits get their stepping frequency per bin by grid search on the reward, as the thesis does.
+//! The learned policy also runs the training ramp; its gait along the ramp gives the switching
+//! speeds and the gait diagram (thesis Fig. 3.3).
+
+use super::train::{load_policy, LoadedPolicy};
+use super::{run_episode, GaitAction, GaitTransitionConfig, GaitTransitionEnv};
+use hilo_control::gait::GaitPreset;
+use hilo_learn::es::EsPolicy;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::f64::consts::TAU;
+use std::path::Path;
+
+/// Evaluation settings.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EvalConfig {
+    /// Speed bins, m/s.
+    pub bins: Vec<f64>,
+    /// Hold before measuring, s (after reaching the bin speed).
+    pub settle_seconds: f64,
+    /// Measured window, s.
+    pub measure_seconds: f64,
+    /// Frequencies searched for the hand-tuned gaits, Hz.
+    pub freq_grid: Vec<f64>,
+}
+
+impl Default for EvalConfig {
+    fn default() -> Self {
+        EvalConfig {
+            bins: (0..12).map(|k| ((0.3 + 0.2 * k as f64) * 10.0).round() / 10.0).collect(),
+            settle_seconds: 2.0,
+            measure_seconds: 4.0,
+            freq_grid: vec![1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0],
+        }
+    }
+}
+
+/// Gait class of a footfall pattern.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GaitClass {
+    /// Four-beat walk: the four legs lift off at four distinct phases, swing ratio < 0.5.
+    Walk,
+    /// Diagonal pairs in phase, pairs in antiphase, no flight.
+    Trot,
+    /// Trot with flight phases (swing ratio > 0.5).
+    FlyTrot,
+    /// Anything else (pace, pronk, bound, three-beat, ...).
+    Other,
+}
+
+impl GaitClass {
+    /// Name as in the JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            GaitClass::Walk => "walk",
+            GaitClass::Trot => "trot",
+            GaitClass::FlyTrot => "fly-trot",
+            GaitClass::Other => "other",
+        }
+    }
+}
+
+fn cyc_dist(a: f64, b: f64) -> f64 {
+    let d = (a - b).rem_euclid(TAU);
+    d.min(TAU - d) / TAU
+}
+
+/// Classifies a gait from its (window-averaged) offsets of FL, RR, RL relative to FR and swing
+/// ratio; `flight` is the fraction of planned-contact rows with all four feet in swing.
+/// Tolerance: 0.1 cycle on the trot phases; walk needs every gap between the four lift-off phases
+/// ≥ 0.15 cycle (ideal 0.25).
+pub fn classify(offsets: [f64; 3], swing_ratio: f64, flight: f64) -> GaitClass {
+    let [fl, rr, rl] = offsets;
+    let pi = TAU / 2.0;
+    let trot = cyc_dist(fl, pi) < 0.1 && cyc_dist(rr, pi) < 0.1 && cyc_dist(rl, 0.0) < 0.1;
+    if trot {
+        return if swing_ratio > 0.5 && flight > 0.0 { GaitClass::FlyTrot } else { GaitClass::Trot };
+    }
+    let mut ph: Vec<f64> = [0.0, fl, rr, rl].iter().map(|x| x.rem_euclid(TAU) / TAU).collect();
+    ph.sort_by(f64::total_cmp);
+    let gaps = [ph[1] - ph[0], ph[2] - ph[1], ph[3] - ph[2], 1.0 - ph[3] + ph[0]];
+    if gaps.iter().all(|&g| g >= 0.15) && swing_ratio < 0.5 {
+        return GaitClass::Walk;
+    }
+    GaitClass::Other
+}
+
+/// Running circular means of a window of gait commands.
+#[derive(Debug, Clone, Default)]
+struct GaitAccum {
+    sin: [f64; 3],
+    cos: [f64; 3],
+    swing: f64,
+    freq: f64,
+    n: f64,
+    rows: usize,
+    flight_rows: usize,
+}
+
+impl GaitAccum {
+    fn push(&mut self, g: &GaitAction, contacts: &[[bool; 4]]) {
+        for k in 0..3 {
+            self.sin[k] += g.offsets[k].sin();
+            self.cos[k] += g.offsets[k].cos();
+        }
+        self.swing += g.swing_ratio;
+        self.freq += g.frequency_hz;
+        self.n += 1.0;
+        self.rows += contacts.len();
+        self.flight_rows += contacts.iter().filter(|c| c.iter().all(|x| !x)).count();
+    }
+    fn mean(&self) -> (GaitAction, f64) {
+        let n = self.n.max(1.0);
+        let g = GaitAction { frequency_hz: self.freq / n, swing_ratio: self.swing / n, offsets: std::array::from_fn(|k| self.sin[k].atan2(self.cos[k])) };
+        (g, self.flight_rows as f64 / self.rows.max(1) as f64)
+    }
+}
+
+/// Result of one run at one speed bin.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunResult {
+    /// Bin speed, m/s.
+    pub speed: f64,
+    /// Cost of transport over the window (NaN if it fell before the window).
+    pub cot: f64,
+    /// Mean speed penalty s² of eq. 3.3 over the window.
+    pub speed_error: f64,
+    /// Mean |v − v̄| over the window, m/s.
+    pub speed_abs_error: f64,
+    /// Mean forward speed in the window, m/s.
+    pub mean_speed: f64,
+    /// Mean reward per controller step in the window (eq. 3.3).
+    pub reward: f64,
+    /// Fell.
+    pub fell: bool,
+    /// Gait class.
+    pub pattern: GaitClass,
+    /// Mean commanded frequency, Hz.
+    pub frequency_hz: f64,
+    /// Mean commanded swing ratio.
+    pub swing_ratio: f64,
+    /// Mean commanded offsets FL, RR, RL, rad.
+    pub offsets: [f64; 3],
+    /// Fraction of the window with all feet planned in swing.
+    pub flight: f64,
+}
+
+/// What drives the gait in a run.
+#[derive(Clone, Copy)]
+pub enum Driver<'a> {
+    /// A learned policy.
+    Policy(&'a LoadedPolicy),
+    /// A fixed gait.
+    Fixed(GaitAction),
+}
+
+/// Runs one speed bin.
+pub fn run_bin(env_cfg: &GaitTransitionConfig, ecfg: &EvalConfig, driver: Driver<'_>, speed: f64) -> Result<RunResult, String> {
+    let dt_pol = env_cfg.control_dt * env_cfg.policy_every as f64;
+    let total = speed + ecfg.settle_seconds + ecfg.measure_seconds;
+    let steps = (total / dt_pol).ceil() as usize;
+    let measure_from = steps.saturating_sub((ecfg.measure_seconds / dt_pol).round() as usize);
+    let cfg = GaitTransitionConfig { episode_steps: steps, ..env_cfg.clone() };
+    let mut env = GaitTransitionEnv::new(cfg)?;
+    env.hold_speed = Some(speed);
+    env.log_contacts = true;
+    let (mut energy, mut dist, mut s2, mut abs, mut v, mut rew, mut nsteps, mut n) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0usize, 0usize);
+    let mut acc = GaitAccum::default();
+    let mut k = 0usize;
+    let mass = env.weights().mass;
+    let per = env_cfg.policy_every as f64;
+    let mut measure = |env: &GaitTransitionEnv, g: &GaitAction| {
+        if k >= measure_from {
+            let m = &env.last;
+            energy += m.energy;
+            dist += m.distance;
+            s2 += -m.terms[1] / env_cfg.w_speed.max(1e-12);
+            abs += (m.v - m.v_des).abs() * per;
+            v += m.v * per;
+            rew += m.terms.iter().sum::<f64>();
+            nsteps += env.contact_log.len();
+            n += 1;
+            acc.push(g, &env.contact_log);
+        }
+        k += 1;
+    };
+    let fell = match driver {
+        Driver::Policy(p) => run_episode(&mut env, &p.meta.policy, &p.params, p.norm.as_ref(), 7, |e, g, _| measure(e, g)).0.fell,
+        Driver::Fixed(g) => {
+            let mut obs = vec![0.0; env.cfg.obs_dim()];
+            env.reset_episode(7, &mut obs);
+            let mut fell = false;
+            for _ in 0..steps {
+                fell = env.step_gait(&g);
+                measure(&env, &g);
+                if fell {
+                    break;
+                }
+            }
+            fell
+        }
+    };
+    let ns = nsteps.max(1) as f64;
+    let (g, flight) = acc.mean();
+    Ok(RunResult {
+        speed,
+        cot: if !fell && dist > 0.05 { energy / (mass * 9.8 * dist) } else { f64::NAN },
+        speed_error: if n > 0 { s2 / ns } else { f64::NAN },
+        speed_abs_error: if n > 0 { abs / ns } else { f64::NAN },
+        mean_speed: if n > 0 { v / ns } else { f64::NAN },
+        reward: if n > 0 { rew / ns } else { f64::NAN },
+        fell,
+        pattern: if n > 0 { classify(g.offsets, g.swing_ratio, flight) } else { GaitClass::Other },
+        frequency_hz: g.frequency_hz,
+        swing_ratio: g.swing_ratio,
+        offsets: g.offsets,
+        flight,
+    })
+}
+
+/// A hand-tuned gait's best run in a bin.
+#[derive(Debug, Clone, Serialize)]
+pub struct HandResult {
+    /// Gait name.
+    pub gait: String,
+    /// Frequency chosen by grid search, Hz.
+    pub frequency_hz: f64,
+    /// The run.
+    pub run: RunResult,
+}
+
+/// One speed bin.
+#[derive(Debug, Clone, Serialize)]
+pub struct BinReport {
+    /// Speed, m/s.
+    pub speed: f64,
+    /// Learned policy.
+    pub learned: RunResult,
+    /// Hand-tuned gaits (Table 3.1), frequency per bin by grid search.
+    pub hand: Vec<HandResult>,
+    /// Lowest CoT of a hand-tuned gait that did not fall.
+    pub best_hand_cot: f64,
+    /// Which gait that was.
+    pub best_hand_gait: String,
+    /// Learned CoT ≤ best hand-tuned CoT (and no fall).
+    pub learned_at_most_best: bool,
+}
+
+/// A change of gait class along the ramp.
+#[derive(Debug, Clone, Serialize)]
+pub struct Switch {
+    /// From.
+    pub from: GaitClass,
+    /// To.
+    pub to: GaitClass,
+    /// Desired speed at the switch, m/s.
+    pub speed: f64,
+    /// Time, s.
+    pub time: f64,
+}
+
+/// The learned policy on the training ramp.
+#[derive(Debug, Clone, Serialize)]
+pub struct RampReport {
+    /// Return of the episode.
+    pub ret: f64,
+    /// Reward terms (alive, speed, energy).
+    pub terms: [f64; 3],
+    /// Fell.
+    pub fell: bool,
+    /// Policy steps.
+    pub steps: usize,
+    /// Gait class per 0.5 s window: (time, v̄, class, f, swing ratio).
+    pub windows: Vec<(f64, f64, GaitClass, f64, f64)>,
+    /// Class changes that persist for at least 1 s.
+    pub switches: Vec<Switch>,
+    /// Planned contacts every 10 ms (for the gait diagram).
+    #[serde(skip)]
+    pub contacts: Vec<Vec<bool>>,
+}
+
+/// Full report.
+#[derive(Debug, Clone, Serialize)]
+pub struct EvalReport {
+    /// Checkpoint algorithm.
+    pub algo: String,
+    /// Robot.
+    pub robot: String,
+    /// Evaluation settings.
+    pub config: EvalConfig,
+    /// Per bin.
+    pub bins: Vec<BinReport>,
+    /// Fraction of bins where the learned policy's CoT ≤ the best hand-tuned CoT.
+    pub fraction_at_most_best: f64,
+    /// Bins where the learned policy fell.
+    pub learned_falls: usize,
+    /// Mean learned CoT over the bins it did not fall in.
+    pub learned_mean_cot: f64,
+    /// Mean learned speed error s² over the bins.
+    pub learned_mean_speed_error: f64,
+    /// The training ramp.
+    pub ramp: RampReport,
+    /// Wall-clock seconds of the evaluation.
+    pub wall_seconds: f64,
+}
+
+/// The four hand-tuned gaits of thesis Table 3.1.
+pub fn hand_gaits() -> Vec<(&'static str, GaitAction)> {
+    [("walk", GaitPreset::Walk), ("slow-trot", GaitPreset::SlowTrot), ("rapid-trot", GaitPreset::RapidTrot), ("fly-trot", GaitPreset::FlyTrot)]
+        .into_iter()
+        .map(|(n, p)| (n, GaitAction::from_params(&p.params())))
+        .collect()
+}
+
+/// Runs the learned policy over the training ramp.
+pub fn run_ramp(p: &LoadedPolicy) -> Result<RampReport, String> {
+    let mut env = GaitTransitionEnv::new(p.meta.env.clone())?;
+    env.log_contacts = true;
+    let mut windows = Vec::new();
+    let mut contacts = Vec::new();
+    let mut acc = GaitAccum::default();
+    let per_window = 10;
+    let mut k = 0;
+    let (s, _) = run_episode(&mut env, &p.meta.policy, &p.params, p.norm.as_ref(), 7, |e, g, _| {
+        acc.push(g, &e.contact_log);
+        for c in e.contact_log.iter().step_by(5) {
+            contacts.push(c.to_vec());
+        }
+        k += 1;
+        if k % per_window == 0 {
+            let (m, flight) = acc.mean();
+            windows.push((e.time(), e.last.v_des, classify(m.offsets, m.swing_ratio, flight), m.frequency_hz, m.swing_ratio));
+            acc = GaitAccum::default();
+        }
+    });
+    // A switch is a change to a class that then holds for ≥ 2 windows (1 s).
+    let mut switches = Vec::new();
+    let mut cur: Option<GaitClass> = None;
+    for i in 0..windows.len() {
+        let c = windows[i].2;
+        let holds = windows[i..].iter().take(2).all(|w| w.2 == c) && windows.len() - i >= 2;
+        match cur {
+            None => cur = Some(c),
+            Some(p) if p != c && holds => {
+                switches.push(Switch { from: p, to: c, speed: windows[i].1, time: windows[i].0 });
+                cur = Some(c);
+            }
+            _ => {}
+        }
+    }
+    Ok(RampReport { ret: s.ret, terms: s.terms, fell: s.fell, steps: s.steps, windows, switches, contacts })
+}
+
+/// Evaluates a checkpoint (folder with `policy.*`).
+pub fn evaluate(checkpoint: &Path, ecfg: &EvalConfig, mut progress: impl FnMut(usize, usize) + Send) -> Result<EvalReport, String> {
+    let t0 = std::time::Instant::now();
+    let p = load_policy(checkpoint)?;
+    let env_cfg = p.meta.env.clone();
+    let gaits = hand_gaits();
+    // Jobs: (bin index, None = learned | Some((gait index, freq))).
+    let mut jobs: Vec<(usize, Option<(usize, f64)>)> = Vec::new();
+    for b in 0..ecfg.bins.len() {
+        jobs.push((b, None));
+        for gi in 0..gaits.len() {
+            for &f in &ecfg.freq_grid {
+                jobs.push((b, Some((gi, f))));
+            }
+        }
+    }
+    let total = jobs.len() + 1;
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let progress = std::sync::Mutex::new(&mut progress);
+    let results: Vec<Result<RunResult, String>> = jobs
+        .par_iter()
+        .map(|&(b, j)| {
+            let driver = match j {
+                None => Driver::Policy(&p),
+                Some((gi, f)) => Driver::Fixed(GaitAction { frequency_hz: f, ..gaits[gi].1 }),
+            };
+            let r = run_bin(&env_cfg, ecfg, driver, ecfg.bins[b]);
+            let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            if let Ok(mut pr) = progress.lock() {
+                (*pr)(d, total);
+            }
+            r
+        })
+        .collect();
+    let results: Vec<RunResult> = results.into_iter().collect::<Result<_, _>>()?;
+    let mut bins = Vec::new();
+    for (b, &speed) in ecfg.bins.iter().enumerate() {
+        let mut learned = None;
+        let mut hand: Vec<Option<HandResult>> = vec![None; gaits.len()];
+        for (r, &(jb, j)) in results.iter().zip(&jobs) {
+            if jb != b {
+                continue;
+            }
+            match j {
+                None => learned = Some(r.clone()),
+                Some((gi, f)) => {
+                    let score = |r: &RunResult| if r.fell || !r.reward.is_finite() { f64::NEG_INFINITY } else { r.reward };
+                    let better = hand[gi].as_ref().map(|h| score(r) > score(&h.run)).unwrap_or(true);
+                    if better {
+                        hand[gi] = Some(HandResult { gait: gaits[gi].0.to_string(), frequency_hz: f, run: r.clone() });
+                    }
+                }
+            }
+        }
+        let hand: Vec<HandResult> = hand.into_iter().flatten().collect();
+        let (best_hand_cot, best_hand_gait) = hand
+            .iter()
+            .filter(|h| !h.run.fell && h.run.cot.is_finite())
+            .map(|h| (h.run.cot, h.gait.clone()))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .unwrap_or((f64::NAN, "none".into()));
+        let learned = learned.ok_or("learned run missing")?;
+        let learned_at_most_best = !learned.fell && learned.cot.is_finite() && (!best_hand_cot.is_finite() || learned.cot <= best_hand_cot);
+        bins.push(BinReport { speed, learned, hand, best_hand_cot, best_hand_gait, learned_at_most_best });
+    }
+    let ramp = run_ramp(&p)?;
+    if let Ok(mut pr) = progress.lock() {
+        (*pr)(total, total);
+    }
+    let nb = bins.len().max(1) as f64;
+    let ok: Vec<&BinReport> = bins.iter().filter(|b| !b.learned.fell && b.learned.cot.is_finite()).collect();
+    Ok(EvalReport {
+        algo: p.meta.algo.name().into(),
+        robot: env_cfg.robot.clone(),
+        config: ecfg.clone(),
+        fraction_at_most_best: bins.iter().filter(|b| b.learned_at_most_best).count() as f64 / nb,
+        learned_falls: bins.iter().filter(|b| b.learned.fell).count(),
+        learned_mean_cot: ok.iter().map(|b| b.learned.cot).sum::<f64>() / ok.len().max(1) as f64,
+        learned_mean_speed_error: bins.iter().map(|b| b.learned.speed_error).filter(|x| x.is_finite()).sum::<f64>() / nb,
+        bins,
+        ramp,
+        wall_seconds: t0.elapsed().as_secs_f64(),
+    })
+}
+
+/// Writes `cot_vs_speed.png` and `gait_diagram.png` into `dir`.
+pub fn write_plots(r: &EvalReport, dir: &Path) -> Result<Vec<std::path::PathBuf>, String> {
+    use hilo_viz::gait_diagram::GaitDiagram;
+    use hilo_viz::plot::{LinePlot, Series};
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    let mut plot = LinePlot::new(&format!("cost of transport, {} ({})", r.robot, r.algo), "speed [m/s]", "CoT");
+    let pts = |f: &dyn Fn(&BinReport) -> Option<f64>| -> Vec<(f64, f64)> { r.bins.iter().filter_map(|b| f(b).filter(|c| c.is_finite()).map(|c| (b.speed, c))).collect() };
+    plot = plot.with(Series::line_markers("learned", pts(&|b| (!b.learned.fell).then_some(b.learned.cot))));
+    for (name, _) in hand_gaits() {
+        plot = plot.with(Series::line_markers(name, pts(&|b| b.hand.iter().find(|h| h.gait == name).filter(|h| !h.run.fell).map(|h| h.run.cot))));
+    }
+    let p1 = dir.join("cot_vs_speed.png");
+    plot.save(&p1).map_err(|e| format!("{}: {e}", p1.display()))?;
+    let p2 = dir.join("gait_diagram.png");
+    let title = format!("learned gait on the 0-2.5 m/s ramp; switches at {}", r.ramp.switches.iter().map(|s| format!("{:.2} m/s ({}->{})", s.speed, s.from.name(), s.to.name())).collect::<Vec<_>>().join(", "));
+    GaitDiagram { title, legs: ["FR", "FL", "RR", "RL"].map(String::from).to_vec(), dt: 0.01, contacts: r.ramp.contacts.clone() }.save(&p2).map_err(|e| format!("{}: {e}", p2.display()))?;
+    Ok(vec![p1, p2])
+}
+
+/// Policy shape check for callers that build their own.
+pub fn policy_obs_dim(p: &EsPolicy) -> usize {
+    p.obs_dim()
+}
