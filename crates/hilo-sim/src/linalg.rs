@@ -7,6 +7,15 @@
 /// summation order is fixed, so results stay deterministic).
 #[inline]
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    if let (Ok(x), Ok(y)) = (<&[f64; 18]>::try_from(a), <&[f64; 18]>::try_from(b)) {
+        let mut acc = [0.0f64; 4];
+        for i in 0..4 {
+            for k in 0..4 {
+                acc[k] += x[4 * i + k] * y[4 * i + k];
+            }
+        }
+        return (acc[0] + acc[1]) + (acc[2] + acc[3]) + x[16] * y[16] + x[17] * y[17];
+    }
     let n = a.len().min(b.len());
     let (a, b) = (&a[..n], &b[..n]);
     let mut acc = [0.0f64; 4];
@@ -29,6 +38,13 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// `y += a · x`.
 #[inline]
 pub(crate) fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
+    // the Go1/A1 velocity length: a fixed-size path the compiler fully unrolls
+    if let (Ok(x), Ok(y)) = (<&[f64; 18]>::try_from(x), <&mut [f64; 18]>::try_from(&mut *y)) {
+        for i in 0..18 {
+            y[i] += a * x[i];
+        }
+        return;
+    }
     for (yi, xi) in y.iter_mut().zip(x) {
         *yi += a * xi;
     }
