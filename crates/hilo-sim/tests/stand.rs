@@ -58,3 +58,33 @@ fn upside_down_go1_rests_on_its_trunk_box() {
     assert!(trunk >= 3);
     assert!((w.q()[2] - half).abs() < 0.002);
 }
+
+#[test]
+fn a1_drop_and_stand_and_go1_trot_stay_stable_at_2ms() {
+    use hilo_sim::bench::scenario_command;
+    use hilo_sim::{MotorCommand, Scenario, Terrain, World};
+    let a1 = hilo_model::robots::a1();
+    let mut w = World::new(a1.clone(), Terrain::default(), SimConfig { dt: 0.002, ..Default::default() }).unwrap();
+    w.set_command(&MotorCommand::pd(&a1.default_joint_pos, 100.0, 2.0)).unwrap();
+    w.reset_standing(0.4).unwrap();
+    w.step_n(1500).unwrap();
+    let worst = w.contacts().iter().map(|c| -c.distance).fold(0.0, f64::max);
+    println!("A1 drop: base z {:.4} (standing {:.4}), penetration {:.3} mm", w.q()[2], a1.standing_height, worst * 1e3);
+    assert!(w.sensors().foot_contact.iter().all(|&c| c) && worst < 0.002);
+    // 10 s of the trot benchmark command: contacts change every half cycle
+    let go1 = hilo_model::robots::go1();
+    let mut w = World::new(go1.clone(), Terrain::default(), SimConfig { dt: 0.002, ..Default::default() }).unwrap();
+    let mut cmd = w.command().clone();
+    let mut changes = 0;
+    let mut last = vec![true; 4];
+    for _ in 0..5000 {
+        scenario_command(&go1, Scenario::Trot, w.time(), &mut cmd);
+        w.set_command(&cmd).unwrap();
+        w.step().unwrap();
+        let now = w.sensors().foot_contact.clone();
+        changes += now.iter().zip(&last).filter(|(a, b)| a != b).count();
+        last = now;
+    }
+    println!("Go1 trot 10 s: base z {:.4}, contact flag changes {changes}", w.q()[2]);
+    assert!(changes >= 4 * 20 && w.q()[2] > 0.2);
+}
