@@ -25,3 +25,178 @@ fn probe_trot_ramp_timing() {
         }
     }
 }
+
+use hilo_tasks::gait_transition::eval::{classify, hand_gaits, GaitClass};
+use hilo_tasks::gait_transition::train::{evaluate_params, load_policy, save_policy, Algo, PolicyCheckpoint};
+use std::f64::consts::PI;
+
+#[test]
+fn reward_terms_match_a_hand_computation() {
+    let w = RewardWeights { alive: 3.0, w_speed: 1.0, w_energy: 0.37, mass: 15.0, min_speed: 0.3 };
+    // v̄ = 1.0, v = 0.8, P = 147 W: s = 0.2, speed −0.04, energy −0.37·147/(15·9.8·1) = −0.37.
+    let t = w.terms(1.0, 0.8, 147.0);
+    assert!((t[0] - 3.0).abs() < 1e-12);
+    assert!((t[1] + 0.04).abs() < 1e-12, "{t:?}");
+    assert!((t[2] + 0.37).abs() < 1e-12, "{t:?}");
+    // Below 0.3 m/s the denominators use 0.3; the relative error is clipped at 1.
+    let t = w.terms(0.1, 2.0, 44.1);
+    assert!((t[1] + 1.0).abs() < 1e-12, "{t:?}");
+    assert!((t[2] + 0.37 * 44.1 / (15.0 * 9.8 * 0.3)).abs() < 1e-12, "{t:?}");
+    // The reference's per-step coefficient 0.0025 = w_e / (m g).
+    assert!((0.37_f64 / (15.0 * 9.8) - 0.0025).abs() < 2e-5);
+}
+
+#[test]
+fn power_model_is_clamped_and_alpha_follows_the_gear_ratio() {
+    assert!((motor_power(2.0, 3.0, 0.3) - (6.0 + 1.2)).abs() < 1e-12);
+    // Braking (negative mechanical power) larger than the heat: clamped at 0 (no regeneration).
+    assert_eq!(motor_power(2.0, -3.0, 0.3), 0.0);
+    assert!((motor_power(2.0, -0.5, 0.3) - (-1.0 + 1.2)).abs() < 1e-12, "heat exceeds braking: positive");
+    // Per-motor clamp before the sum.
+    assert!((power(&[2.0, 2.0], &[3.0, -3.0], 0.3) - 7.2).abs() < 1e-12);
+    // eq. 3.20: 25 / 9.1² ≈ 0.30; Go1 from its model gear ratio 6.33.
+    assert!((heat_coefficient(25.0, 9.1) - 0.3019).abs() < 1e-3);
+    let a1 = GaitTransitionEnv::new(GaitTransitionConfig::default()).unwrap();
+    assert_eq!(a1.alpha(), 0.3);
+    assert_eq!(a1.weights().mass, 15.0);
+    let go1 = GaitTransitionEnv::new(GaitTransitionConfig { robot: "go1".into(), ..GaitTransitionConfig::default() }).unwrap();
+    let g = go1.model().joints[0].motor.gear_ratio;
+    assert!((go1.alpha() - 25.0 / (g * g)).abs() < 1e-12 && (go1.alpha() - 0.624).abs() < 0.01, "{}", go1.alpha());
+}
+
+#[test]
+fn action_mapping_covers_the_ranges_and_round_trips() {
+    let lo = GaitAction::from_action(&[-1.0; 8]);
+    let hi = GaitAction::from_action(&[5.0; 8]);
+    assert!((lo.frequency_hz - 0.001).abs() < 1e-12 && (hi.frequency_hz - 4.0).abs() < 1e-12);
+    assert!((lo.swing_ratio - 0.01).abs() < 1e-12 && (hi.swing_ratio - 0.99).abs() < 1e-12);
+    // (sin, cos) = (-1, -1) → −3π/4.
+    assert!((lo.offsets[0] + 0.75 * PI).abs() < 1e-12);
+    let nan = GaitAction::from_action(&[f32::NAN; 8]);
+    assert!(nan.frequency_hz.is_finite() && nan.swing_ratio.is_finite() && nan.offsets.iter().all(|x| x.is_finite()));
+    for (name, g) in hand_gaits() {
+        let back = GaitAction::from_action(&g.to_action());
+        assert!((back.frequency_hz - g.frequency_hz).abs() < 1e-6, "{name}");
+        assert!((back.swing_ratio - g.swing_ratio).abs() < 1e-6, "{name}");
+        for k in 0..3 {
+            let d = (back.offsets[k] - g.offsets[k]).rem_euclid(2.0 * PI);
+            assert!(d.min(2.0 * PI - d) < 1e-6, "{name} offset {k}");
+        }
+        let p = back.params();
+        assert_eq!(p.phase_offsets[0], 0.0);
+    }
+    // The initial thesis policy with the trot prior commands the prior.
+    let pol = thesis_policy(OBS_DIM);
+    let x = initial_params(&pol, Some(trot_prior()), 1);
+    let mut act = [0.0f32; 8];
+    pol.act(&x, &[0.5, 0.4, 0.0, 0.0], &mut act, &mut pol.scratch());
+    let g = GaitAction::from_action(&act);
+    assert!((g.frequency_hz - 2.0).abs() < 0.05 && (g.swing_ratio - 0.5).abs() < 0.02, "{g:?}");
+    assert_eq!(classify(g.offsets, g.swing_ratio, 0.0), GaitClass::Trot);
+}
+
+#[test]
+fn table_3_1_gaits_are_classified_as_the_thesis_names_them() {
+    let want = [GaitClass::Walk, GaitClass::Trot, GaitClass::Trot, GaitClass::FlyTrot];
+    for ((name, g), w) in hand_gaits().into_iter().zip(want) {
+        assert_eq!(classify(g.offsets, g.swing_ratio, if g.swing_ratio > 0.5 { 0.1 } else { 0.0 }), w, "{name}");
+    }
+    assert_eq!(classify([0.0, 0.0, 0.0], 0.5, 0.0), GaitClass::Other, "pronk");
+    assert_eq!(classify([PI, 0.0, PI], 0.5, 0.0), GaitClass::Other, "pace");
+}
+
+#[test]
+fn hand_tuned_trot_runs_a_short_ramp_without_falling() {
+    let cfg = GaitTransitionConfig { episode_steps: 60, profile: SpeedProfile { max_speed: 1.0, ramp_seconds: 2.0 }, ..GaitTransitionConfig::default() };
+    let mut env = GaitTransitionEnv::new(cfg).unwrap();
+    let mut obs = vec![0.0f32; OBS_DIM];
+    env.reset_episode(1, &mut obs);
+    let mut terms = [0.0; 3];
+    let mut last_v = 0.0;
+    for k in 0..60 {
+        let fell = env.step_gait(&trot_prior());
+        assert!(!fell, "fell at policy step {k}");
+        for i in 0..3 {
+            terms[i] += env.last.terms[i];
+        }
+        last_v = env.last.v;
+    }
+    env.observe(&mut obs);
+    eprintln!("terms {terms:?}, v {last_v:.2}, obs {obs:?}");
+    assert!((terms[0] - 60.0 * 25.0 * 3.0).abs() < 1e-6, "alive bonus per controller step");
+    assert!(terms[1] < 0.0 && terms[2] < 0.0);
+    assert!((last_v - 1.0).abs() < 0.3, "tracks the ramp: v = {last_v}");
+    assert!((obs[0] - 1.0).abs() < 1e-6 && (obs[1] - 1.0).abs() < 0.35, "obs = [v̄, v̂]: {obs:?}");
+    // Energy is being spent, CoT in a plausible range.
+    let cot = -terms[2] / (0.37 * 1500.0);
+    assert!(cot > 0.1 && cot < 10.0, "mean energy penalty / w_e = {cot}");
+}
+
+#[test]
+fn extended_observation_has_imu_joints_and_phases() {
+    let cfg = GaitTransitionConfig { extended_obs: true, episode_steps: 4, ..GaitTransitionConfig::default() };
+    let mut env = GaitTransitionEnv::new(cfg).unwrap();
+    let mut obs = vec![0.0f32; OBS_DIM_EXTENDED];
+    env.reset_episode(1, &mut obs);
+    env.step_gait(&trot_prior());
+    env.observe(&mut obs);
+    assert!(obs.iter().all(|x| x.is_finite()));
+    // hip-pitch joints near the standing pose, unit phase vectors
+    assert!((obs[10 + 1] - 0.9).abs() < 0.4, "{obs:?}");
+    for l in 0..4 {
+        let n = obs[22 + 2 * l].hypot(obs[23 + 2 * l]);
+        assert!((n - 1.0).abs() < 1e-5);
+    }
+}
+
+#[test]
+fn cmaes_improves_the_objective_on_a_tiny_budget() {
+    use hilo_learn::es::{Cmaes, CmaesConfig};
+    // 2 s episodes ramping to 1.5 m/s; start from the reference's zero output (a 2 Hz pronk),
+    // which the tiny budget must beat.
+    let cfg = GaitTransitionConfig { episode_steps: 40, profile: SpeedProfile { max_speed: 1.5, ramp_seconds: 2.0 }, ..GaitTransitionConfig::default() };
+    let pol = thesis_policy(OBS_DIM);
+    let x0 = initial_params(&pol, None, 3);
+    let start = evaluate_params(&cfg, &pol, &x0, None).unwrap();
+    let obj = GaitObjective::new(cfg.clone(), pol.clone()).unwrap();
+    let x: Vec<f64> = x0.iter().map(|&v| v as f64).collect();
+    let mut es = Cmaes::new(CmaesConfig { sigma0: 0.1, popsize: 8, seed: 5, ..CmaesConfig::default() }, &x);
+    let mut best = f64::NEG_INFINITY;
+    for _ in 0..4 {
+        let s = es.step_policy(&obj);
+        best = best.max(s.max_return);
+        let eps = obj.drain();
+        assert_eq!(eps.len(), 8, "one episode per candidate, every one recorded");
+        for e in &eps {
+            assert!((e.ret - e.terms.iter().sum::<f64>()).abs() < 1e-6);
+        }
+    }
+    let mean: Vec<f32> = es.mean.iter().map(|&v| v as f32).collect();
+    let end = evaluate_params(&cfg, &pol, &mean, None).unwrap();
+    eprintln!("start {:.1} ({} steps), best candidate {best:.1}, mean after {:.1} ({} steps)", start.ret, start.steps, end.ret, end.steps);
+    assert!(best > start.ret + 50.0, "best candidate {best} vs start {}", start.ret);
+}
+
+#[test]
+fn checkpoint_round_trip_gives_the_same_actions() {
+    let dir = std::env::temp_dir().join(format!("hilo-gt-ckpt-{}", std::process::id()));
+    let pol = thesis_policy(OBS_DIM);
+    let x = initial_params(&pol, Some(trot_prior()), 9);
+    let meta = PolicyCheckpoint { algo: Algo::Cmaes, env: GaitTransitionConfig::default(), policy: pol.clone(), obs_norm: false, iterations: 3, wall_seconds: 1.5, eval_return: 123.0 };
+    let mut norm = hilo_learn::stats::RunningMeanStd::new(OBS_DIM);
+    norm.push(&[1.0, 2.0, 3.0, 4.0]);
+    norm.push(&[0.0, 1.0, 0.0, 1.0]);
+    save_policy(&dir.join("policy"), &meta, &x, Some(&norm)).unwrap();
+    let back = load_policy(&dir).unwrap();
+    assert_eq!(back.params, x);
+    assert!(back.meta.obs_norm && back.norm.is_some());
+    assert_eq!(back.meta.env, meta.env);
+    assert_eq!(back.meta.policy, pol);
+    let (mut a, mut b) = ([0.0f32; 8], [0.0f32; 8]);
+    pol.act(&x, &[1.0, 0.9, 0.0, 0.1], &mut a, &mut pol.scratch());
+    back.meta.policy.act(&back.params, &[1.0, 0.9, 0.0, 0.1], &mut b, &mut pol.scratch());
+    assert_eq!(a, b);
+    let err = load_policy(&dir.join("missing")).unwrap_err();
+    assert!(err.contains("no checkpoint"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
