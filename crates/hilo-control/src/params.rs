@@ -123,3 +123,9 @@ pub const TUNED_SWING_CLEARANCE: f64 = 0.06;
 /// MPC state weights (roll, pitch, yaw, x, y, z, ωx, ωy, ωz, vx, vy, vz, g). FE's (z 10, v 0.1)
 /// leaves the fly trot 20–35 % slow; z 20 and v_xy 30 track 2.0/2.5 m/s to < 0.12 m/s RMSE.
 pub const TUNED_MPC_STATE_WEIGHT: [f64; 13] = [1.0, 1.0, 0.0, 0.0, 0.0, 20.0, 0.0, 0.0, 0.1, 30.0, 30.0, 0.1, 0.0];
+/// Pronk in place without a policy, tuned in hilo-sim: 3 Hz, swing 0.3, all legs together
+/// (convention B). CJ's preset (1 Hz, 0.5) is meant to be modulated by its policy: at 1 Hz the
+/// 0.5 s "flight" never leaves the ground (feet on the ground in 100 % of planned swing).
+/// Use with a vertical feed-forward of swing / (1 − swing)·g during stance (the mean support
+/// over the cycle then equals the weight); see `hilo_tasks::walk::WalkConfig::hop_feedforward`.
+pub const TUNED_PRONK_IN_PLACE: GaitNumbers = (3.0, 0.3, [0.0, 0.0, 0.0, 0.0]);

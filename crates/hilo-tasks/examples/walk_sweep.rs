@@ -1,13 +1,16 @@
-//! Runs issue 4's closed-loop cases and prints one line each:
-//! `cargo run --release -p hilo-tasks --example walk_sweep [seconds]`.
+//! Runs issue 4's closed-loop cases with the default (tuned) controller and prints a markdown
+//! table: `cargo run --release -p hilo-tasks --example walk_sweep [seconds]` (docs/control.md).
 
-use hilo_control::gait::GaitPreset;
+use hilo_control::gait::{GaitConvention, GaitParams, GaitPreset};
+use hilo_control::params::TUNED_PRONK_IN_PLACE;
 use hilo_control::stance::StanceSolver;
 use hilo_tasks::walk::{run_walk, Push, WalkConfig};
 
 fn main() {
     let seconds: f64 = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(20.0);
     let mut cases: Vec<(String, WalkConfig)> = Vec::new();
+    let (f, sr, off) = TUNED_PRONK_IN_PLACE;
+    let pronk = GaitParams { frequency_hz: f, swing_ratio: sr, phase_offsets: off, convention: GaitConvention::StartsInStance };
     for robot in ["go1", "a1"] {
         for (gait, speed, solver) in [
             (GaitPreset::Walk, 0.3, StanceSolver::Qp),
@@ -16,20 +19,34 @@ fn main() {
             (GaitPreset::RapidTrot, 1.5, StanceSolver::Qp),
             (GaitPreset::FlyTrot, 2.0, StanceSolver::Mpc),
             (GaitPreset::FlyTrot, 2.5, StanceSolver::Mpc),
-            (GaitPreset::Pronk, 0.0, StanceSolver::Qp),
-            (GaitPreset::Bound, 0.0, StanceSolver::Qp),
         ] {
-            let secs = if speed == 0.0 { 10.0_f64.min(seconds) } else { seconds };
-            cases.push((format!("{robot} {gait:?} {speed}"), WalkConfig { robot: robot.into(), gait, solver, speed, seconds: secs, ramp: 1.0 + speed, ..WalkConfig::default() }));
+            cases.push((format!("{robot} {gait:?} {speed} ({solver:?})"), WalkConfig { robot: robot.into(), gait, solver, speed, seconds, ramp: 1.0 + speed, ..WalkConfig::default() }));
         }
+        let secs = 10.0_f64.min(seconds);
+        cases.push((format!("{robot} Pronk 0 (3 Hz, hop ff)"), WalkConfig { robot: robot.into(), gait: GaitPreset::Pronk, speed: 0.0, seconds: secs, gait_params: Some(pronk), hop_feedforward: sr / (1.0 - sr), ..WalkConfig::default() }));
+        cases.push((format!("{robot} Bound 0 (CJ preset)"), WalkConfig { robot: robot.into(), gait: GaitPreset::Bound, speed: 0.0, seconds: secs, ..WalkConfig::default() }));
+        let trot1 = WalkConfig { robot: robot.into(), speed: 1.0, seconds, ramp: 2.0, ..WalkConfig::default() };
+        cases.push((format!("{robot} SlowTrot 1 + 50 N push"), WalkConfig { push: Some(Push { time: 5.0, duration: 0.1, force: [0.0, 50.0, 0.0] }), ..trot1.clone() }));
+        cases.push((format!("{robot} SlowTrot yaw 1 rad/s"), WalkConfig { robot: robot.into(), speed: 0.0, yaw_rate: 1.0, seconds, ..WalkConfig::default() }));
     }
-    cases.push(("go1 trot 1.0 push 50N".into(), WalkConfig { speed: 1.0, seconds, push: Some(Push { time: 5.0, duration: 0.1, force: [0.0, 50.0, 0.0] }), ..WalkConfig::default() }));
-    cases.push(("go1 trot yaw 1 rad/s".into(), WalkConfig { speed: 0.0, yaw_rate: 1.0, seconds, ..WalkConfig::default() }));
-    println!("{:<28} {:>6} {:>8} {:>8} {:>8} {:>8} {:>7}", "case", "fell", "v_mean", "v_rmse", "w_rmse", "CoT", "wall s");
+    println!("| case | seconds | fell at (s) | mean speed (m/s) | speed RMSE (m/s) | mean yaw rate (rad/s) | yaw-rate RMSE (rad/s) | CoT | swing-touch | wall (s) |");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
     for (name, cfg) in cases {
         match run_walk(&cfg, None, |_| {}) {
-            Ok(r) => println!("{:<28} {:>6} {:>8.3} {:>8.3} {:>8.3} {:>8.3} {:>7.2}", name, r.fall_time.map(|t| format!("{t:.1}")).unwrap_or("no".into()), r.mean_speed, r.speed_rmse, r.yaw_rate_rmse, r.cost_of_transport, r.wall_seconds),
-            Err(e) => println!("{name:<28} error: {e}"),
+            Ok(r) => println!(
+                "| {} | {:.0} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {} | {:.2} | {:.2} |",
+                name,
+                cfg.seconds,
+                r.fall_time.map(|t| format!("**{t:.1}**")).unwrap_or("no".into()),
+                r.mean_speed,
+                r.speed_rmse,
+                r.mean_yaw_rate,
+                r.yaw_rate_rmse,
+                if r.cost_of_transport.is_finite() { format!("{:.2}", r.cost_of_transport) } else { "-".into() },
+                r.swing_contact_fraction,
+                r.wall_seconds
+            ),
+            Err(e) => println!("| {name} | error: {e} |"),
         }
     }
 }

@@ -85,3 +85,34 @@ fn trot_follows_a_1_rad_s_yaw_rate_command() {
         assert!(r.speed_rmse < RMSE, "{robot} drift {}", r.speed_rmse);
     }
 }
+
+/// Pronk in place, 10 s, one-step QP: [`hilo_control::params::TUNED_PRONK_IN_PLACE`] (3 Hz,
+/// swing 0.3) with the vertical feed-forward swing/(1 − swing)·g in stance.
+#[test]
+fn pronk_in_place_10_s() {
+    use hilo_control::gait::{GaitConvention, GaitParams};
+    let (f, sr, off) = hilo_control::params::TUNED_PRONK_IN_PLACE;
+    for robot in ["go1", "a1"] {
+        let gp = GaitParams { frequency_hz: f, swing_ratio: sr, phase_offsets: off, convention: GaitConvention::StartsInStance };
+        let cfg = WalkConfig { seconds: 10.0, gait_params: Some(gp), hop_feedforward: sr / (1.0 - sr), ..walk(robot, GaitPreset::Pronk, 0.0, StanceSolver::Qp) };
+        let r = run(&cfg);
+        assert!(!r.fell, "{robot} fell at {:?}", r.fall_time);
+        // measured: feet touch in 26 % / 25 % of planned-swing ticks (flight in the rest);
+        // horizontal drift RMSE 0.071 / 0.060 m/s
+        assert!(r.swing_contact_fraction < 0.4, "{robot}: no flight, {}", r.swing_contact_fraction);
+        assert!(r.speed_rmse < RMSE, "{robot} drift {}", r.speed_rmse);
+    }
+}
+
+/// Bound in place, 10 s: target NOT met. With CJ's preset (1 Hz, swing 0.6, offsets (0.05, 0.05,
+/// −0.40, −0.40) cycles) the robots fall at 4.0 s (Go1) and 4.1 s (A1); 2–3 Hz with a hop
+/// feed-forward falls within 1–9 s, with the planned-stance feet off the ground ~100 % of the
+/// time. Run with `--run-ignored only` to see it.
+#[test]
+#[ignore = "target not met: bound falls at 4.0 s (Go1) / 4.1 s (A1), see docs/control.md"]
+fn bound_in_place_10_s() {
+    for robot in ["go1", "a1"] {
+        let r = run(&WalkConfig { seconds: 10.0, ..walk(robot, GaitPreset::Bound, 0.0, StanceSolver::Qp) });
+        assert!(!r.fell, "{robot} fell at {:?}", r.fall_time);
+    }
+}
