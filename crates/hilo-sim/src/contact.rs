@@ -1,8 +1,9 @@
 //! Collision detection of the model's geometry against the terrain, and contact Jacobians.
 //!
 //! Each collision geometry contributes fixed candidate points: a sphere its centre (the contact
-//! point is the sphere's deepest point along the terrain normal), a box its 8 corners, a
-//! cylinder 8 points on each cap rim. A candidate closer to the terrain than the contact
+//! point is the sphere's deepest point along the terrain normal) plus, on terrain with vertical
+//! faces, one face/edge test in each of ±x, ±y (closest point of the raised step to the centre),
+//! a box its 8 corners, a cylinder 8 points on each cap rim. A candidate closer to the terrain than the contact
 //! margin becomes a [`Contact`] with a frame (normal, two tangents).
 
 use crate::terrain::Terrain;
@@ -33,7 +34,7 @@ pub struct Contact {
 /// Number of candidate points of a shape.
 pub(crate) fn candidate_count(shape: &Shape) -> usize {
     match shape {
-        Shape::Sphere { .. } => 1,
+        Shape::Sphere { .. } => 5,
         Shape::Box { .. } => 8,
         Shape::Cylinder { .. } => 16,
     }
@@ -74,6 +75,25 @@ pub(crate) fn detect(model: &Model, data: &Data, terrain: &Terrain, offsets: &[u
     for (ci, c) in model.collisions.iter().enumerate() {
         let x = data.o_m_i[c.body].compose(&c.placement);
         for k in 0..candidate_count(&c.shape) {
+            if let Shape::Sphere { radius } = c.shape {
+                if k > 0 {
+                    if terrain.has_steps() {
+                        if let Some((_, n, d)) = sphere_face(terrain, &x.trans, radius, margin, k) {
+                            out.push(Contact {
+                                point: offsets[ci] + k,
+                                collision: ci,
+                                body: c.body,
+                                position: x.trans - n * radius,
+                                frame: contact_frame(&n),
+                                distance: d,
+                                mu,
+                                impulse: Vec3::zeros(),
+                            });
+                        }
+                    }
+                    continue;
+                }
+            }
             let (p, r) = candidate(&x, &c.shape, k);
             let (h, n) = terrain.height_normal(p.x, p.y);
             let d = (p.z - h) * n.z - r;
@@ -91,6 +111,39 @@ pub(crate) fn detect(model: &Model, data: &Data, terrain: &Terrain, offsets: &[u
             }
         }
     }
+}
+
+/// Face/edge contact of a sphere (centre `c`, radius `r`) with a raised step in direction
+/// `k` (1: +x, 2: −x, 3: +y, 4: −y) of piecewise-flat terrain: the face is located by bisection
+/// on the height jump; the closest point of the step solid is on the face, at the step top or
+/// at the centre's height. Returns (closest point, unit normal towards the centre, distance).
+fn sphere_face(terrain: &Terrain, c: &Vec3, r: f64, margin: f64, k: usize) -> Option<(Vec3, Vec3, f64)> {
+    let e = match k {
+        1 => Vec3::x(),
+        2 => -Vec3::x(),
+        3 => Vec3::y(),
+        _ => -Vec3::y(),
+    };
+    let reach = r + margin;
+    let hc = terrain.height(c.x, c.y);
+    let higher = |t: f64| terrain.height(c.x + e.x * t, c.y + e.y * t) > hc + 1e-9;
+    if !higher(reach) {
+        return None;
+    }
+    let (mut lo, mut hi) = (0.0, reach);
+    for _ in 0..24 {
+        let mid = 0.5 * (lo + hi);
+        if higher(mid) { hi = mid } else { lo = mid }
+    }
+    let p_face = c + e * hi;
+    let top = terrain.height(p_face.x, p_face.y);
+    let q = Vec3::new(p_face.x, p_face.y, c.z.min(top));
+    let dv = c - q;
+    let dist = dv.norm();
+    if dist < 1e-12 || dist - r >= margin {
+        return None;
+    }
+    Some((q, dv / dist, dist - r))
 }
 
 /// Velocity indices that move `body` (the 6 base dofs, then the joint dofs of its chain from

@@ -4,7 +4,7 @@
 //!
 //! Contacts use the signed distance `(p_z − h(x, y)) · n_z` of a point to the local tangent
 //! plane, exact for flat ground and inclines; on piecewise-flat terrain (stairs, stones, gaps)
-//! the normal is +z and vertical faces act through the height jump.
+//! the normal is +z, and spheres also collide with the vertical faces and edges next to them.
 
 use crate::error::SimError;
 use hilo_model::config::SplitMix64;
@@ -208,6 +208,12 @@ impl Terrain {
             _ => {}
         }
         Ok(())
+    }
+
+    /// True for piecewise-flat terrains with vertical faces (stairs, stones, gap, pit, step-up):
+    /// spheres then also test the faces and edges around them ([`crate::contact`]).
+    pub fn has_steps(&self) -> bool {
+        matches!(self, Terrain::Stairs { .. } | Terrain::SteppingStones { .. } | Terrain::Gap { .. } | Terrain::Pit { .. } | Terrain::StepUp { .. })
     }
 
     /// Ground height at world (x, y) (m).

@@ -88,3 +88,12 @@ pub fn box_model(size: Vec3, mass: f64) -> Model {
         standing_height: size.z / 2.0,
     }
 }
+
+/// A single rigid ball (the floating base only) of radius `r` (m) and mass `mass` (kg).
+pub fn ball_model(r: f64, mass: f64) -> Model {
+    let mut m = box_model(Vec3::new(r, r, r), mass);
+    m.bodies[0].inertia.inertia = hilo_model::spatial::Mat3::identity() * (0.4 * mass * r * r);
+    m.collisions[0].shape = hilo_model::Shape::Sphere { radius: r };
+    m.standing_height = r;
+    m
+}

@@ -105,3 +105,30 @@ fn go1_stands_on_every_course_without_diverging() {
         let _ = planar_speed(&w);
     }
 }
+
+#[test]
+fn a_ball_sliding_into_a_riser_stops_at_the_face() {
+    let r = 0.03;
+    let model = ball_model(r, 0.5);
+    let terrain = Terrain::StepUp { start_x: 0.5, height: 0.1 };
+    let mut w = World::new(model, terrain, SimConfig { dt: 0.002, friction: 0.0, ..Default::default() }).unwrap();
+    let mut q = vec![0.0; 7];
+    q[2] = r;
+    q[3] = 1.0;
+    w.reset(&q, &[1.0, 0.0, 0.0, 0.0, 0.0, 0.0]).unwrap();
+    let mut max_x: f64 = 0.0;
+    for _ in 0..1000 {
+        w.step().unwrap();
+        max_x = max_x.max(w.q()[0]);
+    }
+    println!("ball vs riser: max centre x {max_x:.5} (face at 0.5, r {r}), final vx {:.4}", w.v()[0]);
+    assert!(max_x < 0.5 - r + 1e-3, "went through the face: {max_x}");
+    assert!(w.v()[0] <= 1e-6);
+    // a ball rolling onto the top from above lands on it
+    let mut q2 = q.clone();
+    q2[0] = 0.6;
+    q2[2] = 0.1 + r + 0.05;
+    w.reset(&q2, &[0.0; 6]).unwrap();
+    w.step_n(500).unwrap();
+    assert!((w.q()[2] - (0.1 + r)).abs() < 1e-3);
+}
