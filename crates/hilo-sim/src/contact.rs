@@ -75,24 +75,24 @@ pub(crate) fn detect(model: &Model, data: &Data, terrain: &Terrain, offsets: &[u
     for (ci, c) in model.collisions.iter().enumerate() {
         let x = data.o_m_i[c.body].compose(&c.placement);
         for k in 0..candidate_count(&c.shape) {
-            if let Shape::Sphere { radius } = c.shape {
-                if k > 0 {
-                    if terrain.has_steps() {
-                        if let Some((_, n, d)) = sphere_face(terrain, &x.trans, radius, margin, k) {
-                            out.push(Contact {
-                                point: offsets[ci] + k,
-                                collision: ci,
-                                body: c.body,
-                                position: x.trans - n * radius,
-                                frame: contact_frame(&n),
-                                distance: d,
-                                mu,
-                                impulse: Vec3::zeros(),
-                            });
-                        }
-                    }
-                    continue;
+            if let Shape::Sphere { radius } = c.shape
+                && k > 0
+            {
+                if terrain.has_steps()
+                    && let Some((_, n, d)) = sphere_face(terrain, &x.trans, radius, margin, k)
+                {
+                    out.push(Contact {
+                        point: offsets[ci] + k,
+                        collision: ci,
+                        body: c.body,
+                        position: x.trans - n * radius,
+                        frame: contact_frame(&n),
+                        distance: d,
+                        mu,
+                        impulse: Vec3::zeros(),
+                    });
                 }
+                continue;
             }
             let (p, r) = candidate(&x, &c.shape, k);
             let (h, n) = terrain.height_normal(p.x, p.y);
