@@ -13,6 +13,9 @@ use crate::world::Workspace;
 use hilo_model::spatial::{Mat3, Vec3};
 use hilo_model::{Data, Model};
 
+/// Cap of the joint-limit violation recovery rate (rad/s).
+const MAX_LIMIT_RECOVERY_RATE: f64 = 10.0;
+
 /// Solves all constraints of this step into `ws.v_new` (which holds the free velocity on entry);
 /// returns the number of sweeps done.
 pub(crate) fn solve(model: &Model, data: &Data, cfg: &SimConfig, chains: &[Vec<usize>], q: &[f64], ws: &mut Workspace) -> usize {
@@ -69,7 +72,7 @@ pub(crate) fn solve(model: &Model, data: &Data, cfg: &SimConfig, chains: &[Vec<u
         let (side, dist) = if dl < du { (1i8, dl) } else { (-1i8, du) };
         if dist < margin {
             ws.limit_side[j] = side;
-            ws.limit_target[j] = if dist >= 0.0 { -dist / dt } else { (cfg.erp * (-dist) / dt).min(cfg.max_depenetration_velocity * 10.0) };
+            ws.limit_target[j] = if dist >= 0.0 { -dist / dt } else { (cfg.erp * (-dist) / dt).min(MAX_LIMIT_RECOVERY_RATE) };
         } else {
             ws.limit_impulse[j] = 0.0;
         }
