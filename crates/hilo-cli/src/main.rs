@@ -11,7 +11,7 @@ use clap::{Parser, Subcommand};
     name = "hilo",
     version,
     about,
-    after_help = "Examples:\n  hilo list\n  hilo demo --robot go1\n  hilo walk --speed 1.0 --gif walk.gif\n  hilo train pendulum --out runs/pendulum\n  hilo plot runs/pendulum\n  hilo export urdf --robot go1 -o go1.urdf\n  hilo bench dynamics --robot go1 --json\n  hilo bench control --json\n  hilo bench learn --json"
+    after_help = "Examples:\n  hilo list\n  hilo demo --robot go1\n  hilo walk --speed 1.0 --gif walk.gif\n  hilo train pendulum --out runs/pendulum\n  hilo plot runs/pendulum\n  hilo export urdf --robot go1 -o go1.urdf\n  hilo bench dynamics --robot go1 --json\n  hilo bench control --json\n  hilo bench learn --json\n  hilo bench sim --scenario trot --threads 2 --json"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -42,7 +42,7 @@ enum Command {
     #[command(after_help = "Example:\n  hilo plot runs/pendulum")]
     Plot(cmd::plot::PlotArgs),
     /// Benchmarks (release build recommended: cargo run --release -p hilo-cli -- bench ...).
-    #[command(after_help = "Example:\n  hilo bench dynamics --robot go1 --json\n  hilo bench control --json\n  hilo bench learn --json")]
+    #[command(after_help = "Example:\n  hilo bench dynamics --robot go1 --json\n  hilo bench control --json\n  hilo bench learn --json\n  hilo bench sim --scenario trot --threads 2 --json")]
     Bench(cmd::bench::BenchArgs),
 }
 

@@ -30,6 +30,30 @@ enum BenchWhat {
         #[arg(long, default_value_t = 51)]
         batches: usize,
     },
+    /// Simulator: physics steps per second (stand or trot scenario, N threads).
+    Sim {
+        /// Built-in robot.
+        #[arg(long, default_value = "go1")]
+        robot: String,
+        /// Scenario: stand (PD hold) or trot (gait-like periodic PD command, contacts changing).
+        #[arg(long, default_value = "trot")]
+        scenario: String,
+        /// Worker threads (one world per thread unless --worlds is given).
+        #[arg(long, default_value_t = 1)]
+        threads: usize,
+        /// Number of worlds.
+        #[arg(long)]
+        worlds: Option<usize>,
+        /// Timed steps per world.
+        #[arg(long, default_value_t = 20_000)]
+        steps: usize,
+        /// Physics time step (s).
+        #[arg(long, default_value_t = 0.002)]
+        dt: f64,
+        /// Print JSON instead of a line.
+        #[arg(long)]
+        json: bool,
+    },
     /// Learning: PPO update throughput and batched inference vs plain matmul FLOP rate.
     Learn {
         /// Print JSON instead of a table.
@@ -79,6 +103,31 @@ pub fn run(a: &BenchArgs) -> Result<()> {
                 println!("  RNEA                {:>8.3}", r.rnea_us);
                 println!("  CRBA                {:>8.3}", r.crba_us);
                 println!("  ABA                 {:>8.3}", r.aba_us);
+            }
+            Ok(())
+        }
+        BenchWhat::Sim { robot, scenario, threads, worlds, steps, dt, json } => {
+            if *threads == 0 || *steps == 0 {
+                anyhow::bail!("--threads and --steps must be positive");
+            }
+            let scenario: hilo_sim::Scenario = scenario.parse()?;
+            let opts = hilo_sim::SimBenchOptions { robot: robot.clone(), scenario, threads: *threads, worlds: *worlds, steps: *steps, dt: *dt, ..Default::default() };
+            let r = hilo_sim::bench_sim(&opts)?;
+            if *json {
+                println!("{}", serde_json::to_string_pretty(&r)?);
+            } else {
+                println!(
+                    "hilo bench sim ({} build): {} {:?}, {} thread(s), {} world(s), dt {} s: {:.0} steps/s ({:.1} contacts/step, {} diverged)",
+                    profile(),
+                    r.robot,
+                    r.scenario,
+                    r.threads,
+                    r.worlds,
+                    r.dt,
+                    r.steps_per_second,
+                    r.mean_contacts,
+                    r.diverged
+                );
             }
             Ok(())
         }

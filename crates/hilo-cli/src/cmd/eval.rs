@@ -20,6 +20,13 @@ pub struct EvalArgs {
     /// Checkpoint folder (with policy.safetensors and policy.toml).
     #[arg(long, default_value = "checkpoints/gait_transition")]
     checkpoint: PathBuf,
+    /// Write the algorithm table (thesis Table 3.2) of these checkpoint folders to --table-out
+    /// instead (learned policies only).
+    #[arg(long, num_args = 1..)]
+    table: Vec<PathBuf>,
+    /// Markdown file of the algorithm table.
+    #[arg(long, default_value = "docs/gait_transition_table.md")]
+    table_out: PathBuf,
     /// Folder for cot_vs_speed.png and gait_diagram.png (default: the checkpoint folder's eval/).
     #[arg(long)]
     plots: Option<PathBuf>,
@@ -37,6 +44,19 @@ pub fn run(a: &EvalArgs) -> Result<()> {
         bail!("--measure-seconds {} is outside (0, 60]", a.measure_seconds);
     }
     let ecfg = EvalConfig { measure_seconds: a.measure_seconds, ..EvalConfig::default() };
+    if !a.table.is_empty() {
+        let rows = hilo_tasks::gait_transition::eval::algorithm_table(&a.table, &ecfg).map_err(anyhow::Error::msg)?;
+        let md = hilo_tasks::gait_transition::eval::table_markdown(&rows);
+        let text = format!("# Gait-transition algorithm table (thesis Table 3.2)\n\nWritten by `hilo eval gait-transition --table {}`; CoT and s² are means ± std over the speed bins 0.3 … 2.5 m/s (A1, hilo-sim).\n\n{md}", a.table.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(" "));
+        std::fs::write(&a.table_out, &text).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", a.table_out.display()))?;
+        if a.json {
+            println!("{}", serde_json::to_string_pretty(&rows)?);
+        } else {
+            print!("{md}");
+        }
+        eprintln!("wrote {}", a.table_out.display());
+        return Ok(());
+    }
     let bar = super::progress::bar(1, "evaluating");
     let r = evaluate(&a.checkpoint, &ecfg, |d, n| {
         bar.set_length(n as u64);
