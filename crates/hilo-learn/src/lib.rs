@@ -1,9 +1,9 @@
 //! # hilo-learn
 //!
 //! The learning half of hilo. It knows nothing of robots: it trains policies on anything that
-//! implements [`env::VecEnv`] and is tested on the toy environments in [`env`].
+//! implements [`env::VecEnv`] and is tested on the toy environments in [`mod@env`].
 //!
-//! - [`env`]: the batched environment contract (observation groups, terminated vs truncated,
+//! - [`mod@env`]: the batched environment contract (observation groups, terminated vs truncated,
 //!   per-term rewards, auto-reset) and toy tasks (pendulum, point mass, cart-pole);
 //! - [`wrappers`]: observation normalisation, action rescaling, reward scaling;
 //! - [`nn`]: a hand-written f32 MLP on an allocation-free blocked gemm, explicit backward, Adam;
@@ -14,7 +14,7 @@
 //! - [`runner`]: the training loop, JSONL metrics, progress bar, checkpoints and resume;
 //! - [`checkpoint`]: safetensors + TOML, written atomically;
 //! - [`stats`]: running mean/variance with merge;
-//! - [`bench`]: the `hilo bench learn` measurement ([`bench::bench_learn`]).
+//! - [`mod@bench`]: the `hilo bench learn` measurement ([`bench::bench_learn`]).
 //!
 //! ```
 //! use hilo_learn::env::{BatchEnv, PointMass};
