@@ -27,8 +27,11 @@ pub struct EvalConfig {
     pub settle_seconds: f64,
     /// Measured window, s.
     pub measure_seconds: f64,
-    /// Frequencies searched for the hand-tuned gaits, Hz.
+    /// Frequency offsets searched around each hand-tuned gait's Table 3.1 frequency, Hz
+    /// (kept within [1, 4] Hz): a free search would turn slow and rapid trot into one gait.
     pub freq_grid: Vec<f64>,
+    /// Also run the hand-tuned gaits (off: learned policy only, for the algorithm table).
+    pub hand: bool,
 }
 
 impl Default for EvalConfig {
@@ -37,7 +40,8 @@ impl Default for EvalConfig {
             bins: (0..12).map(|k| ((0.3 + 0.2 * k as f64) * 10.0).round() / 10.0).collect(),
             settle_seconds: 2.0,
             measure_seconds: 4.0,
-            freq_grid: vec![1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0],
+            freq_grid: vec![-1.0, -0.5, 0.0, 0.5, 1.0],
+            hand: true,
         }
     }
 }
@@ -369,8 +373,13 @@ pub fn evaluate(checkpoint: &Path, ecfg: &EvalConfig, mut progress: impl FnMut(u
     let mut jobs: Vec<(usize, Option<(usize, f64)>)> = Vec::new();
     for b in 0..ecfg.bins.len() {
         jobs.push((b, None));
-        for gi in 0..gaits.len() {
-            for &f in &ecfg.freq_grid {
+        if !ecfg.hand {
+            continue;
+        }
+        for (gi, g) in gaits.iter().enumerate() {
+            let mut fs: Vec<f64> = ecfg.freq_grid.iter().map(|d| (g.1.frequency_hz + d).clamp(1.0, 4.0)).collect();
+            fs.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+            for f in fs {
                 jobs.push((b, Some((gi, f))));
             }
         }
@@ -466,4 +475,86 @@ pub fn write_plots(r: &EvalReport, dir: &Path) -> Result<Vec<std::path::PathBuf>
 /// Policy shape check for callers that build their own.
 pub fn policy_obs_dim(p: &EsPolicy) -> usize {
     p.obs_dim()
+}
+
+/// One row of the algorithm table (thesis Table 3.2).
+#[derive(Debug, Clone, Serialize)]
+pub struct AlgoRow {
+    /// Label (algorithm, observation).
+    pub label: String,
+    /// Checkpoint folder.
+    pub checkpoint: String,
+    /// Training iterations and wall-clock seconds of the checkpoint.
+    pub iterations: usize,
+    /// Training wall clock, s.
+    pub train_seconds: f64,
+    /// Success: no fall on the ramp nor in any bin, and mean s² < 0.05.
+    pub success: bool,
+    /// Mean CoT over the bins.
+    pub cot: f64,
+    /// Std of the CoT over the bins.
+    pub cot_std: f64,
+    /// Mean speed penalty s² over the bins.
+    pub speed_error: f64,
+    /// Std of s² over the bins.
+    pub speed_error_std: f64,
+    /// Ramp return.
+    pub ramp_return: f64,
+    /// Bins fallen in.
+    pub falls: usize,
+}
+
+/// Evaluates each checkpoint (learned policy only) and returns the table rows.
+pub fn algorithm_table(checkpoints: &[std::path::PathBuf], ecfg: &EvalConfig) -> Result<Vec<AlgoRow>, String> {
+    let ecfg = EvalConfig { hand: false, ..ecfg.clone() };
+    let mut rows = Vec::new();
+    for c in checkpoints {
+        let p = load_policy(c)?;
+        let r = evaluate(c, &ecfg, |_, _| {})?;
+        let ms = |xs: &[f64]| {
+            let n = xs.len().max(1) as f64;
+            let m = xs.iter().sum::<f64>() / n;
+            (m, (xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / n).sqrt())
+        };
+        let cots: Vec<f64> = r.bins.iter().map(|b| b.learned.cot).filter(|x| x.is_finite()).collect();
+        let s2: Vec<f64> = r.bins.iter().map(|b| b.learned.speed_error).filter(|x| x.is_finite()).collect();
+        let (cot, cot_std) = ms(&cots);
+        let (se, se_std) = ms(&s2);
+        let label = format!("{}{}", p.meta.algo.name().to_uppercase().replace("CMAES", "CMA-ES"), if p.meta.env.extended_obs { " (extended obs)" } else { "" });
+        rows.push(AlgoRow {
+            label,
+            checkpoint: c.display().to_string(),
+            iterations: p.meta.iterations,
+            train_seconds: p.meta.wall_seconds,
+            success: !r.ramp.fell && r.learned_falls == 0 && se < 0.05,
+            cot,
+            cot_std,
+            speed_error: se,
+            speed_error_std: se_std,
+            ramp_return: r.ramp.ret,
+            falls: r.learned_falls,
+        });
+    }
+    Ok(rows)
+}
+
+/// The rows as a Markdown table.
+pub fn table_markdown(rows: &[AlgoRow]) -> String {
+    let mut s = String::from("| Algorithm | Success? | CoT | Avg speed tracking error (s², eq. 3.3) | ramp return (max 30 000) | falls (bins) | training |\n|---|---|---|---|---|---|---|\n");
+    for r in rows {
+        s += &format!(
+            "| {} | {} | {:.2} ± {:.2} | {:.4} ± {:.4} | {:.0} | {} | {} iters, {:.0} s |\n",
+            r.label,
+            if r.success { "Yes" } else { "No" },
+            r.cot,
+            r.cot_std,
+            r.speed_error,
+            r.speed_error_std,
+            r.ramp_return,
+            r.falls,
+            r.iterations,
+            r.train_seconds
+        );
+    }
+    s
 }
