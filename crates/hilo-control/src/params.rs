@@ -129,3 +129,15 @@ pub const TUNED_MPC_STATE_WEIGHT: [f64; 13] = [1.0, 1.0, 0.0, 0.0, 0.0, 20.0, 0.
 /// Use with a vertical feed-forward of swing / (1 − swing)·g during stance (the mean support
 /// over the cycle then equals the weight); see `hilo_tasks::walk::WalkConfig::hop_feedforward`.
 pub const TUNED_PRONK_IN_PLACE: GaitNumbers = (3.0, 0.3, [0.0, 0.0, 0.0, 0.0]);
+/// Bound in place without a policy, tuned in hilo-sim: CJ's bound offsets (0.05, 0.05, −0.40,
+/// −0.40) cycles and swing 0.6 (convention B, the contact modes of facts §3), at 3.5 Hz instead of
+/// CJ's initial 1 Hz. Use with the convex MPC and stance joint kd 0 ([`TUNED_BOUND_STANCE_KD`]).
+/// At 1 Hz each pair stands alone for 0.4 s, long enough for gravity to tip the trunk about the
+/// stance pair (both solvers fall at 2.7–4 s); at 3–4 Hz the MPC bounds for 20 s (MIT's cMPC bound
+/// is ~3.8 Hz with the same 0.4 duty).
+pub const TUNED_BOUND_IN_PLACE: GaitNumbers = (3.5, 0.6, [0.1 * PI, 0.1 * PI, -0.8 * PI, -0.8 * PI]);
+/// Stance joint kd for the bound. The velocity feedback q̇_des = J⁻¹(−v_des − ω_des × p) with
+/// ω_des = (0, 0, yaw rate) damps the trunk's pitching relative to the stance feet, which a bound
+/// needs (CAJun commands a pitch rate for this term): with kd 5 planned-stance feet are off the
+/// ground 40–50 % of the time and the RMSE drift is 0.15–0.18 m/s; with 0 they stay down.
+pub const TUNED_BOUND_STANCE_KD: f64 = 0.0;

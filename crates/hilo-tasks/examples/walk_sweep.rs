@@ -2,7 +2,8 @@
 //! table: `cargo run --release -p hilo-tasks --example walk_sweep [seconds]` (docs/control.md).
 
 use hilo_control::gait::{GaitConvention, GaitParams, GaitPreset};
-use hilo_control::params::TUNED_PRONK_IN_PLACE;
+use hilo_control::controller::ControllerConfig;
+use hilo_control::params::{TUNED_BOUND_IN_PLACE, TUNED_BOUND_STANCE_KD, TUNED_PRONK_IN_PLACE};
 use hilo_control::stance::StanceSolver;
 use hilo_tasks::walk::{run_walk, Push, WalkConfig};
 
@@ -11,6 +12,10 @@ fn main() {
     let mut cases: Vec<(String, WalkConfig)> = Vec::new();
     let (f, sr, off) = TUNED_PRONK_IN_PLACE;
     let pronk = GaitParams { frequency_hz: f, swing_ratio: sr, phase_offsets: off, convention: GaitConvention::StartsInStance };
+    let (bf, bsr, boff) = TUNED_BOUND_IN_PLACE;
+    let bound = GaitParams { frequency_hz: bf, swing_ratio: bsr, phase_offsets: boff, convention: GaitConvention::StartsInStance };
+    let mut bound_ctrl = ControllerConfig::default();
+    bound_ctrl.stance.kd = TUNED_BOUND_STANCE_KD;
     for robot in ["go1", "a1"] {
         for (gait, speed, solver) in [
             (GaitPreset::Walk, 0.3, StanceSolver::Qp),
@@ -24,17 +29,21 @@ fn main() {
         }
         let secs = 10.0_f64.min(seconds);
         cases.push((format!("{robot} Pronk 0 (3 Hz, hop ff)"), WalkConfig { robot: robot.into(), gait: GaitPreset::Pronk, speed: 0.0, seconds: secs, gait_params: Some(pronk), hop_feedforward: sr / (1.0 - sr), ..WalkConfig::default() }));
-        cases.push((format!("{robot} Bound 0 (CJ preset)"), WalkConfig { robot: robot.into(), gait: GaitPreset::Bound, speed: 0.0, seconds: secs, ..WalkConfig::default() }));
+        cases.push((format!("{robot} Bound 0 (CJ preset, QP)"), WalkConfig { robot: robot.into(), gait: GaitPreset::Bound, speed: 0.0, seconds: secs, ..WalkConfig::default() }));
+        cases.push((
+            format!("{robot} Bound 0 (3.5 Hz, MPC, stance kd 0)"),
+            WalkConfig { robot: robot.into(), gait: GaitPreset::Bound, solver: StanceSolver::Mpc, speed: 0.0, seconds: secs, gait_params: Some(bound), controller: Some(bound_ctrl), ..WalkConfig::default() },
+        ));
         let trot1 = WalkConfig { robot: robot.into(), speed: 1.0, seconds, ramp: 2.0, ..WalkConfig::default() };
         cases.push((format!("{robot} SlowTrot 1 + 50 N push"), WalkConfig { push: Some(Push { time: 5.0, duration: 0.1, force: [0.0, 50.0, 0.0] }), ..trot1.clone() }));
         cases.push((format!("{robot} SlowTrot yaw 1 rad/s"), WalkConfig { robot: robot.into(), speed: 0.0, yaw_rate: 1.0, seconds, ..WalkConfig::default() }));
     }
-    println!("| case | seconds | fell at (s) | mean speed (m/s) | speed RMSE (m/s) | mean yaw rate (rad/s) | yaw-rate RMSE (rad/s) | CoT | swing-touch | wall (s) |");
-    println!("|---|---|---|---|---|---|---|---|---|---|");
+    println!("| case | seconds | fell at (s) | mean speed (m/s) | speed RMSE (m/s) | mean yaw rate (rad/s) | yaw-rate RMSE (rad/s) | CoT | swing-touch | stance-air | wall (s) |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
     for (name, cfg) in cases {
         match run_walk(&cfg, None, |_| {}) {
             Ok(r) => println!(
-                "| {} | {:.0} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {} | {:.2} | {:.2} |",
+                "| {} | {:.0} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {} | {:.2} | {:.2} | {:.2} |",
                 name,
                 cfg.seconds,
                 r.fall_time.map(|t| format!("**{t:.1}**")).unwrap_or("no".into()),
@@ -44,6 +53,7 @@ fn main() {
                 r.yaw_rate_rmse,
                 if r.cost_of_transport.is_finite() { format!("{:.2}", r.cost_of_transport) } else { "-".into() },
                 r.swing_contact_fraction,
+                r.stance_air_fraction,
                 r.wall_seconds
             ),
             Err(e) => println!("| {name} | error: {e} |"),

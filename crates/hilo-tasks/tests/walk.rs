@@ -104,15 +104,26 @@ fn pronk_in_place_10_s() {
     }
 }
 
-/// Bound in place, 10 s: target NOT met. With CJ's preset (1 Hz, swing 0.6, offsets (0.05, 0.05,
-/// −0.40, −0.40) cycles) the robots fall at 4.0 s (Go1) and 4.1 s (A1); 2–3 Hz with a hop
-/// feed-forward falls within 1–9 s, with the planned-stance feet off the ground ~100 % of the
-/// time. Run with `--run-ignored only` to see it.
+/// Bound in place, 10 s: [`hilo_control::params::TUNED_BOUND_IN_PLACE`] (CJ's offsets and swing
+/// 0.6 at 3.5 Hz) with the convex MPC and stance kd [`hilo_control::params::TUNED_BOUND_STANCE_KD`].
+/// CJ's preset at 1 Hz falls at 4.0 s (Go1) / 4.1 s (A1) with the QP and at 2.7 s with the MPC.
 #[test]
-#[ignore = "target not met: bound falls at 4.0 s (Go1) / 4.1 s (A1), see docs/control.md"]
 fn bound_in_place_10_s() {
+    use hilo_control::controller::ControllerConfig;
+    use hilo_control::gait::{GaitConvention, GaitParams};
+    use hilo_control::params::{TUNED_BOUND_IN_PLACE, TUNED_BOUND_STANCE_KD};
+    let (f, sr, off) = TUNED_BOUND_IN_PLACE;
+    let gp = GaitParams { frequency_hz: f, swing_ratio: sr, phase_offsets: off, convention: GaitConvention::StartsInStance };
+    let mut cc = ControllerConfig::default();
+    cc.stance.kd = TUNED_BOUND_STANCE_KD;
     for robot in ["go1", "a1"] {
-        let r = run(&WalkConfig { seconds: 10.0, ..walk(robot, GaitPreset::Bound, 0.0, StanceSolver::Qp) });
+        let cfg = WalkConfig { seconds: 10.0, gait_params: Some(gp), controller: Some(cc), ..walk(robot, GaitPreset::Bound, 0.0, StanceSolver::Mpc) };
+        let r = run(&cfg);
         assert!(!r.fell, "{robot} fell at {:?}", r.fall_time);
+        // measured: planned-stance feet off the ground 0 % (Go1) / 11 % (A1) of the time, feet
+        // touching in 20 % / 22 % of planned-swing ticks, drift RMSE 0.095 / 0.101 m/s
+        assert!(r.stance_air_fraction < 0.25, "{robot}: stance feet in the air {}", r.stance_air_fraction);
+        assert!(r.swing_contact_fraction < 0.35, "{robot}: no flight, {}", r.swing_contact_fraction);
+        assert!(r.speed_rmse < 0.15, "{robot} drift {}", r.speed_rmse);
     }
 }
