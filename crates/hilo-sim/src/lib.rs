@@ -6,7 +6,7 @@
 //!
 //! 1. motor model: Unitree hybrid command `(q_des, q̇_des, kp, kd, τ_ff)` per joint, optional
 //!    delay, torque–speed clipping, implicit PD and damping when unclipped;
-//! 2. free dynamics: CRBA mass matrix (armature included), RNEA bias, dense Cholesky;
+//! 2. free dynamics: CRBA mass matrix (armature included), RNEA bias, tree-sparse `LᵀDL` factor;
 //! 3. constraint impulses: contacts with Coulomb friction, joint limits and dry friction in one
 //!    projected Gauss–Seidel solve on the Delassus operator `J M̃⁻¹ Jᵀ`, speculative contacts
 //!    and Baumgarte correction, warm start;

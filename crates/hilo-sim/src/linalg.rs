@@ -1,7 +1,6 @@
-//! Dense symmetric positive-definite helpers on `n × n` slices (n = nv ≤ ~30), written out so
-//! the step never allocates. Matrices are symmetric, so storage order does not matter for
-//! inputs and outputs; the factors are kept row-major so every inner loop is a contiguous dot
-//! product.
+//! Small dense helpers and the tree-sparse `LᵀDL` factorisation of the mass matrix
+//! (n = nv ≤ ~30), written out so the step never allocates. Matrices are symmetric, so storage
+//! order does not matter for inputs.
 
 /// Dot product with four independent accumulators (breaks the add-latency chain; the
 /// summation order is fixed, so results stay deterministic).
@@ -50,216 +49,146 @@ pub(crate) fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
     }
 }
 
-/// Inverse of the symmetric positive-definite `a` (n × n) into `out`, by Cholesky of the
-/// order-reversed matrix. For a kinematic tree numbered parents-first (hilo's dof order), the
-/// reversed order puts leaves first, so the factor has no fill-in (Featherstone's LTL
-/// factorisation, RBDA §6.5) and structural zeros are skipped; all inner loops are contiguous
-/// row updates. `l` and `x` are n × n scratch, `col` is n scratch. Returns false when `a` is
-/// not positive definite.
-pub(crate) fn spd_inverse(a: &[f64], n: usize, l: &mut [f64], x: &mut [f64], col: &mut [f64], out: &mut [f64]) -> bool {
-    // reversed copy: L ← P A Pᵀ, then right-looking Cholesky on its lower triangle (row-major)
-    for (dst, src) in l[..n * n].chunks_exact_mut(n).zip(a[..n * n].chunks_exact(n).rev()) {
-        dst.iter_mut().zip(src.iter().rev()).for_each(|(d, s)| *d = *s);
-    }
-    for j in 0..n {
-        let d = l[j * n + j];
-        if !(d > 0.0) || !d.is_finite() {
-            return false;
-        }
-        let ljj = d.sqrt();
-        l[j * n + j] = ljj;
-        let inv = 1.0 / ljj;
-        for i in (j + 1)..n {
-            let v = l[i * n + j] * inv;
-            l[i * n + j] = v;
-            col[i] = v;
-        }
-        for i in (j + 1)..n {
-            let lij = col[i];
-            if lij != 0.0 {
-                axpy(-lij, &col[j + 1..=i], &mut l[i * n + j + 1..=i * n + i]);
-            }
-        }
-    }
-    // X = L⁻¹ row by row: x_i = (e_i − Σ_{k<i} L[i][k] x_k) / L[i][i]
-    x.iter_mut().for_each(|v| *v = 0.0);
-    for i in 0..n {
-        let (done, rest) = x.split_at_mut(i * n);
-        let xi = &mut rest[..n];
-        xi[i] = 1.0;
-        for k in 0..i {
-            let lik = l[i * n + k];
-            if lik != 0.0 {
-                axpy(-lik, &done[k * n..=k * n + k], &mut xi[..=k]);
-            }
-        }
-        let inv = 1.0 / l[i * n + i];
-        xi[..=i].iter_mut().for_each(|v| *v *= inv);
-    }
-    // Y = Xᵀ X (reversed order), written back un-reversed: out[a][b] = Y[n−1−a][n−1−b]
-    let y = l; // L no longer needed
-    y.iter_mut().for_each(|v| *v = 0.0);
-    for k in 0..n {
-        let xk = &x[k * n..=k * n + k];
-        for a in 0..=k {
-            let xa = xk[a];
-            if xa != 0.0 {
-                axpy(xa, xk, &mut y[a * n..=a * n + k]);
-            }
-        }
-    }
-    for (dst, src) in out[..n * n].chunks_exact_mut(n).zip(y[..n * n].chunks_exact(n).rev()) {
-        dst.iter_mut().zip(src.iter().rev()).for_each(|(d, s)| *d = *s);
-    }
-    true
-}
+/// "No parent" in a dof parent array.
+pub(crate) const NONE: usize = usize::MAX;
 
-/// Scratch for [`floating_base_inverse`], sized once per model.
+/// Sparse `M = Lᵀ D L` factorisation of a symmetric positive-definite matrix with the sparsity
+/// of a kinematic tree (Featherstone's LTDL, RBDA §6.5): `L` is unit lower triangular with
+/// `L[k][i] ≠ 0` only for `i` an ancestor of dof `k` in the dof parent array, so there is no
+/// fill-in and factor and solves only visit ancestor pairs. For hilo's floating base the six
+/// base dofs form a chain (a dense 6 × 6 block) and each leg hangs from the last, so a Go1
+/// factorisation costs Σ depth² ≈ 450 multiply-adds and a solve ≈ 2 · 100 (instead of a dense
+/// n³ inverse). `M⁻¹` is never formed: solves give `M⁻¹ b`, and [`TreeLdl::lt_solve`] alone
+/// (`L⁻ᵀ b`, which keeps the support of `b` when that is closed under ancestors) gives the
+/// Delassus entries `J M⁻¹ Jᵀ = (L⁻ᵀ Jᵀ)ᵀ D⁻¹ (L⁻ᵀ Jᵀ)` from chain-sparse vectors.
 #[derive(Clone, Debug)]
-pub(crate) struct BlockInverse {
-    /// Joint-dof blocks `(first dof, size)`: one per subtree hanging from the base, contiguous.
-    pub(crate) blocks: Vec<(usize, usize)>,
-    ainv: Vec<f64>,
-    b: Vec<f64>,
-    e: Vec<f64>,
-    s: Vec<f64>,
-    sinv: Vec<f64>,
-    small: Vec<f64>,
-    l: Vec<f64>,
-    x: Vec<f64>,
-    col: Vec<f64>,
+pub(crate) struct TreeLdl {
+    n: usize,
+    /// Ancestors of each dof, nearest first, flattened: `anc[start[k]..start[k + 1]]`.
+    start: Vec<usize>,
+    anc: Vec<usize>,
+    /// `1 / D[k]`.
+    dinv: Vec<f64>,
+    /// n × n row-major: the input copy, then `L` below the diagonal (ancestor pairs only).
+    h: Vec<f64>,
 }
 
-impl BlockInverse {
-    /// The block structure of `model`'s mass matrix, or `None` when a base subtree's dofs are
-    /// not contiguous (then the general [`spd_inverse`] is used).
-    pub(crate) fn new(model: &hilo_model::Model) -> Option<Self> {
-        let mut blocks: Vec<(usize, usize)> = Vec::new();
-        let mut roots: Vec<usize> = Vec::new();
-        for j in 0..model.nj() {
-            // the child of the base whose subtree holds joint j
-            let mut b = j + 1;
-            while model.bodies[b].parent != hilo_model::BASE {
-                b = model.bodies[b].parent;
-            }
-            if roots.last() == Some(&b) {
-                blocks.last_mut()?.1 += 1;
-            } else if roots.contains(&b) {
-                return None; // subtree not contiguous in dof order
-            } else {
-                roots.push(b);
-                blocks.push((6 + j, 1));
+impl TreeLdl {
+    /// For a dof parent array (`parent[k] < k` or [`NONE`]).
+    pub(crate) fn new(parent: &[usize]) -> Self {
+        let n = parent.len();
+        let (mut start, mut anc) = (Vec::with_capacity(n + 1), Vec::new());
+        for k in 0..n {
+            start.push(anc.len());
+            let mut i = parent[k];
+            while i != NONE {
+                assert!(i < k, "dof parent array must be parents-first");
+                anc.push(i);
+                i = parent[i];
             }
         }
-        let sum2: usize = blocks.iter().map(|&(_, k)| k * k).sum();
-        let sum6: usize = blocks.iter().map(|&(_, k)| 6 * k).sum();
-        let kmax = blocks.iter().map(|&(_, k)| k).max().unwrap_or(0).max(6);
-        Some(Self {
-            blocks,
-            ainv: vec![0.0; sum2],
-            b: vec![0.0; sum6],
-            e: vec![0.0; sum6],
-            s: vec![0.0; 36],
-            sinv: vec![0.0; 36],
-            small: vec![0.0; kmax * kmax],
-            l: vec![0.0; kmax * kmax],
-            x: vec![0.0; kmax * kmax],
-            col: vec![0.0; kmax],
-        })
+        start.push(anc.len());
+        Self { n, start, anc, dinv: vec![0.0; n], h: vec![0.0; n * n] }
     }
-}
 
-/// Inverse of a floating-base mass matrix by the Schur complement on the base: with `A_b` the
-/// (independent) joint blocks of the base's subtrees and `C_b` their coupling to the base,
-/// `B_b = A_b⁻¹ C_b`, `S = M_bb − Σ C_bᵀ B_b`, then `M⁻¹_bb = S⁻¹`, `M⁻¹_b,base = −B_b S⁻¹`
-/// and `M⁻¹_bc = δ_bc A_b⁻¹ + B_b S⁻¹ B_cᵀ`. Writes the full symmetric inverse of the
-/// `n × n` matrix `a` into `out`; false when not positive definite.
-pub(crate) fn floating_base_inverse(a: &[f64], n: usize, w: &mut BlockInverse, out: &mut [f64]) -> bool {
-    let (mut o2, mut o6) = (0, 0);
-    for &(s0, k) in &w.blocks {
-        for i in 0..k {
-            w.small[i * k..(i + 1) * k].copy_from_slice(&a[(s0 + i) * n + s0..(s0 + i) * n + s0 + k]);
+    /// The dof tree of a floating-base model: base dofs 0..6 a chain, joint dof `5 + body`
+    /// below its parent body's joint dof (or below dof 5 on the base).
+    pub(crate) fn for_model(model: &hilo_model::Model) -> Self {
+        let nv = model.nv();
+        let mut parent = vec![NONE; nv];
+        for (k, p) in parent.iter_mut().enumerate().take(6).skip(1) {
+            *p = k - 1;
         }
-        if !spd_inverse(&w.small[..k * k], k, &mut w.l, &mut w.x, &mut w.col, &mut w.ainv[o2..o2 + k * k]) {
-            return false;
+        for b in 1..model.bodies.len() {
+            let pb = model.bodies[b].parent;
+            parent[5 + b] = if pb == hilo_model::BASE { 5 } else { 5 + pb };
         }
-        for i in 0..k {
-            for c in 0..6 {
-                let mut s = 0.0;
-                for m in 0..k {
-                    s += w.ainv[o2 + i * k + m] * a[(s0 + m) * n + c];
-                }
-                w.b[o6 + i * 6 + c] = s;
-            }
-        }
-        o2 += k * k;
-        o6 += 6 * k;
+        Self::new(&parent)
     }
-    for r in 0..6 {
-        w.s[r * 6..r * 6 + 6].copy_from_slice(&a[r * n..r * n + 6]);
-    }
-    o6 = 0;
-    for &(s0, k) in &w.blocks {
-        for r in 0..6 {
-            for c in 0..6 {
-                let mut t = 0.0;
-                for m in 0..k {
-                    t += a[(s0 + m) * n + r] * w.b[o6 + m * 6 + c];
-                }
-                w.s[r * 6 + c] -= t;
-            }
-        }
-        o6 += 6 * k;
-    }
-    if !spd_inverse(&w.s, 6, &mut w.l, &mut w.x, &mut w.col, &mut w.sinv) {
-        return false;
-    }
-    for r in 0..6 {
-        out[r * n..r * n + 6].copy_from_slice(&w.sinv[r * 6..r * 6 + 6]);
-    }
-    o6 = 0;
-    for &(s0, k) in &w.blocks {
-        for i in 0..k {
-            for c in 0..6 {
-                let mut e = 0.0;
-                for m in 0..6 {
-                    e -= w.b[o6 + i * 6 + m] * w.sinv[m * 6 + c];
-                }
-                w.e[o6 + i * 6 + c] = e;
-                out[(s0 + i) * n + c] = e;
-                out[c * n + s0 + i] = e;
-            }
-        }
-        o6 += 6 * k;
-    }
-    let (mut ob2, mut ob6) = (0, 0);
-    for &(sb, kb) in &w.blocks {
-        let mut oc6 = 0;
-        for &(sc, kc) in &w.blocks {
-            for i in 0..kb {
-                let ei = &w.e[ob6 + i * 6..ob6 + i * 6 + 6];
-                for j in 0..kc {
-                    let bj = &w.b[oc6 + j * 6..oc6 + j * 6 + 6];
-                    let mut v = -(ei[0] * bj[0] + ei[1] * bj[1] + ei[2] * bj[2] + ei[3] * bj[3] + ei[4] * bj[4] + ei[5] * bj[5]);
-                    if sb == sc {
-                        v += w.ainv[ob2 + i * kb + j];
-                    }
-                    out[(sb + i) * n + sc + j] = v;
-                }
-            }
-            oc6 += 6 * kc;
-        }
-        ob2 += kb * kb;
-        ob6 += 6 * kb;
-    }
-    true
-}
 
-/// `y = A x` for symmetric `a`.
-#[inline]
-pub(crate) fn mat_vec(a: &[f64], n: usize, x: &[f64], y: &mut [f64]) {
-    for (r, yr) in y.iter_mut().enumerate().take(n) {
-        *yr = dot(&a[r * n..(r + 1) * n], x);
+    /// `1 / D`.
+    #[inline]
+    pub(crate) fn dinv(&self) -> &[f64] {
+        &self.dinv
+    }
+
+    /// Factorises the n × n symmetric `a` (row- or column-major; only entries between a dof and
+    /// its ancestors are read). False when `a` is not positive definite (a pivot ≤ 0 or not
+    /// finite); the factor is then unusable.
+    pub(crate) fn factor(&mut self, a: &[f64]) -> bool {
+        let n = self.n;
+        let h = &mut self.h;
+        for k in 0..n {
+            h[k * n + k] = a[k * n + k];
+            for &i in &self.anc[self.start[k]..self.start[k + 1]] {
+                h[k * n + i] = a[k * n + i];
+            }
+        }
+        for k in (0..n).rev() {
+            let dk = h[k * n + k];
+            if !(dk > 0.0) || !dk.is_finite() {
+                return false;
+            }
+            let inv = 1.0 / dk;
+            self.dinv[k] = inv;
+            let (s0, s1) = (self.start[k], self.start[k + 1]);
+            for p in s0..s1 {
+                let i = self.anc[p];
+                let hki = h[k * n + i];
+                let a = hki * inv;
+                // H[i][j] −= a · H[k][j] for j = i and its ancestors (= the rest of k's list)
+                h[i * n + i] -= a * hki;
+                for &j in &self.anc[p + 1..s1] {
+                    h[i * n + j] -= a * h[k * n + j];
+                }
+                h[k * n + i] = a;
+            }
+        }
+        true
+    }
+
+    /// `b ← L⁻ᵀ b` (leaves to root). Zero entries are skipped, so a `b` supported on a set of
+    /// dofs closed under ancestors (a body's chain) stays supported there.
+    #[inline]
+    pub(crate) fn lt_solve(&self, b: &mut [f64]) {
+        let n = self.n;
+        for k in (0..n).rev() {
+            let bk = b[k];
+            if bk != 0.0 {
+                let row = &self.h[k * n..(k + 1) * n];
+                for &i in &self.anc[self.start[k]..self.start[k + 1]] {
+                    b[i] -= row[i] * bk;
+                }
+            }
+        }
+    }
+
+    /// `x ← L⁻¹ x` (root to leaves).
+    #[inline]
+    pub(crate) fn l_solve(&self, x: &mut [f64]) {
+        let n = self.n;
+        for k in 0..n {
+            let row = &self.h[k * n..(k + 1) * n];
+            let mut s = x[k];
+            for &i in &self.anc[self.start[k]..self.start[k + 1]] {
+                s -= row[i] * x[i];
+            }
+            x[k] = s;
+        }
+    }
+
+    /// `x ← D⁻¹ x` then `x ← L⁻¹ x`: turns `L⁻ᵀ b` into `M⁻¹ b`.
+    #[inline]
+    pub(crate) fn finish_solve(&self, x: &mut [f64]) {
+        x.iter_mut().zip(&self.dinv).for_each(|(v, d)| *v *= d);
+        self.l_solve(x);
+    }
+
+    /// `b ← M⁻¹ b`.
+    #[inline]
+    pub(crate) fn solve(&self, b: &mut [f64]) {
+        self.lt_solve(b);
+        self.finish_solve(b);
     }
 }
 
@@ -276,28 +205,80 @@ pub(crate) fn quad_form(a: &[f64], n: usize, x: &[f64]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::{DMatrix, DVector};
+
+    fn check_solves(f: &mut TreeLdl, a: &DMatrix<f64>, seed: u64) {
+        let n = a.nrows();
+        assert!(f.factor(a.as_slice()));
+        let chol = a.clone().cholesky().unwrap();
+        let mut rng = hilo_model::config::SplitMix64::new(seed);
+        for _ in 0..5 {
+            let b = DVector::from_fn(n, |_, _| rng.uniform(-1.0, 1.0));
+            let x_ref = chol.solve(&b);
+            let mut x = b.as_slice().to_vec();
+            f.solve(&mut x);
+            let err = (0..n).map(|k| (x[k] - x_ref[k]).abs()).fold(0.0, f64::max);
+            assert!(err < 1e-10 * x_ref.amax().max(1.0), "solve error {err}");
+            // Delassus form: bᵀ M⁻¹ b = (L⁻ᵀ b)ᵀ D⁻¹ (L⁻ᵀ b)
+            let mut y = b.as_slice().to_vec();
+            f.lt_solve(&mut y);
+            let q: f64 = (0..n).map(|k| y[k] * y[k] * f.dinv()[k]).sum();
+            let q_ref = b.dot(&x_ref);
+            assert!((q - q_ref).abs() < 1e-10 * q_ref.abs().max(1.0), "{q} vs {q_ref}");
+        }
+    }
 
     #[test]
-    fn spd_inverse_matches_nalgebra_on_the_go1_mass_matrix() {
-        let m = hilo_model::robots::go1();
-        let mut d = hilo_model::Data::new(&m);
-        let mut rng = hilo_model::config::SplitMix64::new(3);
-        let q = hilo_model::config::random_configuration(&m, &mut rng);
-        let mm = hilo_model::crba(&m, &mut d, &q).clone();
-        let n = m.nv();
-        let (mut l, mut x, mut col, mut out) = (vec![0.0; n * n], vec![0.0; n * n], vec![0.0; n], vec![0.0; n * n]);
-        assert!(spd_inverse(mm.as_slice(), n, &mut l, &mut x, &mut col, &mut out));
-        let inv = mm.clone().try_inverse().unwrap();
-        let err = (0..n * n).map(|k| (out[k] - inv.as_slice()[k]).abs()).fold(0.0, f64::max);
-        assert!(err < 1e-9 * inv.amax(), "{err}");
-        let mut bw = BlockInverse::new(&m).unwrap();
-        assert_eq!(bw.blocks, vec![(6, 3), (9, 3), (12, 3), (15, 3)]);
-        let mut out2 = vec![0.0; n * n];
-        assert!(floating_base_inverse(mm.as_slice(), n, &mut bw, &mut out2));
-        let err2 = (0..n * n).map(|k| (out2[k] - inv.as_slice()[k]).abs()).fold(0.0, f64::max);
-        assert!(err2 < 1e-9 * inv.amax(), "{err2}");
-        let mut bad = mm.clone();
-        bad[(3, 3)] = -1.0;
-        assert!(!spd_inverse(bad.as_slice(), n, &mut l, &mut x, &mut col, &mut out));
+    fn tree_ldl_solves_match_a_dense_cholesky_on_go1_and_a1_mass_matrices() {
+        for (seed, m) in [(3, hilo_model::robots::go1()), (7, hilo_model::robots::a1())] {
+            let mut d = hilo_model::Data::new(&m);
+            let mut rng = hilo_model::config::SplitMix64::new(seed);
+            let mut f = TreeLdl::for_model(&m);
+            for trial in 0..10 {
+                let q = hilo_model::config::random_configuration(&m, &mut rng);
+                let mut mm = hilo_model::crba(&m, &mut d, &q).clone();
+                for j in 6..m.nv() {
+                    mm[(j, j)] += 0.01 * trial as f64; // the implicit PD/damping diagonal
+                }
+                check_solves(&mut f, &mm, seed + trial);
+            }
+        }
+    }
+
+    #[test]
+    fn tree_ldl_on_a_chain_is_a_dense_ldl_and_rejects_indefinite_matrices() {
+        let n = 9;
+        let mut rng = hilo_model::config::SplitMix64::new(11);
+        let b = DMatrix::from_fn(n, n, |_, _| rng.uniform(-1.0, 1.0));
+        let a = &b * b.transpose() + DMatrix::identity(n, n) * 0.1;
+        let parent: Vec<usize> = (0..n).map(|k| if k == 0 { NONE } else { k - 1 }).collect();
+        let mut f = TreeLdl::new(&parent);
+        check_solves(&mut f, &a, 5);
+        let mut bad = a.clone();
+        bad[(4, 4)] = -1.0;
+        assert!(!f.factor(bad.as_slice()));
+        bad[(4, 4)] = f64::NAN;
+        assert!(!f.factor(bad.as_slice()));
+    }
+
+    #[test]
+    fn tree_ldl_on_a_branched_tree_with_tree_sparsity() {
+        // two branches {1, 2} and {3, 4} below root 0: M = Lᵀ D L with random tree-sparse L
+        let parent = [NONE, 0, 1, 0, 3];
+        let n = parent.len();
+        let mut rng = hilo_model::config::SplitMix64::new(2);
+        let mut l = DMatrix::identity(n, n);
+        for k in 0..n {
+            let mut i = parent[k];
+            while i != NONE {
+                l[(k, i)] = rng.uniform(-1.0, 1.0);
+                i = parent[i];
+            }
+        }
+        let d = DMatrix::from_diagonal(&DVector::from_fn(n, |_, _| rng.uniform(0.5, 2.0)));
+        let a = l.transpose() * d * &l;
+        assert_eq!(a[(2, 4)], 0.0);
+        let mut f = TreeLdl::new(&parent);
+        check_solves(&mut f, &a, 9);
     }
 }

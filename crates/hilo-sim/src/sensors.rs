@@ -4,8 +4,9 @@ use hilo_model::config::SplitMix64;
 use hilo_model::spatial::Vec3;
 use serde::{Deserialize, Serialize};
 
-/// Standard deviations of additive Gaussian sensor noise; all zero (truth) by default.
-/// Values used by the MIT simulator: 0.005 acc, 0.005 gyro, 0.003 quat (facts §1.4).
+/// Standard deviations of additive Gaussian sensor noise. [`Default`] is all zero (truth);
+/// [`SensorNoise::mit`] gives the IMU values of the MIT simulator: 0.005 m/s² accelerometer,
+/// 0.005 rad/s gyro, 0.003 rad orientation (facts §1.4), joints noise-free.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SensorNoise {
@@ -21,6 +22,14 @@ pub struct SensorNoise {
     pub joint_vel: f64,
     /// Joint torque noise (N·m).
     pub joint_torque: f64,
+}
+
+impl SensorNoise {
+    /// The MIT simulator's IMU noise: accelerometer 0.005 m/s², gyro 0.005 rad/s, orientation
+    /// 0.003 rad; joint readings without noise.
+    pub fn mit() -> Self {
+        Self { gyro: 0.005, accel: 0.005, orientation: 0.003, ..Self::default() }
+    }
 }
 
 /// An inertial measurement unit reading, IMU (= base) axes.

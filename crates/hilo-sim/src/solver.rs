@@ -1,10 +1,13 @@
-//! Velocity-level constraint solve by projected Gauss–Seidel in velocity space.
+//! Velocity-level constraint solve by projected Gauss–Seidel.
 //!
 //! Rows: contacts (normal `λ_n ≥ 0` with a speculative / Baumgarte target, Coulomb friction
 //! `|λ_t| ≤ μ λ_n` targeting zero slip, solved as a 1-D normal then a 2-D tangential block
 //! projected onto the disk), joint limits (unilateral) and joint dry friction (box
-//! `|λ| ≤ f·dt`, target zero rate). The velocity `v = v_f + M̃⁻¹ Jᵀ λ` is kept up to date, so
-//! each row update costs O(nv). Impulses are warm-started from the previous step.
+//! `|λ| ≤ f·dt`, target zero rate). With `M̃ = Lᵀ D L` (tree-sparse, [`crate::linalg::TreeLdl`])
+//! and `Y = L⁻ᵀ Jᵀ`, the sweep keeps `z = Y λ` up to date; a row's velocity is
+//! `u = J v_f + (D⁻¹ Y)ᵀ z` and the final velocity `v = v_f + L⁻¹ D⁻¹ z`, so each row update
+//! costs O(nv), `M̃⁻¹` and `M̃⁻¹ Jᵀ` are never formed, and the Gauss–Seidel iterates are those
+//! of the velocity-space method. Impulses are warm-started from the previous step.
 
 use crate::config::SimConfig;
 use crate::contact::point_jacobian_column;
@@ -22,38 +25,48 @@ pub(crate) fn solve(model: &Model, data: &Data, cfg: &SimConfig, chains: &[Vec<u
     let nv = model.nv();
     let nj = model.nj();
     let dt = cfg.dt;
-    let minv = &ws.minv;
+    let ldl = &ws.ldl;
+    let dinv = ldl.dinv();
 
-    // contact Jacobian rows (contact frame) and W = M̃⁻¹ Jᵀ columns, Delassus blocks
+    // Contact rows in the factor's space: with M̃ = Lᵀ D L and Y = L⁻ᵀ Jᵀ, the row velocity is
+    // u = J v_f + J M̃⁻¹ Jᵀ λ = u_f + Yᵀ D⁻¹ z with z = Y λ, and v = v_f + L⁻¹ D⁻¹ z at the
+    // end. Y of a row stays on its body's chain (L⁻ᵀ keeps a support closed under ancestors), so
+    // no M̃⁻¹ Jᵀ column is ever formed: one sparse L⁻ᵀ per row, one full solve per step.
+    // `jac` holds Y rows, `w` holds D⁻¹ Y rows (3 per contact, nv each).
+    let v_f = &ws.v_new;
     for (i, c) in ws.contacts.iter().enumerate() {
         let chain = &chains[c.body];
-        let jr = &mut ws.jac[3 * i * nv..3 * (i + 1) * nv];
-        jr.iter_mut().for_each(|x| *x = 0.0);
+        let yr = &mut ws.jac[3 * i * nv..3 * (i + 1) * nv];
+        yr.iter_mut().for_each(|x| *x = 0.0);
+        let mut uf = Vec3::zeros();
         for &d in chain {
             let col = point_jacobian_column(model, data, &c.position, d);
             let row = c.frame * col;
             for r in 0..3 {
-                jr[r * nv + d] = row[r];
+                yr[r * nv + d] = row[r];
             }
+            uf += row * v_f[d];
         }
-        let wr = &mut ws.w[3 * i * nv..3 * (i + 1) * nv];
-        wr.iter_mut().for_each(|x| *x = 0.0);
+        ws.contact_uf[i] = uf;
         for r in 0..3 {
-            for &d in chain {
-                let jv = jr[r * nv + d];
-                let mcol = &minv[d * nv..(d + 1) * nv];
-                let wcol = &mut wr[r * nv..(r + 1) * nv];
-                axpy(jv, mcol, wcol);
+            ldl.lt_solve(&mut yr[r * nv..(r + 1) * nv]);
+        }
+        let ydr = &mut ws.w[3 * i * nv..3 * (i + 1) * nv];
+        for r in 0..3 {
+            for ((o, y), di) in ydr[r * nv..(r + 1) * nv].iter_mut().zip(&yr[r * nv..(r + 1) * nv]).zip(dinv) {
+                *o = y * di;
             }
         }
+        // Delassus block Yᵀ D⁻¹ Y over the chain
         let mut a = Mat3::zeros();
         for r in 0..3 {
-            for s in 0..3 {
+            for s in r..3 {
                 let mut sum = 0.0;
                 for &d in chain {
-                    sum += jr[r * nv + d] * wr[s * nv + d];
+                    sum += ydr[r * nv + d] * yr[s * nv + d];
                 }
                 a[(r, s)] = sum;
+                a[(s, r)] = sum;
             }
         }
         ws.blocks[i] = a;
@@ -78,8 +91,29 @@ pub(crate) fn solve(model: &Model, data: &Data, cfg: &SimConfig, chains: &[Vec<u
         }
     }
 
-    // warm start
-    let v = &mut ws.v_new;
+    // joint rows (dry friction, active limits): y = L⁻ᵀ e_d (on the joint's chain), D⁻¹ y and
+    // the Delassus diagonal (M̃⁻¹)_dd = yᵀ D⁻¹ y
+    for j in 0..nj {
+        if ws.limit_side[j] == 0 && !(model.joints[j].friction > 0.0) {
+            continue;
+        }
+        let d = 6 + j;
+        let y = &mut ws.joint_y[j * nv..(j + 1) * nv];
+        y.iter_mut().for_each(|x| *x = 0.0);
+        y[d] = 1.0;
+        ldl.lt_solve(y);
+        let yd = &mut ws.joint_yd[j * nv..(j + 1) * nv];
+        let mut a = 0.0;
+        for ((o, yk), di) in yd.iter_mut().zip(y.iter()).zip(dinv) {
+            *o = yk * di;
+            a += yk * *o;
+        }
+        ws.joint_a[j] = a;
+    }
+
+    // warm start (z = Y λ)
+    let z = &mut ws.z;
+    z.iter_mut().for_each(|x| *x = 0.0);
     for (i, c) in ws.contacts.iter_mut().enumerate() {
         let mut l = ws.warm[c.point];
         l.x = l.x.max(0.0);
@@ -91,23 +125,21 @@ pub(crate) fn solve(model: &Model, data: &Data, cfg: &SimConfig, chains: &[Vec<u
             l.z *= s;
         }
         c.impulse = l;
-        let wr = &ws.w[3 * i * nv..3 * (i + 1) * nv];
+        let yr = &ws.jac[3 * i * nv..3 * (i + 1) * nv];
         for r in 0..3 {
             if l[r] != 0.0 {
-                axpy(l[r], &wr[r * nv..(r + 1) * nv], v);
+                axpy(l[r], &yr[r * nv..(r + 1) * nv], z);
             }
         }
     }
     for j in 0..nj {
-        let d = 6 + j;
         let fmax = model.joints[j].friction * dt;
         let lf = ws.friction_impulse[j].clamp(-fmax, fmax);
         ws.friction_impulse[j] = lf;
         let ll = if ws.limit_side[j] != 0 { ws.limit_impulse[j].max(0.0) * ws.limit_side[j] as f64 } else { 0.0 };
         let tot = lf + ll;
         if tot != 0.0 {
-            let mcol = &minv[d * nv..(d + 1) * nv];
-            axpy(tot, mcol, v);
+            axpy(tot, &ws.joint_y[j * nv..(j + 1) * nv], z);
         }
     }
 
@@ -125,27 +157,25 @@ pub(crate) fn solve(model: &Model, data: &Data, cfg: &SimConfig, chains: &[Vec<u
             }
             let d = 6 + j;
             let sgn = side as f64;
-            let a = minv[d * nv + d];
-            let u = sgn * v[d];
+            let a = ws.joint_a[j];
+            let u = sgn * (v_f[d] + dot(&ws.joint_yd[j * nv..(j + 1) * nv], z));
             let old = ws.limit_impulse[j];
             let new = (old - (u - ws.limit_target[j]) / a).max(0.0);
             let delta = new - old;
             if delta != 0.0 {
                 ws.limit_impulse[j] = new;
-                let mcol = &minv[d * nv..(d + 1) * nv];
-                axpy(sgn * delta, mcol, v);
+                axpy(sgn * delta, &ws.joint_y[j * nv..(j + 1) * nv], z);
                 max_change = max_change.max(delta.abs());
             }
         }
         // contacts
         for (i, c) in ws.contacts.iter_mut().enumerate() {
-            let jr = &ws.jac[3 * i * nv..3 * (i + 1) * nv];
-            let wr = &ws.w[3 * i * nv..3 * (i + 1) * nv];
+            let yr = &ws.jac[3 * i * nv..3 * (i + 1) * nv];
+            let ydr = &ws.w[3 * i * nv..3 * (i + 1) * nv];
             let a = &ws.blocks[i];
-            let mut u = Vec3::zeros();
+            let mut u = ws.contact_uf[i];
             for r in 0..3 {
-                let row = &jr[r * nv..(r + 1) * nv];
-                u[r] = dot(row, v);
+                u[r] += dot(&ydr[r * nv..(r + 1) * nv], z);
             }
             let target = if c.distance >= 0.0 {
                 -c.distance / dt
@@ -167,8 +197,7 @@ pub(crate) fn solve(model: &Model, data: &Data, cfg: &SimConfig, chains: &[Vec<u
             c.impulse = Vec3::new(ln, lt1, lt2);
             for r in 0..3 {
                 if delta[r] != 0.0 {
-                    let wcol = &wr[r * nv..(r + 1) * nv];
-                    axpy(delta[r], wcol, v);
+                    axpy(delta[r], &yr[r * nv..(r + 1) * nv], z);
                 }
             }
             max_change = max_change.max(delta.amax());
@@ -180,20 +209,26 @@ pub(crate) fn solve(model: &Model, data: &Data, cfg: &SimConfig, chains: &[Vec<u
                 continue;
             }
             let d = 6 + j;
-            let a = minv[d * nv + d];
+            let a = ws.joint_a[j];
             let old = ws.friction_impulse[j];
-            let new = (old - v[d] / a).clamp(-fmax, fmax);
+            let u = v_f[d] + dot(&ws.joint_yd[j * nv..(j + 1) * nv], z);
+            let new = (old - u / a).clamp(-fmax, fmax);
             let delta = new - old;
             if delta != 0.0 {
                 ws.friction_impulse[j] = new;
-                let mcol = &minv[d * nv..(d + 1) * nv];
-                axpy(delta, mcol, v);
+                axpy(delta, &ws.joint_y[j * nv..(j + 1) * nv], z);
                 max_change = max_change.max(delta.abs());
             }
         }
         if max_change < cfg.tolerance {
             break;
         }
+    }
+
+    // v = v_f + M̃⁻¹ Jᵀ λ = v_f + L⁻¹ D⁻¹ z
+    ldl.finish_solve(z);
+    for (v, dz) in ws.v_new.iter_mut().zip(z.iter()) {
+        *v += dz;
     }
 
     // keep impulses for the next step's warm start

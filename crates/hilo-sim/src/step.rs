@@ -1,4 +1,4 @@
-//! The step recipe: motor model → free dynamics (CRBA + Cholesky) → constraint impulses
+//! The step recipe: motor model → free dynamics (CRBA + tree-sparse LᵀDL) → constraint impulses
 //! (contacts, joint limits, dry friction; projected Gauss–Seidel) → semi-implicit integration →
 //! sensors → divergence guards.
 //!
@@ -8,7 +8,7 @@
 //! frictionloss as a box-constrained row).
 
 use crate::error::SimError;
-use crate::linalg::{floating_base_inverse, mat_vec, quad_form, spd_inverse};
+use crate::linalg::quad_form;
 use crate::sensors::gaussian;
 use crate::world::World;
 use hilo_model::config::{base_rotation, integrate};
@@ -73,23 +73,20 @@ impl World {
             }
         }
 
-        // M̃ = M + dt·D, Cholesky, inverse
+        // M̃ = M + dt·D, tree-sparse LᵀDL factor (M̃⁻¹ is never formed)
         ws.mt.copy_from_slice(data.mass_matrix.as_slice());
         for j in 0..nj {
             ws.mt[(6 + j) * (nv + 1)] += ws.diag[j];
         }
-        let ok = match &mut ws.block_inverse {
-            Some(b) => floating_base_inverse(&ws.mt, nv, b, &mut ws.minv),
-            None => spd_inverse(&ws.mt, nv, &mut ws.tmp, &mut ws.tmp2, &mut ws.dv, &mut ws.minv),
-        };
-        if !ok {
+        if !ws.ldl.factor(&ws.mt) {
             let e = SimError::Diverged { step: self.steps, reason: crate::error::Divergence::SingularMassMatrix };
             self.diverged = Some(e.clone());
             return Err(e);
         }
 
         // free velocity
-        mat_vec(&ws.minv, nv, &ws.force, &mut ws.dv);
+        ws.dv.copy_from_slice(&ws.force);
+        ws.ldl.solve(&mut ws.dv);
         for r in 0..nv {
             ws.v_new[r] = v[r] + dt * ws.dv[r];
         }

@@ -19,14 +19,18 @@ use hilo_model::{center_of_mass, crba, CollisionKind, Data, Model};
 pub(crate) struct Workspace {
     /// `M + dt·D` (nv × nv).
     pub(crate) mt: Vec<f64>,
-    /// Scratch nv × nv (Cholesky factor).
-    pub(crate) tmp: Vec<f64>,
-    /// Scratch nv × nv (inverse factor).
-    pub(crate) tmp2: Vec<f64>,
-    /// Floating-base block inverse scratch (when the model's subtrees are contiguous).
-    pub(crate) block_inverse: Option<crate::linalg::BlockInverse>,
-    /// `(M + dt·D)⁻¹` (nv × nv).
-    pub(crate) minv: Vec<f64>,
+    /// Tree-sparse `Lᵀ D L` factor of `M + dt·D` (no inverse is formed).
+    pub(crate) ldl: crate::linalg::TreeLdl,
+    /// `y = L⁻ᵀ e_d` of the joint dofs with a constraint row this step (nj × nv).
+    pub(crate) joint_y: Vec<f64>,
+    /// `D⁻¹ y` of the same rows (nj × nv).
+    pub(crate) joint_yd: Vec<f64>,
+    /// Accumulated `z = Y λ` of the constraint solve (nv).
+    pub(crate) z: Vec<f64>,
+    /// Free-velocity row velocities `J v_f` per contact (contact frame).
+    pub(crate) contact_uf: Vec<Vec3>,
+    /// `((M + dt·D)⁻¹)_dd` per joint (the joint rows' Delassus diagonal).
+    pub(crate) joint_a: Vec<f64>,
     /// Generalised force of the step (nv).
     pub(crate) force: Vec<f64>,
     /// Velocity change / scratch (nv).
@@ -43,9 +47,9 @@ pub(crate) struct Workspace {
     pub(crate) tau_explicit: Vec<f64>,
     /// Active contacts (capacity = number of candidate points).
     pub(crate) contacts: Vec<Contact>,
-    /// Contact-frame Jacobian rows, 3 per contact, nv each.
+    /// `Y = L⁻ᵀ Jᵀ` rows of the contacts (contact frame), 3 per contact, nv each.
     pub(crate) jac: Vec<f64>,
-    /// Columns of `(M + dt·D)⁻¹ Jᵀ`, 3 per contact, nv each.
+    /// `D⁻¹ Y` rows, 3 per contact, nv each.
     pub(crate) w: Vec<f64>,
     /// Delassus 3 × 3 blocks per contact.
     pub(crate) blocks: Vec<Mat3>,
@@ -66,10 +70,12 @@ impl Workspace {
         let (nv, nj) = (model.nv(), model.nj());
         Self {
             mt: vec![0.0; nv * nv],
-            tmp: vec![0.0; nv * nv],
-            tmp2: vec![0.0; nv * nv],
-            block_inverse: crate::linalg::BlockInverse::new(model),
-            minv: vec![0.0; nv * nv],
+            ldl: crate::linalg::TreeLdl::for_model(model),
+            joint_y: vec![0.0; nj * nv],
+            joint_yd: vec![0.0; nj * nv],
+            z: vec![0.0; nv],
+            contact_uf: vec![Vec3::zeros(); npoints],
+            joint_a: vec![0.0; nj],
             force: vec![0.0; nv],
             dv: vec![0.0; nv],
             v_new: vec![0.0; nv],
