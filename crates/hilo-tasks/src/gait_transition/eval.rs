@@ -512,7 +512,10 @@ pub fn algorithm_table(checkpoints: &[std::path::PathBuf], ecfg: &EvalConfig) ->
         let p = load_policy(c)?;
         let r = evaluate(c, &ecfg, |_, _| {})?;
         let ms = |xs: &[f64]| {
-            let n = xs.len().max(1) as f64;
+            if xs.is_empty() {
+                return (f64::NAN, f64::NAN);
+            }
+            let n = xs.len() as f64;
             let m = xs.iter().sum::<f64>() / n;
             (m, (xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / n).sqrt())
         };
