@@ -33,6 +33,9 @@ pub struct Quadruped {
     pub standing_joints: [f64; NUM_JOINTS],
     /// Gravity magnitude, m/s².
     pub gravity: f64,
+    /// Radius of the foot spheres, m (0 if the model has none); the foot frame is the sphere
+    /// centre, the ground contact point is `foot_radius` below it.
+    pub foot_radius: f64,
 }
 
 /// Errors building a [`Quadruped`].
@@ -79,6 +82,14 @@ impl Quadruped {
             standing_height: model.standing_height,
             standing_joints: std::array::from_fn(|j| model.default_joint_pos[j]),
             gravity: model.gravity.norm(),
+            foot_radius: model
+                .collisions
+                .iter()
+                .find_map(|c| match (c.kind, c.shape) {
+                    (hilo_model::model::CollisionKind::Foot, hilo_model::model::Shape::Sphere { radius }) => Some(radius),
+                    _ => None,
+                })
+                .unwrap_or(0.0),
         })
     }
 

@@ -141,3 +141,9 @@ pub const TUNED_BOUND_IN_PLACE: GaitNumbers = (3.5, 0.6, [0.1 * PI, 0.1 * PI, -0
 /// needs (CAJun commands a pitch rate for this term): with kd 5 planned-stance feet are off the
 /// ground 40–50 % of the time and the RMSE drift is 0.15–0.18 m/s; with 0 they stay down.
 pub const TUNED_BOUND_STANCE_KD: f64 = 0.0;
+/// Gain of the controller's planar velocity integrator for the walk and the fly trot, 1/s
+/// (`ControllerConfig::with_speed_tracking`, together with rolling-foot odometry). Measured
+/// (20 s): walk 0.3 RMSE 0.107/0.102 → 0.080/0.080 (Go1/A1), fly trot 2.5 0.116/0.060 →
+/// 0.072/0.059. Not a default: slow trot 1.0 gets worse (0.095/0.097 → 0.109/0.124) and the Go1
+/// rapid trot 1.5 falls at 4.6 s.
+pub const TUNED_VELOCITY_INTEGRAL_GAIN: f64 = 1.0;

@@ -25,7 +25,12 @@ fn main() {
             (GaitPreset::FlyTrot, 2.0, StanceSolver::Mpc),
             (GaitPreset::FlyTrot, 2.5, StanceSolver::Mpc),
         ] {
-            cases.push((format!("{robot} {gait:?} {speed} ({solver:?})"), WalkConfig { robot: robot.into(), gait, solver, speed, seconds, ramp: 1.0 + speed, ..WalkConfig::default() }));
+            let c = WalkConfig { robot: robot.into(), gait, solver, speed, seconds, ramp: 1.0 + speed, ..WalkConfig::default() };
+            cases.push((format!("{robot} {gait:?} {speed} ({solver:?})"), c.clone()));
+            if matches!(gait, GaitPreset::Walk) || speed > 2.2 {
+                let tracking = WalkConfig { controller: Some(ControllerConfig::default().with_speed_tracking()), ..c };
+                cases.push((format!("{robot} {gait:?} {speed} ({solver:?}, speed tracking)"), tracking));
+            }
         }
         let secs = 10.0_f64.min(seconds);
         cases.push((format!("{robot} Pronk 0 (3 Hz, hop ff)"), WalkConfig { robot: robot.into(), gait: GaitPreset::Pronk, speed: 0.0, seconds: secs, gait_params: Some(pronk), hop_feedforward: sr / (1.0 - sr), ..WalkConfig::default() }));

@@ -3,7 +3,8 @@
 //! Keys: kp_pos, kd_pos, kp_ori, kd_ori, lin_min, lin_max, ang_max (3 values); acc_w (6);
 //! fz (min,max); mu; stance_kp, stance_kd, vfb (0/1); swing_kp, swing_kd, clearance, rclip (2),
 //! zrange (2); mpc_w (13), mpc_alpha, mpc_mu; est (cheap/kalman); truth (0/1); noise (0/1);
-//! freq, swing (gait); seconds; height; push (N, lateral at 5 s); yaw (rad/s).
+//! freq, swing (gait); seconds; height; push (N, lateral at 5 s); yaw (rad/s); wbc (0/1); roll (rolling-foot odometry 0/1);
+//! raibert_k (swing k·(v − v_des)); vel_ki, vel_imax (velocity integrator).
 
 use hilo_control::controller::ControllerConfig;
 use hilo_control::estimator::EstimatorKind;
@@ -60,6 +61,11 @@ fn main() {
                 "mpc_mu" => c.stance.mpc.mu = x[0],
                 "est" => c.estimator = if v.trim() == "cheap" { EstimatorKind::Cheap } else { EstimatorKind::Kalman },
                 "trace" => {}
+                "roll" => c.rolling_foot_odometry = x[0] != 0.0,
+                "wbc" => c.use_wbc = x[0] != 0.0,
+                "raibert_k" => c.swing.raibert_gain = x[0],
+                "vel_ki" => c.velocity_integral_gain = x[0],
+                "vel_imax" => c.velocity_integral_max = x[0],
                 "hop" => w.hop_feedforward = x[0],
                 "truth" => w.use_truth = x[0] != 0.0,
                 "noise" => w.noise = x[0] != 0.0,

@@ -4,6 +4,7 @@
 //! `cargo run --release -p hilo-tasks --example walk_sweep` (docs/control.md); the bounds are the
 //! issue's targets unless a comment says the target is not met and gives the achieved figure.
 
+use hilo_control::controller::ControllerConfig;
 use hilo_control::gait::GaitPreset;
 use hilo_control::stance::StanceSolver;
 use hilo_tasks::walk::{run_walk, Push, WalkConfig, WalkReport};
@@ -28,17 +29,21 @@ fn walk(robot: &str, gait: GaitPreset, speed: f64, solver: StanceSolver) -> Walk
 fn speed_cases(robot: &str) {
     let mut failures = Vec::new();
     for (gait, speed, solver, bound) in [
-        // Walk 0.3 m/s: target not met. Measured RMSE 0.107 (Go1) / 0.102 (A1), mean speed
-        // 0.245 / 0.251 m/s: the 2 Hz walk keeps a ~17 % speed deficit; bound at the achieved figure.
-        (GaitPreset::Walk, 0.3, StanceSolver::Qp, 0.115),
+        // Walk 0.3 m/s with speed tracking (rolling-foot odometry + velocity integrator):
+        // 0.080 / 0.080, mean 0.300 / 0.301 (defaults alone: 0.107 / 0.102, mean 0.245 / 0.251)
+        (GaitPreset::Walk, 0.3, StanceSolver::Qp, RMSE),
         (GaitPreset::SlowTrot, 0.5, StanceSolver::Qp, RMSE), // 0.046 / 0.043
         (GaitPreset::SlowTrot, 1.0, StanceSolver::Qp, RMSE), // 0.095 / 0.097 (little margin)
         (GaitPreset::RapidTrot, 1.5, StanceSolver::Qp, RMSE), // 0.049 / 0.047
         (GaitPreset::FlyTrot, 2.0, StanceSolver::Mpc, RMSE), // 0.054 / 0.037
-        // Fly trot 2.5 m/s: Go1 target not met, measured 0.117 (A1 0.060); bound at the achieved figure.
-        (GaitPreset::FlyTrot, 2.5, StanceSolver::Mpc, if robot == "go1" { 0.125 } else { RMSE }),
+        // Fly trot 2.5 m/s with speed tracking: 0.072 / 0.059 (defaults alone: 0.116 / 0.060)
+        (GaitPreset::FlyTrot, 2.5, StanceSolver::Mpc, RMSE),
     ] {
-        let r = run(&walk(robot, gait, speed, solver));
+        let mut cfg = walk(robot, gait, speed, solver);
+        if matches!(gait, GaitPreset::Walk) || speed > 2.2 {
+            cfg.controller = Some(ControllerConfig::default().with_speed_tracking());
+        }
+        let r = run(&cfg);
         if r.fell || r.speed_rmse > bound {
             failures.push(format!("{gait:?} {speed}: fell {:?}, rmse {:.3} > {bound}", r.fall_time, r.speed_rmse));
         }
@@ -109,7 +114,6 @@ fn pronk_in_place_10_s() {
 /// CJ's preset at 1 Hz falls at 4.0 s (Go1) / 4.1 s (A1) with the QP and at 2.7 s with the MPC.
 #[test]
 fn bound_in_place_10_s() {
-    use hilo_control::controller::ControllerConfig;
     use hilo_control::gait::{GaitConvention, GaitParams};
     use hilo_control::params::{TUNED_BOUND_IN_PLACE, TUNED_BOUND_STANCE_KD};
     let (f, sr, off) = TUNED_BOUND_IN_PLACE;

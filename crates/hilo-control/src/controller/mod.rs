@@ -46,6 +46,18 @@ pub struct ControllerConfig {
     pub use_wbc: bool,
     /// Whole-body controller settings (used when `use_wbc`).
     pub wbc: WbicConfig,
+    /// Gain k_i of the planar velocity integrator, 1/s (0 = off): the stance solvers and the
+    /// velocity feedback track v_des + k_i ∫(v_des − v̂) dt (yaw frame), which removes a steady
+    /// speed deficit; the swing Raibert terms keep using v_des.
+    pub velocity_integral_gain: f64,
+    /// Bound of the integrator's correction |k_i ∫(v_des − v̂) dt| per axis, m/s.
+    pub velocity_integral_max: f64,
+    /// Leg odometry of the estimators uses the rolling contact point of the foot sphere (the
+    /// point `foot_radius` below the foot frame, moving with the calf) instead of the sphere
+    /// centre. A rolling sphere's centre moves at ω_calf × r ẑ: at a calf pitch rate ≈ v / leg
+    /// length the centre-at-rest assumption underestimates the speed by ≈ r / leg length (7 %
+    /// for the 2 cm feet of the Go1/A1, measured 7–8 % in hilo-sim).
+    pub rolling_foot_odometry: bool,
 }
 
 impl Default for ControllerConfig {
@@ -64,7 +76,19 @@ impl Default for ControllerConfig {
             stance: StanceConfig::tuned(),
             use_wbc: false,
             wbc: WbicConfig::default(),
+            velocity_integral_gain: 0.0,
+            velocity_integral_max: 0.3,
+            rolling_foot_odometry: false,
         }
+    }
+}
+
+impl ControllerConfig {
+    /// This configuration with rolling-foot odometry and the velocity integrator at
+    /// [`crate::params::TUNED_VELOCITY_INTEGRAL_GAIN`]: removes the steady speed deficit of the
+    /// walk and the fly trot (see the constant for the figures and where it does not help).
+    pub fn with_speed_tracking(self) -> Self {
+        ControllerConfig { rolling_foot_odometry: true, velocity_integral_gain: crate::params::TUNED_VELOCITY_INTEGRAL_GAIN, ..self }
     }
 }
 
@@ -125,6 +149,7 @@ pub struct LocomotionController {
     wbc: Wbic,
     wbc_q: Vec<f64>,
     wbc_v: Vec<f64>,
+    v_int: [f64; 2],
 }
 
 impl LocomotionController {
@@ -148,6 +173,7 @@ impl LocomotionController {
             wbc: Wbic::new(model, &model.foot_frames(), 2 + NUM_LEGS, config.wbc),
             wbc_q: vec![0.0; model.nq()],
             wbc_v: vec![0.0; model.nv()],
+            v_int: [0.0; 2],
         })
     }
 
@@ -157,6 +183,7 @@ impl LocomotionController {
         self.cheap.reset(position, velocity);
         self.gait.reset();
         self.swing = SwingController::new(self.config.swing);
+        self.v_int = [0.0; 2];
         self.initialised = true;
     }
 
@@ -208,7 +235,19 @@ impl LocomotionController {
             let t = stance_trust(phases[l].contact, phases[l].progress, self.config.trust_ramp);
             if self.config.use_contact_sensors && !s.foot_contact[l] { 0.0 } else { t }
         });
-        let input = EstimatorInput::from_legs(&legs, s.imu_accel, trust, robot.gravity, dt);
+        let mut input = EstimatorInput::from_legs(&legs, s.imu_accel, trust, robot.gravity, dt);
+        if self.config.rolling_foot_odometry && robot.foot_radius > 0.0 {
+            // contact point d = −r ẑ_world in the base frame; the calf turns relative to the base
+            // at q̇_ab x̂ + (q̇_thigh + q̇_knee) R_x(q_ab) ŷ
+            let d = -robot.foot_radius * legs.rot.transpose().column(2).into_owned();
+            for l in 0..NUM_LEGS {
+                let (q, qd) = (legs.q[l], legs.qd[l]);
+                let (sa, ca) = q[0].sin_cos();
+                let w_rel = Vector3::new(qd[0], 0.0, 0.0) + (qd[1] + qd[2]) * Vector3::new(0.0, ca, sa);
+                input.feet[l] = legs.feet[l] + d;
+                input.feet_vel[l] = legs.feet_vel[l] + w_rel.cross(&d);
+            }
+        }
         match self.config.estimator {
             EstimatorKind::Cheap => self.cheap.update(&input),
             EstimatorKind::Kalman => self.kalman.update(&input),
@@ -219,9 +258,21 @@ impl LocomotionController {
             _ => (est.position, est.velocity),
         };
         let body = BodyState { rot: legs.rot, omega: legs.omega, position, velocity };
+        let yaw = legs.rot[(1, 0)].atan2(legs.rot[(0, 0)]);
+        let v_h = hilo_model::rpy::yaw_matrix(yaw).transpose() * velocity;
+        // velocity integrator (yaw frame)
+        let ki = self.config.velocity_integral_gain;
+        if ki > 0.0 {
+            let lim = self.config.velocity_integral_max;
+            for k in 0..2 {
+                self.v_int[k] = (self.v_int[k] + ki * (cmd.velocity[k] - v_h[k]) * dt).clamp(-lim, lim);
+            }
+        } else {
+            self.v_int = [0.0; 2];
+        }
         // stance
         let target = BodyTarget {
-            velocity: Vector3::new(cmd.velocity[0], cmd.velocity[1], 0.0),
+            velocity: Vector3::new(cmd.velocity[0] + self.v_int[0], cmd.velocity[1] + self.v_int[1], 0.0),
             yaw_rate: cmd.yaw_rate,
             height: cmd.height,
             roll_pitch: cmd.roll_pitch,
@@ -231,8 +282,6 @@ impl LocomotionController {
         let out = self.stance.compute(&robot, &legs, &body, &target, contacts, &schedule);
         // swing inputs in the horizontal frame
         let r_level = level_rotation(&legs.rot);
-        let yaw = legs.rot[(1, 0)].atan2(legs.rot[(0, 0)]);
-        let v_h = hilo_model::rpy::yaw_matrix(yaw).transpose() * velocity;
         let w_h = r_level * legs.omega;
         let mut m = MotorCommand::default();
         let mut clamped = 0;
@@ -266,6 +315,7 @@ impl LocomotionController {
                     omega: w_h,
                     height: cmd.height,
                     residual: Vector3::from(cmd.swing_residual[l]),
+                    velocity_des: Vector3::new(cmd.velocity[0], cmd.velocity[1], 0.0),
                 };
                 let tgt = self.swing.leg_target(&robot, &legs, l, &u);
                 clamped += tgt.clamped as usize;

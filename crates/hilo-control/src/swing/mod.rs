@@ -8,7 +8,8 @@
 //! - lift-off P₀: the foot position (in H) at the moment the leg enters swing;
 //! - landing P₂ (re-planned every tick): the hip's nominal foot point (hip origin plus the lateral
 //!   hip offset) + clip(v_hip · T_stance / 2) (Raibert, CJ clip x ±0.15, y ±0.08 m), where v_hip
-//!   = v + ω × r_hip in H, plus an additive policy residual; z = −(desired base height) +
+//!   = v + ω × r_hip in H, plus k·(v − v_des) (MIT 0.03; 0 by default) inside the clip, plus an
+//!   additive policy residual; z = −(desired base height) +
 //!   residual_z, clipped to [−0.35, −0.10] m (CJ);
 //! - mid-air P₁: the midpoint in x, y and max(z₀, z₂) + clearance in z.
 //!
@@ -35,11 +36,13 @@ pub struct SwingConfig {
     pub kp: f64,
     /// Joint PD velocity gain in swing, N·m·s/rad (CJ/JC 1; FE A1 2).
     pub kd: f64,
+    /// Raibert velocity-error gain k of the landing term k·(v − v_des), s (FE/CJ 0; MIT cMPC 0.03).
+    pub raibert_gain: f64,
 }
 
 impl Default for SwingConfig {
     fn default() -> Self {
-        SwingConfig { clearance: 0.1, raibert_clip: [0.15, 0.08], foot_z_range: [-0.35, -0.10], kp: 30.0, kd: 1.0 }
+        SwingConfig { clearance: 0.1, raibert_clip: [0.15, 0.08], foot_z_range: [-0.35, -0.10], kp: 30.0, kd: 1.0, raibert_gain: 0.0 }
     }
 }
 
@@ -112,6 +115,8 @@ pub struct SwingInput {
     pub height: f64,
     /// Additive landing residual in H (e.g. from a policy), m.
     pub residual: Vector3<f64>,
+    /// Commanded base velocity in H, m/s (used by the term k·(v − v_des) only).
+    pub velocity_des: Vector3<f64>,
 }
 
 /// Joint targets of one leg.
@@ -166,8 +171,9 @@ impl SwingController {
         let hip = r_level * (g.hip_offset + Vector3::new(0.0, g.l_hip, 0.0));
         let v_hip = u.velocity + u.omega.cross(&hip);
         let [cx, cy] = self.config.raibert_clip;
-        let dx = (v_hip.x * u.stance_duration / 2.0).clamp(-cx, cx);
-        let dy = (v_hip.y * u.stance_duration / 2.0).clamp(-cy, cy);
+        let k = self.config.raibert_gain;
+        let dx = (v_hip.x * u.stance_duration / 2.0 + k * (u.velocity.x - u.velocity_des.x)).clamp(-cx, cx);
+        let dy = (v_hip.y * u.stance_duration / 2.0 + k * (u.velocity.y - u.velocity_des.y)).clamp(-cy, cy);
         let [z0, z1] = self.config.foot_z_range;
         Vector3::new(hip.x + dx + u.residual.x, hip.y + dy + u.residual.y, (-u.height + u.residual.z).clamp(z0, z1))
     }

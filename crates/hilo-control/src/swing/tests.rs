@@ -4,7 +4,7 @@ use crate::legs::{LegsState, Quadruped};
 use hilo_model::robots;
 
 fn input(progress: f64, v: Vector3<f64>) -> SwingInput {
-    SwingInput { progress, swing_duration: 0.25, stance_duration: 0.25, velocity: v, omega: Vector3::zeros(), height: 0.27, residual: Vector3::zeros() }
+    SwingInput { progress, swing_duration: 0.25, stance_duration: 0.25, velocity: v, omega: Vector3::zeros(), height: 0.27, residual: Vector3::zeros(), velocity_des: Vector3::zeros() }
 }
 
 #[test]
