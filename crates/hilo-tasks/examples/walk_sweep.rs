@@ -39,6 +39,10 @@ fn main() {
             format!("{robot} Bound 0 (3.5 Hz, MPC, stance kd 0)"),
             WalkConfig { robot: robot.into(), gait: GaitPreset::Bound, solver: StanceSolver::Mpc, speed: 0.0, seconds: secs, gait_params: Some(bound), controller: Some(bound_ctrl), ..WalkConfig::default() },
         ));
+        for speed in [0.5, 1.0] {
+            let wbc = ControllerConfig { use_wbc: true, ..ControllerConfig::default() };
+            cases.push((format!("{robot} SlowTrot {speed} (Qp + WBIC)"), WalkConfig { robot: robot.into(), speed, seconds, ramp: 1.0 + speed, controller: Some(wbc), ..WalkConfig::default() }));
+        }
         let trot1 = WalkConfig { robot: robot.into(), speed: 1.0, seconds, ramp: 2.0, ..WalkConfig::default() };
         cases.push((format!("{robot} SlowTrot 1 + 50 N push"), WalkConfig { push: Some(Push { time: 5.0, duration: 0.1, force: [0.0, 50.0, 0.0] }), ..trot1.clone() }));
         cases.push((format!("{robot} SlowTrot yaw 1 rad/s"), WalkConfig { robot: robot.into(), speed: 0.0, yaw_rate: 1.0, seconds, ..WalkConfig::default() }));

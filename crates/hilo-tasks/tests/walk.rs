@@ -131,3 +131,18 @@ fn bound_in_place_10_s() {
         assert!(r.speed_rmse < 0.15, "{robot} drift {}", r.speed_rmse);
     }
 }
+
+/// Whole-body controller in closed loop (`use_wbc`: the stance QP forces are WBIC's reference
+/// forces, the swing targets its foot tasks), Go1 slow trot 0.5 and 1.0 m/s, 20 s.
+#[test]
+fn go1_trots_with_the_whole_body_controller() {
+    for (speed, bound) in [
+        (0.5, RMSE), // measured 0.055 (mean 0.461)
+        (1.0, RMSE), // measured 0.099 (mean 0.934): little margin, as without WBIC (0.095)
+    ] {
+        let cfg = WalkConfig { controller: Some(ControllerConfig { use_wbc: true, ..ControllerConfig::default() }), ..walk("go1", GaitPreset::SlowTrot, speed, StanceSolver::Qp) };
+        let r = run(&cfg);
+        assert!(!r.fell, "wbc {speed}: fell at {:?}", r.fall_time);
+        assert!(r.speed_rmse <= bound, "wbc {speed}: rmse {}", r.speed_rmse);
+    }
+}
