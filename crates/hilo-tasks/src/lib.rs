@@ -6,5 +6,6 @@
 //! tasks of the thesis (gait transitions, CAJun jumping, ...) arrive as modules here.
 
 pub mod bridge;
+pub mod cajun;
 pub mod gait_transition;
 pub mod walk;

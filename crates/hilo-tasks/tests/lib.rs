@@ -1,4 +1,5 @@
 //! hilo-tasks tests: controllers in closed loop with the simulator.
 
+mod cajun;
 mod gait_transition;
 mod walk;

@@ -8,6 +8,7 @@ pub mod list;
 pub mod plot;
 pub mod progress;
 pub mod train;
+pub mod train_cajun;
 pub mod walk;
 
 use anyhow::{Context, Result};

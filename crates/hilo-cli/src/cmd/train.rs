@@ -19,6 +19,8 @@ pub enum Task {
     Pendulum,
     /// Energy-efficient gait transitions over convex MPC (thesis ch.3; A1 by default).
     GaitTransition,
+    /// CAJun continuous jumping, pronk or bound (thesis ch.5; PPO).
+    Cajun,
 }
 
 /// Algorithm of `hilo train gait-transition`.
@@ -40,9 +42,9 @@ pub struct TrainArgs {
     /// Iterations (PPO updates or ES generations; gait-transition default 40).
     #[arg(long)]
     iterations: Option<usize>,
-    /// Parallel environments.
-    #[arg(long, default_value_t = 128)]
-    envs: usize,
+    /// Parallel environments (default 128; cajun: the preset's).
+    #[arg(long)]
+    envs: Option<usize>,
     /// Random seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -67,18 +69,38 @@ pub struct TrainArgs {
     /// gait-transition: start from the reference's zero-output policy instead of the trot prior.
     #[arg(long)]
     no_prior: bool,
+    /// cajun: gait (pronk, bound).
+    #[arg(long, default_value = "pronk")]
+    gait: String,
+    /// cajun: preset (cpu, thesis).
+    #[arg(long, default_value = "cpu")]
+    preset: String,
+    /// cajun: exact GRF QP in the loop (CAJun-QP ablation).
+    #[arg(long)]
+    qp: bool,
+    /// cajun: fixed stepping frequency in Hz (no-gait ablation; thesis 1.66).
+    #[arg(long)]
+    fixed_frequency: Option<f64>,
+    /// cajun: no swing residual (no-swing ablation).
+    #[arg(long)]
+    no_swing_residual: bool,
 }
 
 /// Runs the training.
 pub fn run(a: &TrainArgs) -> Result<()> {
-    if a.iterations == Some(0) || a.envs == 0 {
-        bail!("--iterations and --envs must be positive (got {} and {})", a.iterations.unwrap_or(0), a.envs);
+    if a.iterations == Some(0) || a.envs == Some(0) {
+        bail!("--iterations and --envs must be positive (got {} and {})", a.iterations.unwrap_or(0), a.envs.unwrap_or(0));
     }
     std::fs::create_dir_all(&a.out).with_context(|| format!("cannot create {}", a.out.display()))?;
     match a.task {
         Task::GaitTransition => return train_gait_transition(a),
+        Task::Cajun => {
+            let out = if a.out == PathBuf::from("runs/pendulum") { PathBuf::from(format!("runs/cajun_{}", a.gait)) } else { a.out.clone() };
+            let o = super::train_cajun::CajunTrainOptions { gait: &a.gait, preset: &a.preset, iterations: a.iterations, envs: a.envs, seed: a.seed, out: &out, qp: a.qp, fixed_frequency: a.fixed_frequency, no_swing_residual: a.no_swing_residual };
+            return super::train_cajun::run(&o);
+        }
         Task::Pendulum => {
-            let env = BatchEnv::new(a.envs, 200, |_| Pendulum::new());
+            let env = BatchEnv::new(a.envs.unwrap_or(128), 200, |_| Pendulum::new());
             let env = ScaleReward::new(RescaleAction::new(env, vec![-2.0], vec![2.0]), 0.1);
             let ac = ActorCriticConfig { actor_hidden: vec![64, 64], critic_hidden: vec![64, 64], activation: Activation::Elu, init_noise_std: 1.0, actor_output_scale: 0.1 };
             let ppo = PpoConfig { num_steps_per_env: 16, gamma: 0.95, entropy_coef: 0.0, ..PpoConfig::default() };
