@@ -4,7 +4,7 @@
 
 /// Dot product with four independent accumulators (breaks the add-latency chain; the
 /// summation order is fixed, so results stay deterministic).
-#[inline]
+#[inline(always)]
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     if let (Ok(x), Ok(y)) = (<&[f64; 18]>::try_from(a), <&[f64; 18]>::try_from(b)) {
         let mut acc = [0.0f64; 4];
@@ -35,7 +35,7 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// `y += a · x`.
-#[inline]
+#[inline(always)]
 pub(crate) fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
     // the Go1/A1 velocity length: a fixed-size path the compiler fully unrolls
     if let (Ok(x), Ok(y)) = (<&[f64; 18]>::try_from(x), <&mut [f64; 18]>::try_from(&mut *y)) {
