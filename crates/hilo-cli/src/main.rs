@@ -29,6 +29,9 @@ enum Command {
     /// Write a built-in robot as URDF or MJCF.
     #[command(after_help = "Examples:\n  hilo export urdf --robot go1 -o go1.urdf\n  hilo export mjcf --robot a1 -o a1.xml")]
     Export(cmd::export::ExportArgs),
+    /// Run a trained policy and render it.
+    #[command(after_help = "Example:\n  hilo play --task gait-transition --checkpoint checkpoints/gait_transition --gif play.gif")]
+    Play(cmd::play::PlayArgs),
     /// Run the low-level controller alone in the simulator (metrics, GIF, plots).
     #[command(after_help = "Examples:\n  hilo walk --robot go1 --gait slow-trot --speed 1.0 --seconds 10 --gif walk.gif\n  hilo walk --gait fly-trot --solver mpc --speed 2.0 --plots out/")]
     Walk(cmd::walk::WalkArgs),
@@ -55,6 +58,7 @@ fn main() {
         Command::Bench(a) => cmd::bench::run(&a),
         Command::Train(a) => cmd::train::run(&a),
         Command::Walk(a) => cmd::walk::run(&a),
+        Command::Play(a) => cmd::play::run(&a),
         Command::Eval(a) => cmd::eval::run(&a),
         Command::Plot(a) => cmd::plot::run(&a),
     };

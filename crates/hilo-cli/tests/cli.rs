@@ -93,3 +93,17 @@ fn walk_writes_a_gif_with_30_frames_per_second_and_plots() {
     let (ok, _, err) = hilo(&["walk", "--terrain", "type = \"lava\""]);
     assert!(!ok && err.contains("--terrain"), "{err}");
 }
+
+#[test]
+fn play_renders_the_pretrained_gait_policy_and_names_missing_checkpoints() {
+    let gif = tmp("play.gif");
+    let ckpt = concat!(env!("CARGO_MANIFEST_DIR"), "/../../checkpoints/gait_transition");
+    let (ok, out, err) = hilo(&["play", "--task", "gait-transition", "--checkpoint", ckpt, "--seconds", "1", "--gif", gif.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    assert!(out.contains("no fall"), "{out}");
+    assert!(err.contains("30 frames") || err.contains("31 frames"), "{err}");
+    let (ok, _, err) = hilo(&["play", "--task", "gait-transition", "--checkpoint", "/nonexistent/ckpt"]);
+    assert!(!ok && err.contains("/nonexistent/ckpt") && err.contains("policy.toml"), "{err}");
+    let (ok, _, err) = hilo(&["play", "--task", "moonwalk"]);
+    assert!(!ok && err.contains("gait-transition"), "unknown task should list the tasks: {err}");
+}

@@ -3,8 +3,10 @@
 pub mod bench;
 pub mod demo;
 pub mod eval;
+pub mod eval_cajun;
 pub mod export;
 pub mod list;
+pub mod play;
 pub mod plot;
 pub mod progress;
 pub mod train;

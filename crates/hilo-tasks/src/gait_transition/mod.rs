@@ -319,6 +319,25 @@ pub struct GaitTransitionEnv {
     pub log_contacts: bool,
     /// Desired-speed override: `Some(v)` holds v̄ = v after a 1 m/s² ramp (evaluation bins).
     pub hold_speed: Option<f64>,
+    /// Record a [`PlayFrame`] every this many seconds of simulated time into
+    /// [`GaitTransitionEnv::frames`] (for `hilo play`; `None` in training).
+    pub frame_every: Option<f64>,
+    /// Frames recorded during the last policy step (see `frame_every`).
+    pub frames: Vec<PlayFrame>,
+    next_frame: f64,
+}
+
+/// The robot's state at one rendered frame.
+#[derive(Debug, Clone)]
+pub struct PlayFrame {
+    /// Simulated time (s).
+    pub time: f64,
+    /// Configuration (model convention).
+    pub q: Vec<f64>,
+    /// Foot contacts (simulator truth).
+    pub contacts: [bool; 4],
+    /// Desired forward speed (m/s).
+    pub v_des: f64,
 }
 
 impl std::fmt::Debug for GaitTransitionEnv {
@@ -356,6 +375,9 @@ impl GaitTransitionEnv {
             contact_log: Vec::new(),
             log_contacts: false,
             hold_speed: None,
+            frame_every: None,
+            frames: Vec::new(),
+            next_frame: 0.0,
         })
     }
 
@@ -406,6 +428,8 @@ impl GaitTransitionEnv {
         self.step_count = 0;
         self.last = StepMetrics::default();
         self.contact_log.clear();
+        self.frames.clear();
+        self.next_frame = 0.0;
         self.observe(obs);
     }
 
@@ -413,6 +437,7 @@ impl GaitTransitionEnv {
     pub fn step_gait(&mut self, g: &GaitAction) -> bool {
         self.ctrl.gait.set_params(g.params());
         self.contact_log.clear();
+        self.frames.clear();
         let (dt, sub) = (self.cfg.control_dt, self.substeps);
         let mut m = StepMetrics::default();
         let x0 = self.world.sensors().base_position.x;
@@ -440,6 +465,13 @@ impl GaitTransitionEnv {
                 p_mean += power(&s.joint_torque[..nj], &s.joint_vel[..nj], self.alpha) / sub as f64;
             }
             let s = self.world.sensors();
+            if let Some(every) = self.frame_every {
+                if s.time + 1e-9 >= self.next_frame {
+                    self.next_frame += every;
+                    let contacts = std::array::from_fn(|l| s.foot_contact.get(l).copied().unwrap_or(false));
+                    self.frames.push(PlayFrame { time: s.time, q: self.world.q().to_vec(), contacts, v_des });
+                }
+            }
             let r = hilo_model::config::base_rotation(&self.world.q()[..7]);
             let yaw = r[(1, 0)].atan2(r[(0, 0)]);
             let vw = s.base_linear_velocity_world;

@@ -115,7 +115,12 @@ pub fn save_policy(stem: &Path, meta: &PolicyCheckpoint, params: &[f32], norm: O
 pub fn load_policy(path: &Path) -> Result<LoadedPolicy, String> {
     let stem = if path.is_dir() { path.join("policy") } else { path.with_extension("") };
     if !stem.with_extension("toml").exists() {
-        return Err(format!("no checkpoint at {} (expected {})", path.display(), stem.with_extension("toml").display()));
+        return Err(format!(
+            "no checkpoint at {} (looked for {} and {})",
+            path.display(),
+            path.join("policy.toml").display(),
+            path.with_extension("toml").display()
+        ));
     }
     let (t, meta): (TensorMap, PolicyCheckpoint) = load_checkpoint(&stem).map_err(|e| format!("{}: {e}", stem.display()))?;
     let params = take_f32(&t, "params", meta.policy.num_params()).map_err(|e| format!("{}: {e}", stem.display()))?;

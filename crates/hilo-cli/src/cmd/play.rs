@@ -1,0 +1,89 @@
+//! `hilo play --task TASK --checkpoint DIR`: runs a trained policy and renders it (GIF).
+
+use anyhow::{anyhow, bail, Context, Result};
+use clap::{Args, ValueEnum};
+use hilo_model::spatial::Vec3;
+use hilo_tasks::gait_transition::train::load_policy;
+use hilo_tasks::gait_transition::{run_episode, GaitTransitionEnv};
+use hilo_viz::animation::{Ground, RobotGif};
+use std::path::PathBuf;
+
+/// Tasks with a playable policy.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum PlayTask {
+    /// Learned gait transitions over the convex MPC (thesis ch. 3).
+    GaitTransition,
+}
+
+/// Arguments of `hilo play`.
+#[derive(Args, Debug)]
+pub struct PlayArgs {
+    /// Task of the policy.
+    #[arg(long, value_enum)]
+    task: PlayTask,
+    /// Checkpoint folder (or file stem) written by `hilo train`.
+    #[arg(long, default_value = "checkpoints/gait_transition")]
+    checkpoint: PathBuf,
+    /// Simulated seconds (at most the task's episode).
+    #[arg(long, default_value_t = 20.0)]
+    seconds: f64,
+    /// Write an animated GIF (30 fps, 640 × 360).
+    #[arg(long)]
+    gif: Option<PathBuf>,
+}
+
+/// Runs the policy.
+pub fn run(a: &PlayArgs) -> Result<()> {
+    if !(a.seconds > 0.0 && a.seconds <= 600.0) {
+        bail!("--seconds {} is outside (0, 600]", a.seconds);
+    }
+    match a.task {
+        PlayTask::GaitTransition => {
+            let p = load_policy(&a.checkpoint).map_err(|e| anyhow!(e)).context("hilo play needs a checkpoint from `hilo train gait-transition` (a pretrained one is in checkpoints/gait_transition)")?;
+            let mut env = GaitTransitionEnv::new(p.meta.env.clone()).map_err(|e| anyhow!(e))?;
+            let policy_dt = env.cfg.control_dt * env.cfg.policy_every as f64;
+            env.cfg.episode_steps = env.cfg.episode_steps.min((a.seconds / policy_dt).round().max(1.0) as usize);
+            env.frame_every = Some(1.0 / 30.0);
+            let model = env.model().clone();
+            let mut gif = match &a.gif {
+                Some(path) => Some(RobotGif::create(path, &model, 640, 360, 30.0).with_context(|| format!("cannot create {}", path.display()))?),
+                None => None,
+            };
+            let bar = super::progress::bar(env.cfg.episode_steps as u64, "playing");
+            let mut err = None;
+            let mut speed = Vec::new();
+            let (summary, _) = run_episode(&mut env, &p.meta.policy, &p.params, p.norm.as_ref(), 7, |e, g, _| {
+                bar.inc(1);
+                speed.push((e.time(), e.last.v, g.frequency_hz));
+                if let Some(w) = gif.as_mut() {
+                    for f in &e.frames {
+                        let yaw = hilo_model::rpy::quaternion_wxyz_to_rpy([f.q[3], f.q[4], f.q[5], f.q[6]]).z;
+                        let cmd = Vec3::new(yaw.cos() * f.v_des, yaw.sin() * f.v_des, 0.0);
+                        if err.is_none() {
+                            err = w.push(&f.q, &f.contacts, Some(cmd), &Ground::Flat).err();
+                        }
+                    }
+                }
+            });
+            bar.finish_and_clear();
+            if let Some(e) = err {
+                return Err(e).context("writing the GIF");
+            }
+            if let (Some(w), Some(path)) = (gif, &a.gif) {
+                let n = w.finish()?;
+                eprintln!("wrote {} ({n} frames)", path.display());
+            }
+            let last = speed.last().copied().unwrap_or((0.0, 0.0, 0.0));
+            println!(
+                "gait-transition policy ({}), {:.1} s: return {:.0}, {}, final speed {:.2} m/s at {:.2} Hz stepping",
+                model.name,
+                env.time(),
+                summary.ret,
+                if summary.fell { "FELL" } else { "no fall" },
+                last.1,
+                last.2
+            );
+        }
+    }
+    Ok(())
+}
