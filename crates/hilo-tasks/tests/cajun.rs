@@ -254,3 +254,28 @@ fn config_rejects_bad_values() {
     let back: CajunConfig = toml::from_str(&toml).unwrap();
     assert_eq!(back, CajunConfig::for_gait(Gait::Bound));
 }
+
+#[test]
+fn train_checkpoint_then_eval_round_trip() {
+    use hilo_tasks::cajun::eval::{evaluate, load_policy, write_plots, EvalConfig};
+    use hilo_tasks::cajun::train::{train, Preset, TrainConfig};
+    let dir = std::env::temp_dir().join(format!("hilo-cajun-test-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let cfg = TrainConfig { env: CajunConfig::for_gait(Gait::Bound), preset: Preset::Cpu, num_envs: Some(4), steps_per_env: Some(8), iterations: 2, seed: 3, out: dir.clone(), save_interval: 1 };
+    let mut n = 0;
+    let r = train(&cfg, |_| n += 1).unwrap();
+    assert_eq!((n, r.iterations, r.total_steps), (2, 2, 64));
+    let p = load_policy(&dir).unwrap();
+    assert_eq!((p.iteration, p.info.env.gait, p.info.num_envs), (2, Gait::Bound, 4));
+    let ec = EvalConfig { gap_widths: vec![0.3], payloads: vec![0.0, 2.0], ..EvalConfig::default() };
+    let rep = evaluate(&dir, &ec, |_, _| {}).unwrap();
+    assert_eq!((rep.gaps.len(), rep.payloads.len()), (1, 2));
+    assert!(rep.distance_6x1m.is_finite() && rep.run_6x1m.jumps <= 6);
+    assert!(rep.alternating.per_jump.iter().all(|j| j.command == 1.0 || j.command == 0.3));
+    let pngs = write_plots(&rep, &dir.join("eval")).unwrap();
+    assert!(pngs.iter().all(|p| p.exists()));
+    // a folder without cajun.toml is a clear error
+    let err = load_policy(&std::env::temp_dir().join("hilo-cajun-missing")).unwrap_err();
+    assert!(err.contains("cajun.toml"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -10,6 +10,8 @@ use std::path::PathBuf;
 pub enum EvalTask {
     /// Gait transitions (thesis ch.3): learned policy vs the hand-tuned gaits of Table 3.1.
     GaitTransition,
+    /// CAJun jumping (thesis ch.5): 6 x 1 m distance, alternating command, gap and payload sweeps.
+    Cajun,
 }
 
 /// Arguments of `hilo eval`.
@@ -36,10 +38,17 @@ pub struct EvalArgs {
     /// Print the full report as JSON.
     #[arg(long)]
     json: bool,
+    /// cajun: evaluate with the closed-form GRF instead of the exact QP.
+    #[arg(long)]
+    closed_form: bool,
 }
 
 /// Runs the evaluation.
 pub fn run(a: &EvalArgs) -> Result<()> {
+    if let EvalTask::Cajun = a.task {
+        let dir = if a.checkpoint == PathBuf::from("checkpoints/gait_transition") { PathBuf::from("checkpoints/cajun/pronk") } else { a.checkpoint.clone() };
+        return super::eval_cajun::run(&dir, a.plots.as_deref(), a.closed_form, a.json);
+    }
     if !(a.measure_seconds > 0.0 && a.measure_seconds <= 60.0) {
         bail!("--measure-seconds {} is outside (0, 60]", a.measure_seconds);
     }

@@ -1,2 +1,255 @@
-//! Evaluation of a trained CAJun policy (thesis §5.5): distance after 6 jumps at a 1 m command,
-//! the alternating 1.0 / 0.3 m response, a gap sweep and a payload sweep.
+//! Evaluation of a trained CAJun policy (thesis §5.5): total CoM displacement after 6 jumps at a
+//! 1 m command (Table 5.3), the response to an alternating 1.0 / 0.3 m command (Fig. 5.4: per-jump
+//! distance and air time), a gap-width sweep (Table 5.2) and a payload sweep (Fig. 5.8).
+//!
+//! Every run is one deterministic episode (mean action) of a single [`CajunEnv`] with the exact
+//! GRF QP unless asked otherwise (the thesis evaluates with the QP; training uses the closed form).
+
+use super::train::{read_run_info, RunInfo};
+use super::{CajunConfig, CajunEnv, EndReason, GrfSolver, ACT_DIM, OBS_DIM};
+use hilo_learn::checkpoint::{load_checkpoint, TensorMap};
+use hilo_learn::policy::{ActorCritic, PolicyInference};
+use hilo_learn::rng::Rng;
+use hilo_learn::runner::CheckpointMeta;
+use hilo_sim::Terrain;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// A loaded policy with the settings it was trained with.
+#[derive(Debug, Clone)]
+pub struct LoadedPolicy {
+    /// Networks.
+    pub ac: ActorCritic,
+    /// What the run recorded.
+    pub info: RunInfo,
+    /// Training iterations of the checkpoint.
+    pub iteration: usize,
+    /// Environment steps of the checkpoint.
+    pub total_steps: u64,
+}
+
+/// Loads `<dir>/model_latest` and `<dir>/cajun.toml`.
+pub fn load_policy(dir: &Path) -> Result<LoadedPolicy, String> {
+    let info = read_run_info(dir)?;
+    let stem = dir.join("model_latest");
+    let (t, meta): (TensorMap, CheckpointMeta) = load_checkpoint(&stem).map_err(|e| format!("{}: {e}", stem.display()))?;
+    let mut ac = ActorCritic::new(&meta.actor_critic, OBS_DIM, OBS_DIM, ACT_DIM, &mut Rng::new(0));
+    ac.load_tensors("ppo.", &t).map_err(|e| format!("{}: {e}", stem.display()))?;
+    Ok(LoadedPolicy { ac, info, iteration: meta.iteration, total_steps: meta.total_steps })
+}
+
+/// One jump of an evaluation run.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct JumpRecord {
+    /// Commanded distance, m.
+    pub command: f64,
+    /// Forward CoM displacement over the cycle, m.
+    pub distance: f64,
+    /// Time with all four feet off the ground in the cycle, s.
+    pub air_time: f64,
+    /// Mean stepping frequency over the cycle, Hz.
+    pub frequency: f64,
+}
+
+/// One evaluation episode.
+#[derive(Debug, Clone, Serialize)]
+pub struct JumpRun {
+    /// Forward CoM displacement from the start to the end of the last completed jump, m.
+    pub total_distance: f64,
+    /// Jumps completed.
+    pub jumps: usize,
+    /// Per-jump records.
+    pub per_jump: Vec<JumpRecord>,
+    /// Why the episode ended early (None: all requested jumps done).
+    pub ended: Option<EndReason>,
+    /// Final base x, m.
+    pub final_x: f64,
+}
+
+/// Runs `policy` for `jumps` jumps with the command `schedule` (cycled) on `terrain`.
+pub fn run_jumps(policy: &ActorCritic, cfg: &CajunConfig, terrain: Terrain, schedule: &[f64], jumps: usize, seed: u64) -> Result<JumpRun, String> {
+    let cfg = CajunConfig { distance_schedule: schedule.to_vec(), max_jumps: jumps.max(1) + 1, episode_seconds: 60.0, ..cfg.clone() };
+    let mut env = CajunEnv::new(cfg, terrain, seed)?;
+    let mut inf = PolicyInference::new(policy, 1);
+    let x0 = env.world().sensors().base_position.x;
+    let mut per_jump = Vec::new();
+    let (mut x_cycle, mut air, mut fsum, mut n) = (x0, 0.0, 0.0, 0usize);
+    let dt = env.cfg.control_dt * env.cfg.policy_every as f64;
+    let mut ended = None;
+    let mut x_last = x0;
+    while per_jump.len() < jumps {
+        let cmd = env.goal().1;
+        let a = inf.act(policy, env.obs(), 1).to_vec();
+        let before = env.jumps();
+        let out = *env.step_policy(&a);
+        let s = env.world().sensors();
+        if s.foot_contact.iter().all(|c| !c) {
+            air += dt;
+        }
+        fsum += env.last_command.map(|c| c.frequency).unwrap_or(0.0);
+        n += 1;
+        if let Some(e) = out.end {
+            ended = Some(e);
+            break;
+        }
+        if env.jumps() > before {
+            let x = s.base_position.x;
+            per_jump.push(JumpRecord { command: cmd, distance: x - x_cycle, air_time: air, frequency: fsum / n as f64 });
+            x_cycle = x;
+            x_last = x;
+            air = 0.0;
+            fsum = 0.0;
+            n = 0;
+        }
+    }
+    Ok(JumpRun { total_distance: x_last - x0, jumps: per_jump.len(), per_jump, ended, final_x: env.world().sensors().base_position.x })
+}
+
+/// Evaluation settings.
+#[derive(Debug, Clone, Serialize)]
+pub struct EvalConfig {
+    /// GRF solver in the loop.
+    pub solver: GrfSolver,
+    /// Gap widths of the sweep, m.
+    pub gap_widths: Vec<f64>,
+    /// Near edge of the gap, m ahead of the start.
+    pub gap_start: f64,
+    /// Payloads of the sweep, kg.
+    pub payloads: Vec<f64>,
+    /// Seed.
+    pub seed: u64,
+}
+
+impl Default for EvalConfig {
+    fn default() -> Self {
+        EvalConfig { solver: GrfSolver::Qp, gap_widths: vec![0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8], gap_start: 1.5, payloads: vec![0.0, 1.0, 2.0, 3.0, 4.0], seed: 1 }
+    }
+}
+
+/// One gap width.
+#[derive(Debug, Clone, Serialize)]
+pub struct GapResult {
+    /// Width, m.
+    pub width: f64,
+    /// The base ended 0.5 m or more past the far edge (a fall into the gap ends short of it).
+    pub crossed: bool,
+    /// Base x at the end, m.
+    pub final_x: f64,
+    /// How the run ended.
+    pub ended: Option<EndReason>,
+}
+
+/// One payload.
+#[derive(Debug, Clone, Serialize)]
+pub struct PayloadResult {
+    /// Payload, kg.
+    pub payload: f64,
+    /// Total distance after 6 jumps at 1 m, m.
+    pub distance: f64,
+    /// Jumps completed (of 6).
+    pub jumps: usize,
+}
+
+/// The full report (`hilo eval cajun --json`).
+#[derive(Debug, Clone, Serialize)]
+pub struct EvalReport {
+    /// Gait.
+    pub gait: String,
+    /// Solver in the loop.
+    pub solver: GrfSolver,
+    /// Checkpoint folder.
+    pub checkpoint: String,
+    /// Training iterations and steps of the checkpoint.
+    pub iteration: usize,
+    /// See `iteration`.
+    pub total_steps: u64,
+    /// Thesis Table 5.3: total CoM displacement after 6 jumps at a 1 m command, m.
+    pub distance_6x1m: f64,
+    /// That run.
+    pub run_6x1m: JumpRun,
+    /// Fig. 5.4: alternating 1.0 / 0.3 m commands, 6 jumps.
+    pub alternating: JumpRun,
+    /// Table 5.2: gap sweep.
+    pub gaps: Vec<GapResult>,
+    /// Widest gap crossed, m (0 if none).
+    pub widest_gap: f64,
+    /// Fig. 5.8: payload sweep.
+    pub payloads: Vec<PayloadResult>,
+    /// Wall clock, s.
+    pub wall_seconds: f64,
+}
+
+/// Evaluates the checkpoint in `dir`; `progress(done, total)` after each run.
+pub fn evaluate(dir: &Path, ec: &EvalConfig, mut progress: impl FnMut(usize, usize)) -> Result<EvalReport, String> {
+    let t0 = std::time::Instant::now();
+    let p = load_policy(dir)?;
+    let cfg = CajunConfig { solver: ec.solver, randomization: Default::default(), ..p.info.env.clone() };
+    let flat = || Terrain::Flat { height: 0.0 };
+    let total = 2 + ec.gap_widths.len() + ec.payloads.len();
+    let mut done = 0;
+    let run6 = run_jumps(&p.ac, &cfg, flat(), &[1.0], 6, ec.seed)?;
+    done += 1;
+    progress(done, total);
+    let alt = run_jumps(&p.ac, &cfg, flat(), &[1.0, 0.3], 6, ec.seed)?;
+    done += 1;
+    progress(done, total);
+    let mut gaps = Vec::new();
+    for &w in &ec.gap_widths {
+        let terrain = Terrain::Gap { start_x: ec.gap_start, width: w, depth: 0.4 };
+        let r = run_jumps(&p.ac, &cfg, terrain, &[1.0], 10, ec.seed)?;
+        let far = ec.gap_start + w + 0.5;
+        let crossed = r.final_x > far;
+        gaps.push(GapResult { width: w, crossed, final_x: r.final_x, ended: r.ended });
+        done += 1;
+        progress(done, total);
+    }
+    let widest_gap = gaps.iter().filter(|g| g.crossed).map(|g| g.width).fold(0.0, f64::max);
+    let mut payloads = Vec::new();
+    for &kg in &ec.payloads {
+        let mut c = cfg.clone();
+        c.randomization.payload_mass = [kg, kg];
+        let r = run_jumps(&p.ac, &c, flat(), &[1.0], 6, ec.seed)?;
+        payloads.push(PayloadResult { payload: kg, distance: r.total_distance, jumps: r.jumps });
+        done += 1;
+        progress(done, total);
+    }
+    Ok(EvalReport {
+        gait: p.info.env.gait.name().into(),
+        solver: ec.solver,
+        checkpoint: dir.display().to_string(),
+        iteration: p.iteration,
+        total_steps: p.total_steps,
+        distance_6x1m: run6.total_distance,
+        run_6x1m: run6,
+        alternating: alt,
+        gaps,
+        widest_gap,
+        payloads,
+        wall_seconds: t0.elapsed().as_secs_f64(),
+    })
+}
+
+/// Writes `alternating.png` (per-jump distance and air time), `gaps.png`, `payload.png`.
+pub fn write_plots(r: &EvalReport, dir: &Path) -> Result<Vec<PathBuf>, String> {
+    use hilo_viz::plot::{LinePlot, Series};
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    let idx = |f: &dyn Fn(&JumpRecord) -> f64| -> Vec<(f64, f64)> { r.alternating.per_jump.iter().enumerate().map(|(i, j)| ((i + 1) as f64, f(j))).collect() };
+    let p1 = dir.join("alternating.png");
+    LinePlot::new(&format!("{}: alternating 1.0 / 0.3 m command", r.gait), "jump", "m | s")
+        .with(Series::line_markers("command [m]", idx(&|j| j.command)))
+        .with(Series::line_markers("distance [m]", idx(&|j| j.distance)))
+        .with(Series::line_markers("air time [s]", idx(&|j| j.air_time)))
+        .save(&p1)
+        .map_err(|e| format!("{}: {e}", p1.display()))?;
+    let p2 = dir.join("gaps.png");
+    LinePlot::new(&format!("{}: gap sweep (1 = crossed)", r.gait), "gap width [m]", "crossed")
+        .with(Series::line_markers("crossed", r.gaps.iter().map(|g| (g.width, g.crossed as u8 as f64)).collect()))
+        .save(&p2)
+        .map_err(|e| format!("{}: {e}", p2.display()))?;
+    let p3 = dir.join("payload.png");
+    LinePlot::new(&format!("{}: distance after 6 x 1 m jumps vs payload", r.gait), "payload [kg]", "distance [m]")
+        .with(Series::line_markers("distance", r.payloads.iter().map(|p| (p.payload, p.distance)).collect()))
+        .save(&p3)
+        .map_err(|e| format!("{}: {e}", p3.display()))?;
+    Ok(vec![p1, p2, p3])
+}

@@ -40,10 +40,12 @@ impl Preset {
                 (ac, PpoConfig::default(), 4096)
             }
             Preset::Cpu => {
-                // Measured in docs/cajun.md: the env dominates the iteration; a smaller network
-                // keeps learning < 15 % of the wall clock at 256 envs × 24 steps.
-                let ac = ActorCriticConfig { actor_hidden: vec![128, 128, 64], critic_hidden: vec![128, 128, 64], activation: Activation::Elu, init_noise_std: 0.5, actor_output_scale: 0.1 };
-                (ac, PpoConfig { num_steps_per_env: 24, ..PpoConfig::default() }, 256)
+                // Measured (docs/cajun.md, examples/cajun_bench.rs, 2 threads): the env runs at
+                // ≈ 38k policy steps/s; with [512, 256, 128] the update takes 1.6× the collection
+                // (13k steps/s overall), with [256, 128, 64] 0.7× (22k steps/s). 1024 envs × 24
+                // steps = 24 576 steps per update (a quarter of the thesis batch), 4 minibatches.
+                let ac = ActorCriticConfig { actor_hidden: vec![256, 128, 64], critic_hidden: vec![256, 128, 64], activation: Activation::Elu, init_noise_std: 0.5, actor_output_scale: 0.1 };
+                (ac, PpoConfig { num_steps_per_env: 24, ..PpoConfig::default() }, 1024)
             }
         }
     }
