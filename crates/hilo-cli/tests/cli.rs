@@ -19,6 +19,8 @@ fn list_shows_robots_with_mass_joints_and_height() {
     assert!(ok);
     assert!(out.contains("go1") && out.contains("12.031") && out.contains("0.2848"), "{out}");
     assert!(out.contains("a1") && out.contains("16.223"), "{out}");
+    assert!(out.contains("fly-trot") && out.contains("mpc") && out.contains("gait-transition"), "{out}");
+    assert!(out.contains("gait_transition/policy"), "pretrained checkpoint listed: {out}");
 }
 
 #[test]

@@ -179,6 +179,33 @@ pub struct Frame {
     pub command_world: Vec3,
 }
 
+/// Switches `cfg` to the settings under which hilo's controller pronks and bounds in place (the
+/// presets' 1 Hz is for a policy that modulates it; alone it falls): pronk 3 Hz with the hop
+/// feed-forward, bound 3.5 Hz with the MPC and no stance velocity servo (docs/control.md).
+/// Other gaits are left unchanged. Returns whether anything changed.
+pub fn use_tuned_in_place_gait(cfg: &mut WalkConfig) -> bool {
+    use hilo_control::gait::{GaitConvention, GaitParams};
+    use hilo_control::params::{TUNED_BOUND_IN_PLACE, TUNED_BOUND_STANCE_KD, TUNED_PRONK_IN_PLACE};
+    let params = |(f, sr, off): (f64, f64, [f64; 4])| GaitParams { frequency_hz: f, swing_ratio: sr, phase_offsets: off, convention: GaitConvention::StartsInStance };
+    match cfg.gait {
+        GaitPreset::Pronk => {
+            let p = params(TUNED_PRONK_IN_PLACE);
+            cfg.hop_feedforward = p.swing_ratio / (1.0 - p.swing_ratio);
+            cfg.gait_params = Some(p);
+            true
+        }
+        GaitPreset::Bound => {
+            let mut cc = cfg.controller.unwrap_or_default();
+            cc.stance.kd = TUNED_BOUND_STANCE_KD;
+            cfg.controller = Some(cc);
+            cfg.gait_params = Some(params(TUNED_BOUND_IN_PLACE));
+            cfg.solver = StanceSolver::Mpc;
+            true
+        }
+        _ => false,
+    }
+}
+
 /// A gait preset by name (walk, crawl, slow-trot, rapid-trot, fly-trot, pace, pronk, bound).
 pub fn gait_by_name(name: &str) -> Option<GaitPreset> {
     let n = name.to_ascii_lowercase().replace('_', "-");

@@ -1,16 +1,70 @@
-//! `hilo list`: what is built in.
+//! `hilo list`: what is built in — robots, gaits, controllers, tasks and the pretrained
+//! checkpoints found in the repository.
 
 use anyhow::Result;
+use clap::ValueEnum;
 use hilo_model::robots;
+use std::path::{Path, PathBuf};
 
-/// Prints the robots table.
+/// Prints the tables.
 pub fn run() -> Result<()> {
     println!("robots:");
-    println!("  {:<6} {:>9} {:>7} {:>16} {:>6}", "name", "mass [kg]", "joints", "standing h [m]", "legs");
+    println!("  {:<6} {:>9} {:>7} {:>16} {:>12}", "name", "mass [kg]", "joints", "standing h [m]", "legs");
     for name in robots::ROBOTS {
         let m = robots::by_name(name)?;
         let legs: Vec<_> = m.legs.iter().map(|l| l.name.as_str()).collect();
-        println!("  {:<6} {:>9.3} {:>7} {:>16.4} {:>6}", m.name, m.total_mass(), m.nj(), m.standing_height, legs.join(","));
+        println!("  {:<6} {:>9.3} {:>7} {:>16.4} {:>12}", m.name, m.total_mass(), m.nj(), m.standing_height, legs.join(","));
+    }
+    println!("\ngaits (hilo walk --gait):");
+    for g in hilo_control::gait::GaitPreset::ALL {
+        let p = g.params();
+        println!("  {:<11} {:>4.2} Hz, swing ratio {:.2}", hilo_tasks::walk::gait_name(g), p.frequency_hz, p.swing_ratio);
+    }
+    println!("\ncontrollers:");
+    println!("  stance (hilo walk --solver): closed-form (CAJun clipped LS), qp (friction-pyramid GRF QP), mpc (convex MPC 10 x 25 ms)");
+    println!("  estimators: Kalman filter (MIT, default), cheap velocity filter (CAJun)");
+    println!("  swing: Raibert footholds + residual, IK -> joint PD; whole-body: WBIC (ControllerConfig::use_wbc)");
+    println!("\ntasks (hilo train TASK):");
+    for t in super::train::Task::value_variants() {
+        if let Some(pv) = t.to_possible_value() {
+            println!("  {:<16} {}", pv.get_name(), pv.get_help().map(|h| h.to_string()).unwrap_or_default());
+        }
+    }
+    println!("\npretrained checkpoints:");
+    let found = checkpoints();
+    if found.is_empty() {
+        println!("  none found (looked in ./checkpoints and {})", repo_checkpoints().display());
+    }
+    for p in found {
+        println!("  {}", p.display());
     }
     Ok(())
+}
+
+fn repo_checkpoints() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join("..").join("checkpoints")
+}
+
+/// Checkpoint stems (`*.toml` with a `.safetensors` beside them) under ./checkpoints or the
+/// repository's checkpoints folder, two levels deep.
+fn checkpoints() -> Vec<PathBuf> {
+    let root = [PathBuf::from("checkpoints"), repo_checkpoints()].into_iter().find(|p| p.is_dir());
+    let mut out = Vec::new();
+    let Some(root) = root else { return out };
+    let mut dirs = vec![root.clone()];
+    if let Ok(rd) = std::fs::read_dir(&root) {
+        dirs.extend(rd.flatten().map(|e| e.path()).filter(|p| p.is_dir()));
+    }
+    for d in dirs {
+        if let Ok(rd) = std::fs::read_dir(&d) {
+            for e in rd.flatten() {
+                let p = e.path();
+                if p.extension().is_some_and(|x| x == "toml") && p.with_extension("safetensors").exists() {
+                    out.push(p.with_extension(""));
+                }
+            }
+        }
+    }
+    out.sort();
+    out
 }

@@ -6,7 +6,7 @@ use clap::{Args, ValueEnum};
 use hilo_control::stance::StanceSolver;
 use hilo_model::spatial::Vec3;
 use hilo_sim::Terrain;
-use hilo_tasks::walk::{gait_by_name, run_walk, WalkConfig};
+use hilo_tasks::walk::{gait_by_name, run_walk, use_tuned_in_place_gait, WalkConfig};
 use hilo_viz::animation::{Ground, RobotGif};
 use hilo_viz::gait_diagram::GaitDiagram;
 use hilo_viz::plot::{LinePlot, Series};
@@ -50,6 +50,9 @@ pub struct WalkArgs {
     /// Terrain as a TOML table, e.g. 'type = "stairs"\nstep_height = 0.05\nstep_depth = 0.3'.
     #[arg(long)]
     terrain: Option<String>,
+    /// Use the raw preset for pronk and bound (by default their tuned in-place settings).
+    #[arg(long)]
+    preset_params: bool,
     /// Use the simulator's true base state instead of the state estimator.
     #[arg(long)]
     truth: bool,
@@ -76,7 +79,10 @@ pub fn run(a: &WalkArgs) -> Result<()> {
         Solver::Qp => StanceSolver::Qp,
         Solver::Mpc => StanceSolver::Mpc,
     };
-    let cfg = WalkConfig { robot: a.robot.clone(), gait, solver, speed: a.speed, lateral: a.lateral, yaw_rate: a.yaw_rate, seconds: a.seconds, terrain: terrain.clone(), use_truth: a.truth, ..WalkConfig::default() };
+    let mut cfg = WalkConfig { robot: a.robot.clone(), gait, solver, speed: a.speed, lateral: a.lateral, yaw_rate: a.yaw_rate, seconds: a.seconds, terrain: terrain.clone(), use_truth: a.truth, ..WalkConfig::default() };
+    if !a.preset_params && use_tuned_in_place_gait(&mut cfg) {
+        eprintln!("note: {} uses the tuned in-place settings of docs/control.md (--preset-params for the raw preset)", a.gait);
+    }
     let model = super::robot(&a.robot)?;
     let mut gif = match &a.gif {
         Some(p) => Some(RobotGif::create(p, &model, 640, 360, 30.0).with_context(|| format!("cannot create {}", p.display()))?),
