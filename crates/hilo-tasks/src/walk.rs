@@ -288,14 +288,12 @@ pub fn run_walk(cfg: &WalkConfig, frame_dt: Option<f64>, mut on_frame: impl FnMu
         let (vx, vy, wz) = (cfg.speed * ramp, cfg.lateral * ramp, cfg.yaw_rate * ramp);
         let sensors = world.sensors();
         let yaw = quaternion_wxyz_to_rpy(sensors.base_quaternion).z;
-        if let Some(dt) = frame_dt {
-            if t + 1e-9 >= next_frame {
-                let (s, c) = yaw.sin_cos();
-                let cw = Vec3::new(c * vx - s * vy, s * vx + c * vy, 0.0);
-                let contacts = [0, 1, 2, 3].map(|l| sensors.foot_contact.get(l).copied().unwrap_or(false));
-                on_frame(&Frame { time: t, q: world.q().to_vec(), contacts, command_world: cw });
-                next_frame += dt;
-            }
+        if let Some(dt) = frame_dt.filter(|_| t + 1e-9 >= next_frame) {
+            let (s, c) = yaw.sin_cos();
+            let cw = Vec3::new(c * vx - s * vy, s * vx + c * vy, 0.0);
+            let contacts = [0, 1, 2, 3].map(|l| sensors.foot_contact.get(l).copied().unwrap_or(false));
+            on_frame(&Frame { time: t, q: world.q().to_vec(), contacts, command_world: cw });
+            next_frame += dt;
         }
         let state = robot_state(sensors);
         let mut command = Command::walk(vx, vy, wz, height);

@@ -135,10 +135,8 @@ impl LinePlot {
                     continue;
                 }
                 let (px, py) = (sx(x), sy(y.clamp(y0, y1)));
-                if s.style != Style::Markers {
-                    if let Some((qx, qy)) = prev {
-                        c.line(qx, qy, px, py, 2.0, col);
-                    }
+                if let (true, Some((qx, qy))) = (s.style != Style::Markers, prev) {
+                    c.line(qx, qy, px, py, 2.0, col);
                 }
                 if s.style != Style::Line {
                     c.disc(px, py, 3.5, col);

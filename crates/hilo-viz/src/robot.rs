@@ -31,11 +31,9 @@ impl Default for RobotStyle {
 /// `contacts[leg]` colours the feet (legs without an entry count as in the air).
 pub fn draw_robot(scene: &mut Scene, model: &Model, data: &Data, contacts: &[bool], style: &RobotStyle) {
     for c in &model.collisions {
-        if c.kind == CollisionKind::Trunk {
-            if let Shape::Box { size } = c.shape {
-                let pose = data.o_m_i[c.body].compose(&c.placement);
-                scene.draw_box(&pose, &size, style.trunk);
-            }
+        if let (CollisionKind::Trunk, Shape::Box { size }) = (c.kind, c.shape) {
+            let pose = data.o_m_i[c.body].compose(&c.placement);
+            scene.draw_box(&pose, &size, style.trunk);
         }
     }
     for (i, b) in model.bodies.iter().enumerate().skip(1) {

@@ -465,12 +465,10 @@ impl GaitTransitionEnv {
                 p_mean += power(&s.joint_torque[..nj], &s.joint_vel[..nj], self.alpha) / sub as f64;
             }
             let s = self.world.sensors();
-            if let Some(every) = self.frame_every {
-                if s.time + 1e-9 >= self.next_frame {
-                    self.next_frame += every;
-                    let contacts = std::array::from_fn(|l| s.foot_contact.get(l).copied().unwrap_or(false));
-                    self.frames.push(PlayFrame { time: s.time, q: self.world.q().to_vec(), contacts, v_des });
-                }
+            if let Some(every) = self.frame_every.filter(|_| s.time + 1e-9 >= self.next_frame) {
+                self.next_frame += every;
+                let contacts = std::array::from_fn(|l| s.foot_contact.get(l).copied().unwrap_or(false));
+                self.frames.push(PlayFrame { time: s.time, q: self.world.q().to_vec(), contacts, v_des });
             }
             let r = hilo_model::config::base_rotation(&self.world.q()[..7]);
             let yaw = r[(1, 0)].atan2(r[(0, 0)]);
@@ -501,7 +499,7 @@ impl GaitTransitionEnv {
     /// Writes the observation of the current state.
     pub fn observe(&self, obs: &mut [f32]) {
         let t = self.world.time();
-        let est = if self.cfg.use_truth { self.world.sensors().base_linear_velocity_world.into() } else { self.ctrl.estimate().velocity };
+        let est = if self.cfg.use_truth { self.world.sensors().base_linear_velocity_world } else { self.ctrl.estimate().velocity };
         obs[0] = self.desired_speed(t) as f32;
         for k in 0..3 {
             obs[1 + k] = est[k] as f32;
