@@ -1,44 +1,12 @@
 //! Hot paths (gait step and prediction, GRF closed form and QP, MPC build + solve) allocate
 //! nothing once constructed: a counting global allocator wraps the calls.
-#![allow(unsafe_code, reason = "a counting GlobalAlloc wrapper needs unsafe; it only forwards to System")]
 
 use hilo_control::bench::bench_body;
 use hilo_control::gait::{ContactSchedule, GaitGenerator, GaitPreset};
 use hilo_control::grf::{ClosedFormGrf, GrfConfig, GrfProblem, GrfQp};
 use hilo_control::mpc::{ConvexMpc, MpcConfig, MpcInput, State, srb, velocity_reference};
 use nalgebra::{Matrix3, Vector3, Vector6};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
-struct Counting;
-
-thread_local! {
-    static ARMED: Cell<bool> = const { Cell::new(false) };
-    static COUNT: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if ARMED.with(|a| a.get()) {
-            COUNT.with(|c| c.set(c.get() + 1));
-        }
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn allocations<F: FnOnce()>(f: F) -> usize {
-    COUNT.with(|c| c.set(0));
-    ARMED.with(|a| a.set(true));
-    f();
-    ARMED.with(|a| a.set(false));
-    COUNT.with(|c| c.get())
-}
+use hilo_testkit::allocations;
 
 #[test]
 fn control_hot_paths_do_not_allocate() {

@@ -1,44 +1,13 @@
 //! `Wbic::step` and `LocomotionController::step` with `use_wbc` allocate nothing once
 //! constructed: a counting global allocator wraps 300 steps with changing contacts and tasks.
-#![allow(unsafe_code, reason = "a counting GlobalAlloc wrapper needs unsafe; it only forwards to System")]
 
 use hilo_control::controller::{Command, ControllerConfig, LocomotionController};
 use hilo_control::io::RobotState;
 use hilo_control::stance::StanceSolver;
 use hilo_control::wbc::{Task, Wbic, WbicConfig};
 use hilo_model::nalgebra::{Matrix3, Vector3};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 
-struct Counting;
-
-thread_local! {
-    static ARMED: Cell<bool> = const { Cell::new(false) };
-    static COUNT: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if ARMED.with(|a| a.get()) {
-            COUNT.with(|c| c.set(c.get() + 1));
-        }
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-fn counted<F: FnMut()>(mut f: F) -> usize {
-    COUNT.with(|n| n.set(0));
-    ARMED.with(|a| a.set(true));
-    f();
-    ARMED.with(|a| a.set(false));
-    COUNT.with(|n| n.get())
-}
+use hilo_testkit::allocations;
 
 #[test]
 fn wbic_step_does_not_allocate() {
@@ -56,7 +25,7 @@ fn wbic_step_does_not_allocate() {
     ];
     let _ = w.step(&q, &v, &[true; 4], &f, &tasks[..2]);
     let mut acc = 0.0;
-    let n = counted(|| {
+    let n = allocations(|| {
         for k in 0..300 {
             v[6 + k % 12] = 0.1 * (k as f64 * 0.1).sin();
             q[7 + k % 12] += 1e-4;
@@ -81,7 +50,7 @@ fn controller_step_with_wbc_does_not_allocate() {
         let cmd = Command::walk(0.5, 0.0, 0.2, model.standing_height);
         let _ = c.step(&s, &cmd, 0.002);
         let mut acc = 0.0;
-        let n = counted(|| {
+        let n = allocations(|| {
             for k in 0..300 {
                 s.time = k as f64 * 0.002;
                 s.joint_vel[1] = 0.1 * (k as f64 * 0.05).sin();

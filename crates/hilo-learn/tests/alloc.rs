@@ -1,51 +1,13 @@
 //! Hot paths allocate nothing: a global allocator counts the allocations made on the current
 //! thread while armed (pattern of `crates/hilo-model/tests/alloc_counter.rs`).
-#![allow(unsafe_code, reason = "a counting GlobalAlloc wrapper needs unsafe; it only forwards to System")]
 
 use hilo_learn::env::EnvSpec;
 use hilo_learn::nn::{clip_global_norm, Activation, Adam, Conv2d, Conv2dSpec, Gru, LeakyRelu, MaxPool2d, Mlp, MlpSpec};
 use hilo_learn::policy::{ActorCritic, ActorCriticConfig, PolicyInference};
 use hilo_learn::ppo::{Ppo, PpoConfig};
 use hilo_learn::rng::Rng;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 
-struct Counting;
-
-thread_local! {
-    static ARMED: Cell<bool> = const { Cell::new(false) };
-    static COUNT: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if ARMED.with(|a| a.get()) {
-            COUNT.with(|c| c.set(c.get() + 1));
-        }
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if ARMED.with(|a| a.get()) {
-            COUNT.with(|c| c.set(c.get() + 1));
-        }
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
-
-/// Number of allocations `f` makes on this thread.
-fn allocations<F: FnOnce()>(f: F) -> usize {
-    COUNT.with(|c| c.set(0));
-    ARMED.with(|a| a.set(true));
-    f();
-    ARMED.with(|a| a.set(false));
-    COUNT.with(|c| c.get())
-}
+use hilo_testkit::allocations;
 
 fn actor_critic(rng: &mut Rng) -> ActorCritic {
     let cfg = ActorCriticConfig { actor_hidden: vec![512, 256, 128], critic_hidden: vec![64, 64], ..ActorCriticConfig::default() };

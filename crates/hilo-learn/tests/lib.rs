@@ -1,0 +1,11 @@
+//! hilo-learn integration tests: one binary (one link), one module per topic.
+
+mod alloc;
+mod candle_check;
+mod conv_gru;
+mod envs;
+mod es;
+mod imitation;
+mod mlp;
+mod ppo;
+mod runner;
