@@ -1,25 +1,11 @@
 //! PPO swings up the pendulum: `cargo run --release -p hilo-learn --example ppo_pendulum [iters]`.
 
-use hilo_learn::env::{BatchEnv, Pendulum};
-use hilo_learn::nn::Activation;
-use hilo_learn::policy::ActorCriticConfig;
-use hilo_learn::ppo::PpoConfig;
 use hilo_learn::runner::{OnPolicyRunner, RunnerConfig};
-use hilo_learn::wrappers::{RescaleAction, ScaleReward};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let iters: usize = std::env::args().nth(1).map(|s| s.parse()).transpose()?.unwrap_or(60);
     let seed: u64 = std::env::args().nth(2).map(|s| s.parse()).transpose()?.unwrap_or(1);
-    let env = BatchEnv::new(128, 200, |_| Pendulum::new());
-    let env = ScaleReward::new(RescaleAction::new(env, vec![-2.0], vec![2.0]), 0.1);
-    let ac = ActorCriticConfig {
-        actor_hidden: vec![64, 64],
-        critic_hidden: vec![64, 64],
-        activation: Activation::Elu,
-        init_noise_std: 1.0,
-        actor_output_scale: 0.1,
-    };
-    let ppo = PpoConfig { num_steps_per_env: 16, gamma: 0.95, entropy_coef: 0.0, ..PpoConfig::default() };
+    let (env, ac, ppo) = hilo_learn::presets::pendulum_ppo(128);
     let mut runner = OnPolicyRunner::new(env, ac, ppo, RunnerConfig { seed, save_interval: 0, ..Default::default() })?;
     let t0 = std::time::Instant::now();
     for chunk in 0..iters / 10 {

@@ -40,6 +40,7 @@ pub mod imitation;
 pub mod nn;
 pub mod policy;
 pub mod ppo;
+pub mod presets;
 pub mod rng;
 pub mod runner;
 pub mod stats;

@@ -1,13 +1,11 @@
 //! PPO: GAE by hand, loss gradient by finite differences, time-out bootstrapping, and a learning
 //! test on the pendulum swing-up.
 
-use hilo_learn::env::{BatchEnv, EnvSpec, Pendulum, StepBuffers};
-use hilo_learn::nn::Activation;
+use hilo_learn::env::{EnvSpec, StepBuffers};
 use hilo_learn::policy::ActorCriticConfig;
 use hilo_learn::ppo::{compute_gae, gaussian_log_prob, ppo_loss, LossCoefs, LossInputs, Ppo, PpoConfig};
 use hilo_learn::rng::Rng;
 use hilo_learn::runner::{OnPolicyRunner, RunnerConfig};
-use hilo_learn::wrappers::{RescaleAction, ScaleReward};
 
 #[test]
 fn gae_matches_hand_computation_with_termination() {
@@ -141,16 +139,7 @@ const PENDULUM_SEEDS: [u64; 3] = [1, 2, 3];
 const PENDULUM_ITERS: usize = 150;
 
 fn train_pendulum(seed: u64) -> (f64, f64, u64) {
-    let env = BatchEnv::new(128, 200, |_| Pendulum::new());
-    let env = ScaleReward::new(RescaleAction::new(env, vec![-2.0], vec![2.0]), 0.1);
-    let ac = ActorCriticConfig {
-        actor_hidden: vec![64, 64],
-        critic_hidden: vec![64, 64],
-        activation: Activation::Elu,
-        init_noise_std: 1.0,
-        actor_output_scale: 0.1,
-    };
-    let ppo = PpoConfig { num_steps_per_env: 16, gamma: 0.95, entropy_coef: 0.0, ..PpoConfig::default() };
+    let (env, ac, ppo) = hilo_learn::presets::pendulum_ppo(128);
     let rc = RunnerConfig { seed, save_interval: 0, log_dir: None, progress: false };
     let mut runner = OnPolicyRunner::new(env, ac, ppo, rc).unwrap();
     let before = runner.evaluate(200, 99) * 10.0;

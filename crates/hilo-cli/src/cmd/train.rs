@@ -4,12 +4,7 @@
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, ValueEnum};
-use hilo_learn::env::{BatchEnv, Pendulum};
-use hilo_learn::nn::Activation;
-use hilo_learn::policy::ActorCriticConfig;
-use hilo_learn::ppo::PpoConfig;
 use hilo_learn::runner::{OnPolicyRunner, RunnerConfig};
-use hilo_learn::wrappers::{RescaleAction, ScaleReward};
 use std::path::PathBuf;
 
 /// Trainable tasks.
@@ -100,10 +95,7 @@ pub fn run(a: &TrainArgs) -> Result<()> {
             return super::train_cajun::run(&o);
         }
         Task::Pendulum => {
-            let env = BatchEnv::new(a.envs.unwrap_or(128), 200, |_| Pendulum::new());
-            let env = ScaleReward::new(RescaleAction::new(env, vec![-2.0], vec![2.0]), 0.1);
-            let ac = ActorCriticConfig { actor_hidden: vec![64, 64], critic_hidden: vec![64, 64], activation: Activation::Elu, init_noise_std: 1.0, actor_output_scale: 0.1 };
-            let ppo = PpoConfig { num_steps_per_env: 16, gamma: 0.95, entropy_coef: 0.0, ..PpoConfig::default() };
+            let (env, ac, ppo) = hilo_learn::presets::pendulum_ppo(a.envs.unwrap_or(128));
             let cfg = RunnerConfig { seed: a.seed, save_interval: 25, log_dir: Some(a.out.clone()), progress: true };
             let mut runner = OnPolicyRunner::new(env, ac, ppo, cfg)?;
             let before = runner.evaluate(200, 99);
