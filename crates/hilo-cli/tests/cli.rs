@@ -109,3 +109,21 @@ fn play_renders_the_pretrained_gait_policy_and_names_missing_checkpoints() {
     let (ok, _, err) = hilo(&["play", "--task", "moonwalk"]);
     assert!(!ok && err.contains("gait-transition"), "unknown task should list the tasks: {err}");
 }
+
+#[cfg(not(feature = "rerun"))]
+#[test]
+fn rrd_without_the_feature_says_how_to_enable_it() {
+    let (ok, _, err) = hilo(&["walk", "--seconds", "0.1", "--rrd", tmp("x.rrd").to_str().unwrap()]);
+    assert!(!ok && err.contains("--features rerun"), "{err}");
+}
+
+#[cfg(feature = "rerun")]
+#[test]
+fn walk_writes_a_rerun_recording() {
+    let rrd = tmp("walk.rrd");
+    let (ok, _, err) = hilo(&["walk", "--seconds", "0.5", "--rrd", rrd.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    let bytes = std::fs::read(&rrd).unwrap();
+    assert_eq!(&bytes[..3], b"RRF");
+    assert!(bytes.len() > 10_000, "{} bytes", bytes.len());
+}

@@ -177,6 +177,10 @@ pub struct Frame {
     pub contacts: [bool; 4],
     /// Commanded velocity in the world (m/s).
     pub command_world: Vec3,
+    /// Actual base velocity in the world (m/s).
+    pub base_velocity_world: Vec3,
+    /// Foot contact forces on the robot, world (N), leg order.
+    pub foot_forces: [Vec3; 4],
 }
 
 /// Switches `cfg` to the settings under which hilo's controller pronks and bounds in place (the
@@ -292,7 +296,8 @@ pub fn run_walk(cfg: &WalkConfig, frame_dt: Option<f64>, mut on_frame: impl FnMu
             let (s, c) = yaw.sin_cos();
             let cw = Vec3::new(c * vx - s * vy, s * vx + c * vy, 0.0);
             let contacts = [0, 1, 2, 3].map(|l| sensors.foot_contact.get(l).copied().unwrap_or(false));
-            on_frame(&Frame { time: t, q: world.q().to_vec(), contacts, command_world: cw });
+            let foot_forces = [0, 1, 2, 3].map(|l| sensors.foot_force.get(l).copied().unwrap_or_else(Vec3::zeros));
+            on_frame(&Frame { time: t, q: world.q().to_vec(), contacts, command_world: cw, base_velocity_world: sensors.base_linear_velocity_world, foot_forces });
             next_frame += dt;
         }
         let state = robot_state(sensors);

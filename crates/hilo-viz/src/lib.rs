@@ -8,6 +8,7 @@
 //! - [`scene`]: a perspective camera and shaded primitives (boxes, capsules, spheres, ground grid,
 //!   arrows); [`robot`] draws a [`hilo_model::Model`] at a configuration.
 //! - [`gif_out`]: quantises frames to a fixed palette and writes an animated GIF.
+//! - `rrd` (feature `rerun`): Rerun recordings of a run.
 
 pub mod animation;
 pub mod canvas;
@@ -16,6 +17,8 @@ pub mod gait_diagram;
 pub mod gif_out;
 pub mod plot;
 pub mod robot;
+#[cfg(feature = "rerun")]
+pub mod rrd;
 pub mod scene;
 
 pub use canvas::{Canvas, Rgb};

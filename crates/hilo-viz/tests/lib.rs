@@ -159,3 +159,25 @@ fn robot_gif_streams_frames_over_stairs() {
     let dec = gif::DecodeOptions::new().read_info(std::fs::File::open(&path).unwrap()).unwrap();
     assert_eq!((dec.width(), dec.height()), (160, 90));
 }
+
+#[cfg(feature = "rerun")]
+#[test]
+fn rerun_recording_is_written_and_decodes() {
+    use hilo_viz::rrd::{RrdRecorder, RrdSample};
+    let model = robots::go1();
+    let path = tmp("run.rrd");
+    let mut r = RrdRecorder::create(&path, &model, "hilo_test").unwrap();
+    let mut q = model.standing_configuration();
+    for k in 0..10 {
+        q[0] = 0.01 * k as f64;
+        let forces = [Vec3::new(0.0, 0.0, 30.0); 4];
+        r.log(&RrdSample { time: k as f64 * 0.01, q: &q, contacts: &[true, k % 2 == 0, true, true], contact_forces: &forces, command_velocity: Vec3::new(0.5, 0.0, 0.0), base_velocity: Vec3::new(0.4, 0.0, 0.0), scalars: &[("reward/alive", 1.0)] }).unwrap();
+    }
+    r.finish().unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    assert_eq!(&bytes[..3], b"RRF", "not an .rrd file");
+    // re-read with the SDK's decoder: every message decodes and there are many of them
+    let reader = std::io::BufReader::new(std::fs::File::open(&path).unwrap());
+    let msgs: Vec<_> = rerun::external::re_log_encoding::DecoderApp::decode_lazy(reader).collect::<Result<_, _>>().expect("decodes");
+    assert!(msgs.len() > 10, "only {} messages", msgs.len());
+}

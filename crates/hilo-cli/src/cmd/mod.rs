@@ -9,6 +9,7 @@ pub mod list;
 pub mod play;
 pub mod plot;
 pub mod progress;
+pub mod rrd;
 pub mod train;
 pub mod train_cajun;
 pub mod walk;

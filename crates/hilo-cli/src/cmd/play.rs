@@ -19,7 +19,7 @@ pub enum PlayTask {
 #[derive(Args, Debug)]
 pub struct PlayArgs {
     /// Task of the policy.
-    #[arg(long, value_enum)]
+    #[arg(long, value_enum, default_value = "gait-transition")]
     task: PlayTask,
     /// Checkpoint folder (or file stem) written by `hilo train`.
     #[arg(long, default_value = "checkpoints/gait_transition")]
@@ -30,6 +30,9 @@ pub struct PlayArgs {
     /// Write an animated GIF (30 fps, 640 × 360).
     #[arg(long)]
     gif: Option<PathBuf>,
+    /// Write gait-diagram and CoM-trajectory PNGs into this folder.
+    #[arg(long)]
+    plots: Option<PathBuf>,
 }
 
 /// Runs the policy.
@@ -39,7 +42,10 @@ pub fn run(a: &PlayArgs) -> Result<()> {
     }
     match a.task {
         PlayTask::GaitTransition => {
-            let p = load_policy(&a.checkpoint).map_err(|e| anyhow!(e)).context("hilo play needs a checkpoint from `hilo train gait-transition` (a pretrained one is in checkpoints/gait_transition)")?;
+            // the default path is relative to the repository root; fall back to the source tree
+            let repo = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(&a.checkpoint);
+            let ckpt = if a.checkpoint.exists() || !repo.exists() { a.checkpoint.clone() } else { repo };
+            let p = load_policy(&ckpt).map_err(|e| anyhow!(e)).context("hilo play needs a checkpoint from `hilo train gait-transition` (a pretrained one is in checkpoints/gait_transition)")?;
             let mut env = GaitTransitionEnv::new(p.meta.env.clone()).map_err(|e| anyhow!(e))?;
             let policy_dt = env.cfg.control_dt * env.cfg.policy_every as f64;
             env.cfg.episode_steps = env.cfg.episode_steps.min((a.seconds / policy_dt).round().max(1.0) as usize);
@@ -52,16 +58,17 @@ pub fn run(a: &PlayArgs) -> Result<()> {
             let bar = super::progress::bar(env.cfg.episode_steps as u64, "playing");
             let mut err = None;
             let mut speed = Vec::new();
+            let (mut contacts, mut com) = (Vec::new(), Vec::new());
             let (summary, _) = run_episode(&mut env, &p.meta.policy, &p.params, p.norm.as_ref(), 7, |e, g, _| {
                 bar.inc(1);
                 speed.push((e.time(), e.last.v, g.frequency_hz));
-                if let Some(w) = gif.as_mut() {
-                    for f in &e.frames {
+                for f in &e.frames {
+                    contacts.push(f.contacts.to_vec());
+                    com.push((f.time, f.q[0], f.q[1], f.q[2]));
+                    if let (Some(w), None) = (gif.as_mut(), &err) {
                         let yaw = hilo_model::rpy::quaternion_wxyz_to_rpy([f.q[3], f.q[4], f.q[5], f.q[6]]).z;
                         let cmd = Vec3::new(yaw.cos() * f.v_des, yaw.sin() * f.v_des, 0.0);
-                        if err.is_none() {
-                            err = w.push(&f.q, &f.contacts, Some(cmd), &Ground::Flat).err();
-                        }
+                        err = w.push(&f.q, &f.contacts, Some(cmd), &Ground::Flat).err();
                     }
                 }
             });
@@ -72,6 +79,9 @@ pub fn run(a: &PlayArgs) -> Result<()> {
             if let (Some(w), Some(path)) = (gif, &a.gif) {
                 let n = w.finish()?;
                 eprintln!("wrote {} ({n} frames)", path.display());
+            }
+            if let Some(dir) = &a.plots {
+                super::plot::run_plots(dir, &format!("{} learned gait transitions", model.name), 1.0 / 30.0, contacts, &com)?;
             }
             let last = speed.last().copied().unwrap_or((0.0, 0.0, 0.0));
             println!(

@@ -21,6 +21,22 @@ pub fn run(a: &PlotArgs) -> Result<()> {
     Ok(())
 }
 
+/// Gait diagram and CoM trajectory of a `walk`/`play` run: `contacts[k]` per leg and
+/// `com[k] = (t, x, y, z)` sampled every `dt` s. Writes `dir/gait_diagram.png` and
+/// `dir/com_trajectory.png`.
+pub fn run_plots(dir: &Path, title: &str, dt: f64, contacts: Vec<Vec<bool>>, com: &[(f64, f64, f64, f64)]) -> Result<()> {
+    use hilo_viz::gait_diagram::GaitDiagram;
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    GaitDiagram { title: title.to_string(), legs: ["FR", "FL", "RR", "RL"].map(String::from).to_vec(), dt, contacts }.save(&dir.join("gait_diagram.png"))?;
+    LinePlot::new(&format!("CoM trajectory: {title}"), "time [s]", "m")
+        .with(Series::line("x", com.iter().map(|c| (c.0, c.1)).collect()))
+        .with(Series::line("y", com.iter().map(|c| (c.0, c.2)).collect()))
+        .with(Series::line("z", com.iter().map(|c| (c.0, c.3)).collect()))
+        .save(&dir.join("com_trajectory.png"))?;
+    eprintln!("wrote {}/gait_diagram.png and com_trajectory.png", dir.display());
+    Ok(())
+}
+
 /// Reads `dir/metrics.jsonl` and writes return, reward-term, episode-length and throughput plots.
 pub fn plot_dir(dir: &Path) -> Result<Vec<PathBuf>> {
     let path = dir.join("metrics.jsonl");

@@ -8,8 +8,6 @@ use hilo_model::spatial::Vec3;
 use hilo_sim::Terrain;
 use hilo_tasks::walk::{gait_by_name, run_walk, use_tuned_in_place_gait, WalkConfig};
 use hilo_viz::animation::{Ground, RobotGif};
-use hilo_viz::gait_diagram::GaitDiagram;
-use hilo_viz::plot::{LinePlot, Series};
 use std::path::PathBuf;
 
 /// Stance force solver.
@@ -59,6 +57,9 @@ pub struct WalkArgs {
     /// Write an animated GIF (30 fps, 640 × 360).
     #[arg(long)]
     gif: Option<PathBuf>,
+    /// Write a Rerun recording (needs a build with `--features rerun`).
+    #[arg(long)]
+    rrd: Option<PathBuf>,
     /// Write gait-diagram and CoM-trajectory PNGs into this folder.
     #[arg(long)]
     plots: Option<PathBuf>,
@@ -93,12 +94,14 @@ pub fn run(a: &WalkArgs) -> Result<()> {
         Terrain::Flat { height: 0.0 } => Ground::Flat,
         _ => Ground::Heights { height: &height, floor: -0.6, tile: 0.05 },
     };
+    let mut rrd = super::rrd::Recorder::create(a.rrd.as_deref(), &model)?;
     let (mut contacts, mut com) = (Vec::new(), Vec::new());
     let mut next_gif = 0.0;
     let mut gif_err = None;
     let bar = super::progress::bar((a.seconds * 100.0) as u64, "simulating");
     let report = run_walk(&cfg, Some(0.01), |f| {
         contacts.push(f.contacts.to_vec());
+        rrd.log(f.time, &f.q, &f.contacts, &f.foot_forces, f.command_world, f.base_velocity_world);
         com.push((f.time, f.q[0], f.q[1], f.q[2]));
         bar.set_position((f.time * 100.0) as u64);
         if let Some(g) = gif.as_mut() {
@@ -112,6 +115,7 @@ pub fn run(a: &WalkArgs) -> Result<()> {
         }
     })?;
     bar.finish_and_clear();
+    rrd.finish()?;
     if let Some(e) = gif_err {
         return Err(e).context("writing the GIF");
     }
@@ -120,15 +124,7 @@ pub fn run(a: &WalkArgs) -> Result<()> {
         eprintln!("wrote {} ({} frames)", p.display(), n);
     }
     if let Some(dir) = &a.plots {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-        let title = format!("{} {} {:.2} m/s", report.robot, report.gait, a.speed);
-        GaitDiagram { title: title.clone(), legs: ["FR", "FL", "RR", "RL"].map(String::from).to_vec(), dt: 0.01, contacts }.save(&dir.join("gait_diagram.png"))?;
-        LinePlot::new(&format!("CoM trajectory: {title}"), "time [s]", "m")
-            .with(Series::line("x", com.iter().map(|c| (c.0, c.1)).collect()))
-            .with(Series::line("y", com.iter().map(|c| (c.0, c.2)).collect()))
-            .with(Series::line("z", com.iter().map(|c| (c.0, c.3)).collect()))
-            .save(&dir.join("com_trajectory.png"))?;
-        eprintln!("wrote {}/gait_diagram.png and com_trajectory.png", dir.display());
+        super::plot::run_plots(dir, &format!("{} {} {:.2} m/s", report.robot, report.gait, a.speed), 0.01, contacts, &com)?;
     }
     if a.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
