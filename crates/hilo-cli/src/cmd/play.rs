@@ -33,6 +33,9 @@ pub struct PlayArgs {
     /// Write gait-diagram and CoM-trajectory PNGs into this folder.
     #[arg(long)]
     plots: Option<PathBuf>,
+    /// Write a Rerun recording (needs a build with `--features rerun`).
+    #[arg(long)]
+    rrd: Option<PathBuf>,
 }
 
 /// Runs the policy.
@@ -55,6 +58,7 @@ pub fn run(a: &PlayArgs) -> Result<()> {
                 Some(path) => Some(RobotGif::create(path, &model, 640, 360, 30.0).with_context(|| format!("cannot create {}", path.display()))?),
                 None => None,
             };
+            let mut rrd = super::rrd::Recorder::create(a.rrd.as_deref(), &model)?;
             let bar = super::progress::bar(env.cfg.episode_steps as u64, "playing");
             let mut err = None;
             let mut speed = Vec::new();
@@ -62,17 +66,21 @@ pub fn run(a: &PlayArgs) -> Result<()> {
             let (summary, _) = run_episode(&mut env, &p.meta.policy, &p.params, p.norm.as_ref(), 7, |e, g, _| {
                 bar.inc(1);
                 speed.push((e.time(), e.last.v, g.frequency_hz));
-                for f in &e.frames {
+                for (k, f) in e.frames.iter().enumerate() {
                     contacts.push(f.contacts.to_vec());
                     com.push((f.time, f.q[0], f.q[1], f.q[2]));
+                    let yaw = hilo_model::rpy::quaternion_wxyz_to_rpy([f.q[3], f.q[4], f.q[5], f.q[6]]).z;
+                    let cmd = Vec3::new(yaw.cos() * f.v_des, yaw.sin() * f.v_des, 0.0);
+                    // actual velocity: finite difference to the next frame (the policy step's mean at the last)
+                    let v = e.frames.get(k + 1).map(|n| Vec3::new(n.q[0] - f.q[0], n.q[1] - f.q[1], 0.0) / (n.time - f.time).max(1e-9)).unwrap_or_else(|| Vec3::new(yaw.cos() * e.last.v, yaw.sin() * e.last.v, 0.0));
+                    rrd.log(f.time, &f.q, &f.contacts, &[], cmd, v);
                     if let (Some(w), None) = (gif.as_mut(), &err) {
-                        let yaw = hilo_model::rpy::quaternion_wxyz_to_rpy([f.q[3], f.q[4], f.q[5], f.q[6]]).z;
-                        let cmd = Vec3::new(yaw.cos() * f.v_des, yaw.sin() * f.v_des, 0.0);
                         err = w.push(&f.q, &f.contacts, Some(cmd), &Ground::Flat).err();
                     }
                 }
             });
             bar.finish_and_clear();
+            rrd.finish()?;
             if let Some(e) = err {
                 return Err(e).context("writing the GIF");
             }
