@@ -6,6 +6,9 @@
 //! tasks of the thesis (gait transitions, CAJun jumping, ...) arrive as modules here.
 
 pub mod bridge;
+pub mod error;
 pub mod cajun;
 pub mod gait_transition;
 pub mod walk;
+
+pub use error::TaskError;

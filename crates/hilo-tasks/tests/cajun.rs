@@ -47,6 +47,7 @@ fn action_mapping_by_hand() {
     assert_eq!((bl[10], bh[10], bl[11], bh[11]), (-1e-4, 1e-4, -0.001, 0.2));
 }
 
+#[allow(clippy::approx_constant, reason = "3.14 is the reference's normalisation bound, not π")]
 #[test]
 fn observation_mapping_by_hand() {
     let o = ObsInputs {
@@ -275,7 +276,7 @@ fn train_checkpoint_then_eval_round_trip() {
     let pngs = write_plots(&rep, &dir.join("eval")).unwrap();
     assert!(pngs.iter().all(|p| p.exists()));
     // a folder without cajun.toml is a clear error
-    let err = load_policy(&std::env::temp_dir().join("hilo-cajun-missing")).unwrap_err();
+    let err = load_policy(&std::env::temp_dir().join("hilo-cajun-missing")).unwrap_err().to_string();
     assert!(err.contains("cajun.toml"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }

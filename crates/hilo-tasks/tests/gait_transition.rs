@@ -196,7 +196,7 @@ fn checkpoint_round_trip_gives_the_same_actions() {
     pol.act(&x, &[1.0, 0.9, 0.0, 0.1], &mut a, &mut pol.scratch());
     back.meta.policy.act(&back.params, &[1.0, 0.9, 0.0, 0.1], &mut b, &mut pol.scratch());
     assert_eq!(a, b);
-    let err = load_policy(&dir.join("missing")).unwrap_err();
+    let err = load_policy(&dir.join("missing")).unwrap_err().to_string();
     assert!(err.contains("no checkpoint"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -46,7 +46,7 @@ pub struct EvalArgs {
 /// Runs the evaluation.
 pub fn run(a: &EvalArgs) -> Result<()> {
     if let EvalTask::Cajun = a.task {
-        let dir = if a.checkpoint == PathBuf::from("checkpoints/gait_transition") { PathBuf::from("checkpoints/cajun/pronk") } else { a.checkpoint.clone() };
+        let dir = if a.checkpoint.as_path() == std::path::Path::new("checkpoints/gait_transition") { PathBuf::from("checkpoints/cajun/pronk") } else { a.checkpoint.clone() };
         return super::eval_cajun::run(&dir, a.plots.as_deref(), a.closed_form, a.json);
     }
     if !(a.measure_seconds > 0.0 && a.measure_seconds <= 60.0) {

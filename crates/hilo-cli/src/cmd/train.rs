@@ -90,7 +90,7 @@ pub fn run(a: &TrainArgs) -> Result<()> {
     match a.task {
         Task::GaitTransition => return train_gait_transition(a),
         Task::Cajun => {
-            let out = if a.out == PathBuf::from("runs/pendulum") { PathBuf::from(format!("runs/cajun_{}", a.gait)) } else { a.out.clone() };
+            let out = if a.out.as_path() == std::path::Path::new("runs/pendulum") { PathBuf::from(format!("runs/cajun_{}", a.gait)) } else { a.out.clone() };
             let o = super::train_cajun::CajunTrainOptions { gait: &a.gait, preset: &a.preset, iterations: a.iterations, envs: a.envs, seed: a.seed, out: &out, qp: a.qp, fixed_frequency: a.fixed_frequency, no_swing_residual: a.no_swing_residual };
             return super::train_cajun::run(&o);
         }
@@ -122,7 +122,7 @@ fn train_gait_transition(a: &TrainArgs) -> Result<()> {
         AlgoArg::Ppo => Algo::Ppo,
     };
     super::robot(&a.robot)?;
-    let out = if a.out == PathBuf::from("runs/pendulum") { PathBuf::from("runs/gait_transition") } else { a.out.clone() };
+    let out = if a.out.as_path() == std::path::Path::new("runs/pendulum") { PathBuf::from("runs/gait_transition") } else { a.out.clone() };
     let env = GaitTransitionConfig { robot: a.robot.clone(), extended_obs: a.extended_obs, ..GaitTransitionConfig::default() };
     let cfg = TrainConfig { algo, env, iterations: a.iterations.unwrap_or(40), popsize: a.popsize, sigma0: a.sigma, seed: a.seed, trot_prior: !a.no_prior, out: out.clone(), ..TrainConfig::default() };
     let bar = super::progress::bar(cfg.iterations as u64, &format!("gait-transition {}", algo.name()));

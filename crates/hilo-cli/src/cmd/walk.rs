@@ -104,14 +104,13 @@ pub fn run(a: &WalkArgs) -> Result<()> {
         rrd.log(f.time, &f.q, &f.contacts, &f.foot_forces, f.command_world, f.base_velocity_world);
         com.push((f.time, f.q[0], f.q[1], f.q[2]));
         bar.set_position((f.time * 100.0) as u64);
-        if let Some(g) = gif.as_mut() {
-            if f.time + 1e-9 >= next_gif && gif_err.is_none() {
-                let cmd = Vec3::new(f.command_world.x, f.command_world.y, 0.0);
-                if let Err(e) = g.push(&f.q, &f.contacts, Some(cmd), &ground) {
-                    gif_err = Some(e);
-                }
-                next_gif += 1.0 / 30.0;
+        let due = f.time + 1e-9 >= next_gif && gif_err.is_none();
+        if let (Some(g), true) = (gif.as_mut(), due) {
+            let cmd = Vec3::new(f.command_world.x, f.command_world.y, 0.0);
+            if let Err(e) = g.push(&f.q, &f.contacts, Some(cmd), &ground) {
+                gif_err = Some(e);
             }
+            next_gif += 1.0 / 30.0;
         }
     })?;
     bar.finish_and_clear();

@@ -5,6 +5,7 @@
 //! Every run is one deterministic episode (mean action) of a single [`CajunEnv`] with the exact
 //! GRF QP unless asked otherwise (the thesis evaluates with the QP; training uses the closed form).
 
+use crate::error::TaskError;
 use super::train::{read_run_info, RunInfo};
 use super::{CajunConfig, CajunEnv, EndReason, GrfSolver, ACT_DIM, OBS_DIM};
 use hilo_learn::checkpoint::{load_checkpoint, TensorMap};
@@ -29,7 +30,7 @@ pub struct LoadedPolicy {
 }
 
 /// Loads `<dir>/model_latest` and `<dir>/cajun.toml`.
-pub fn load_policy(dir: &Path) -> Result<LoadedPolicy, String> {
+pub fn load_policy(dir: &Path) -> Result<LoadedPolicy, TaskError> {
     let info = read_run_info(dir)?;
     let stem = dir.join("model_latest");
     let (t, meta): (TensorMap, CheckpointMeta) = load_checkpoint(&stem).map_err(|e| format!("{}: {e}", stem.display()))?;
@@ -67,7 +68,7 @@ pub struct JumpRun {
 }
 
 /// Runs `policy` for `jumps` jumps with the command `schedule` (cycled) on `terrain`.
-pub fn run_jumps(policy: &ActorCritic, cfg: &CajunConfig, terrain: Terrain, schedule: &[f64], jumps: usize, seed: u64) -> Result<JumpRun, String> {
+pub fn run_jumps(policy: &ActorCritic, cfg: &CajunConfig, terrain: Terrain, schedule: &[f64], jumps: usize, seed: u64) -> Result<JumpRun, TaskError> {
     let cfg = CajunConfig { distance_schedule: schedule.to_vec(), max_jumps: jumps.max(1) + 1, episode_seconds: 60.0, ..cfg.clone() };
     let mut env = CajunEnv::new(cfg, terrain, seed)?;
     let mut inf = PolicyInference::new(policy, 1);
@@ -180,7 +181,7 @@ pub struct EvalReport {
 }
 
 /// Evaluates the checkpoint in `dir`; `progress(done, total)` after each run.
-pub fn evaluate(dir: &Path, ec: &EvalConfig, mut progress: impl FnMut(usize, usize)) -> Result<EvalReport, String> {
+pub fn evaluate(dir: &Path, ec: &EvalConfig, mut progress: impl FnMut(usize, usize)) -> Result<EvalReport, TaskError> {
     let t0 = std::time::Instant::now();
     let p = load_policy(dir)?;
     let cfg = CajunConfig { solver: ec.solver, randomization: Default::default(), ..p.info.env.clone() };
@@ -230,7 +231,7 @@ pub fn evaluate(dir: &Path, ec: &EvalConfig, mut progress: impl FnMut(usize, usi
 }
 
 /// Writes `alternating.png` (per-jump distance and air time), `gaps.png`, `payload.png`.
-pub fn write_plots(r: &EvalReport, dir: &Path) -> Result<Vec<PathBuf>, String> {
+pub fn write_plots(r: &EvalReport, dir: &Path) -> Result<Vec<PathBuf>, TaskError> {
     use hilo_viz::plot::{LinePlot, Series};
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     let idx = |f: &dyn Fn(&JumpRecord) -> f64| -> Vec<(f64, f64)> { r.alternating.per_jump.iter().enumerate().map(|(i, j)| ((i + 1) as f64, f(j))).collect() };

@@ -26,6 +26,7 @@
 pub mod eval;
 pub mod train;
 
+use crate::error::TaskError;
 use crate::bridge::{robot_state, sim_command};
 use hilo_control::controller::{Command, ControllerConfig, LocomotionController};
 use hilo_control::estimator::EstimatorKind;
@@ -61,12 +62,14 @@ pub const FOOT_RADIUS: f64 = 0.02;
 
 /// Observation ranges [lo, hi] per entry (facts §4, CJ jump_env.py); entries the reference
 /// multiplies by 0 (roll, v_y, ω_x) keep their range and read 0.
+#[allow(clippy::approx_constant, reason = "the reference normalises by 3.14, not by π")]
 pub const OBS_LOW: [f64; OBS_DIM] = [
     -2.0, -2.0, -1.0, -1.0, -1.0, // goal in yaw frame, cos/sin phase
     0.0, -3.14, -3.14, -4.0, -4.0, -10.0, -3.14, -3.14, -3.14, // height, roll, pitch, v, ω
     -0.5, -0.5, -0.4, -0.5, -0.5, -0.4, -0.5, -0.5, -0.4, -0.5, -0.5, -0.4, // feet
 ];
 /// Upper observation ranges (see [`OBS_LOW`]).
+#[allow(clippy::approx_constant, reason = "the reference normalises by 3.14, not by π")]
 pub const OBS_HIGH: [f64; OBS_DIM] = [
     2.0, 2.0, 1.0, 1.0, 1.0, //
     0.6, 3.14, 3.14, 4.0, 4.0, 10.0, 3.14, 3.14, 3.14, //
@@ -226,23 +229,23 @@ impl CajunConfig {
     }
 
     /// Checks the numbers.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), TaskError> {
         if !(self.control_dt > 0.0 && self.control_dt <= 0.005) {
-            return Err(format!("control_dt {} is outside (0, 0.005] s", self.control_dt));
+            return Err(format!("control_dt {} is outside (0, 0.005] s", self.control_dt).into());
         }
         if self.policy_every == 0 || self.max_jumps == 0 || !(self.episode_seconds > 0.0) {
             return Err("policy_every, max_jumps and episode_seconds must be positive".into());
         }
         let [d0, d1] = self.distance_range;
         if !(d0 > 0.0 && d1 >= d0 && d1 < 5.0) {
-            return Err(format!("distance_range {:?} must satisfy 0 < lo <= hi < 5", self.distance_range));
+            return Err(format!("distance_range {:?} must satisfy 0 < lo <= hi < 5", self.distance_range).into());
         }
         if self.distance_schedule.iter().any(|d| !(*d > 0.0 && *d < 5.0)) {
             return Err("distance_schedule entries must be in (0, 5) m".into());
         }
         if let Some(f) = self.fixed_frequency {
             if !(0.5..=4.0).contains(&f) {
-                return Err(format!("fixed_frequency {f} is outside [0.5, 4] Hz"));
+                return Err(format!("fixed_frequency {f} is outside [0.5, 4] Hz").into());
             }
         }
         Ok(())
@@ -509,7 +512,7 @@ impl std::fmt::Debug for CajunEnv {
 
 impl CajunEnv {
     /// A new environment on `terrain`, seeded with `seed` (already reset).
-    pub fn new(cfg: CajunConfig, terrain: Terrain, seed: u64) -> Result<Self, String> {
+    pub fn new(cfg: CajunConfig, terrain: Terrain, seed: u64) -> Result<Self, TaskError> {
         cfg.validate()?;
         let model = hilo_model::robots::by_name(&cfg.robot).map_err(|e| e.to_string())?;
         let robot = Quadruped::from_model(&model).map_err(|e| e.to_string())?;
@@ -824,12 +827,12 @@ pub struct CajunVecEnv {
 
 impl CajunVecEnv {
     /// `num_envs` environments on flat ground.
-    pub fn new(cfg: &CajunConfig, num_envs: usize) -> Result<Self, String> {
+    pub fn new(cfg: &CajunConfig, num_envs: usize) -> Result<Self, TaskError> {
         Self::with_terrain(cfg, num_envs, Terrain::Flat { height: 0.0 })
     }
 
     /// `num_envs` environments on `terrain`.
-    pub fn with_terrain(cfg: &CajunConfig, num_envs: usize, terrain: Terrain) -> Result<Self, String> {
+    pub fn with_terrain(cfg: &CajunConfig, num_envs: usize, terrain: Terrain) -> Result<Self, TaskError> {
         if num_envs == 0 {
             return Err("CajunVecEnv needs at least one environment".into());
         }

@@ -1,6 +1,7 @@
 //! PPO training of the CAJun centroidal policy: the thesis preset (Table 5.1) and a CPU preset
 //! sized by measurement on the 2-core machine (`docs/cajun.md`).
 
+use crate::error::TaskError;
 use super::{CajunConfig, CajunVecEnv};
 use hilo_learn::nn::Activation;
 use hilo_learn::policy::ActorCriticConfig;
@@ -100,21 +101,21 @@ pub struct TrainReport {
 }
 
 /// Writes [`RUN_FILE`] into `dir`.
-pub fn write_run_info(dir: &Path, info: &RunInfo) -> Result<(), String> {
+pub fn write_run_info(dir: &Path, info: &RunInfo) -> Result<(), TaskError> {
     let text = toml::to_string(info).map_err(|e| e.to_string())?;
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    std::fs::write(dir.join(RUN_FILE), text).map_err(|e| format!("cannot write {}: {e}", dir.join(RUN_FILE).display()))
+    std::fs::write(dir.join(RUN_FILE), text).map_err(|e| format!("cannot write {}: {e}", dir.join(RUN_FILE).display()).into())
 }
 
 /// Reads [`RUN_FILE`] from `dir`.
-pub fn read_run_info(dir: &Path) -> Result<RunInfo, String> {
+pub fn read_run_info(dir: &Path) -> Result<RunInfo, TaskError> {
     let p = dir.join(RUN_FILE);
     let text = std::fs::read_to_string(&p).map_err(|e| format!("cannot read {}: {e} (is this a `hilo train cajun` folder?)", p.display()))?;
-    toml::from_str(&text).map_err(|e| format!("{}: {e}", p.display()))
+    toml::from_str(&text).map_err(|e| format!("{}: {e}", p.display()).into())
 }
 
 /// Trains; `on_iter` sees every iteration's log. Resumes from `<out>/model_latest` if present.
-pub fn train(cfg: &TrainConfig, mut on_iter: impl FnMut(&IterationLog)) -> Result<TrainReport, String> {
+pub fn train(cfg: &TrainConfig, mut on_iter: impl FnMut(&IterationLog)) -> Result<TrainReport, TaskError> {
     let (ac, mut ppo, envs) = cfg.preset.configs();
     let num_envs = cfg.num_envs.unwrap_or(envs);
     if let Some(s) = cfg.steps_per_env {

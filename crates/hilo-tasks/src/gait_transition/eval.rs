@@ -9,6 +9,7 @@
 //! The learned policy also runs the training ramp; its gait along the ramp gives the switching
 //! speeds and the gait diagram (thesis Fig. 3.3).
 
+use crate::error::TaskError;
 use super::train::{load_policy, LoadedPolicy};
 use super::{run_episode, GaitAction, GaitTransitionConfig, GaitTransitionEnv};
 use hilo_control::gait::GaitPreset;
@@ -167,7 +168,7 @@ pub enum Driver<'a> {
 }
 
 /// Runs one speed bin.
-pub fn run_bin(env_cfg: &GaitTransitionConfig, ecfg: &EvalConfig, driver: Driver<'_>, speed: f64) -> Result<RunResult, String> {
+pub fn run_bin(env_cfg: &GaitTransitionConfig, ecfg: &EvalConfig, driver: Driver<'_>, speed: f64) -> Result<RunResult, TaskError> {
     let dt_pol = env_cfg.control_dt * env_cfg.policy_every as f64;
     let total = speed + ecfg.settle_seconds + ecfg.measure_seconds;
     let steps = (total / dt_pol).ceil() as usize;
@@ -325,7 +326,7 @@ pub fn hand_gaits() -> Vec<(&'static str, GaitAction)> {
 }
 
 /// Runs the learned policy over the training ramp.
-pub fn run_ramp(p: &LoadedPolicy) -> Result<RampReport, String> {
+pub fn run_ramp(p: &LoadedPolicy) -> Result<RampReport, TaskError> {
     let mut env = GaitTransitionEnv::new(p.meta.env.clone())?;
     env.log_contacts = true;
     let mut windows = Vec::new();
@@ -364,7 +365,7 @@ pub fn run_ramp(p: &LoadedPolicy) -> Result<RampReport, String> {
 }
 
 /// Evaluates a checkpoint (folder with `policy.*`).
-pub fn evaluate(checkpoint: &Path, ecfg: &EvalConfig, mut progress: impl FnMut(usize, usize) + Send) -> Result<EvalReport, String> {
+pub fn evaluate(checkpoint: &Path, ecfg: &EvalConfig, mut progress: impl FnMut(usize, usize) + Send) -> Result<EvalReport, TaskError> {
     let t0 = std::time::Instant::now();
     let p = load_policy(checkpoint)?;
     let env_cfg = p.meta.env.clone();
@@ -387,7 +388,7 @@ pub fn evaluate(checkpoint: &Path, ecfg: &EvalConfig, mut progress: impl FnMut(u
     let total = jobs.len() + 1;
     let done = std::sync::atomic::AtomicUsize::new(0);
     let progress = std::sync::Mutex::new(&mut progress);
-    let results: Vec<Result<RunResult, String>> = jobs
+    let results: Vec<Result<RunResult, TaskError>> = jobs
         .par_iter()
         .map(|&(b, j)| {
             let driver = match j {
@@ -454,7 +455,7 @@ pub fn evaluate(checkpoint: &Path, ecfg: &EvalConfig, mut progress: impl FnMut(u
 }
 
 /// Writes `cot_vs_speed.png` and `gait_diagram.png` into `dir`.
-pub fn write_plots(r: &EvalReport, dir: &Path) -> Result<Vec<std::path::PathBuf>, String> {
+pub fn write_plots(r: &EvalReport, dir: &Path) -> Result<Vec<std::path::PathBuf>, TaskError> {
     use hilo_viz::gait_diagram::GaitDiagram;
     use hilo_viz::plot::{LinePlot, Series};
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
@@ -505,7 +506,7 @@ pub struct AlgoRow {
 }
 
 /// Evaluates each checkpoint (learned policy only) and returns the table rows.
-pub fn algorithm_table(checkpoints: &[std::path::PathBuf], ecfg: &EvalConfig) -> Result<Vec<AlgoRow>, String> {
+pub fn algorithm_table(checkpoints: &[std::path::PathBuf], ecfg: &EvalConfig) -> Result<Vec<AlgoRow>, TaskError> {
     let ecfg = EvalConfig { hand: false, ..ecfg.clone() };
     let mut rows = Vec::new();
     for c in checkpoints {

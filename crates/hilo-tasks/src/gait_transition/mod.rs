@@ -21,6 +21,7 @@
 pub mod eval;
 pub mod train;
 
+use crate::error::TaskError;
 use crate::bridge::{robot_state, sim_command};
 use hilo_control::controller::{Command, ControllerConfig, LocomotionController};
 use hilo_control::gait::{GaitConvention, GaitParams, GaitPreset};
@@ -166,13 +167,13 @@ impl GaitTransitionConfig {
         self.reward_mass.unwrap_or(if model.name.eq_ignore_ascii_case("a1") { 15.0 } else { model.total_mass() })
     }
 
-    fn validate(&self) -> Result<(), String> {
+    fn validate(&self) -> Result<(), TaskError> {
         if !(self.sim_dt > 0.0 && self.sim_dt <= 0.002) {
-            return Err(format!("sim_dt {} is outside (0, 0.002] s", self.sim_dt));
+            return Err(format!("sim_dt {} is outside (0, 0.002] s", self.sim_dt).into());
         }
         let sub = (self.control_dt / self.sim_dt).round();
         if sub < 1.0 || (sub * self.sim_dt - self.control_dt).abs() > 1e-9 {
-            return Err(format!("control_dt {} is not a multiple of sim_dt {}", self.control_dt, self.sim_dt));
+            return Err(format!("control_dt {} is not a multiple of sim_dt {}", self.control_dt, self.sim_dt).into());
         }
         if self.policy_every == 0 || self.episode_steps == 0 {
             return Err("policy_every and episode_steps must be positive".into());
@@ -348,7 +349,7 @@ impl std::fmt::Debug for GaitTransitionEnv {
 
 impl GaitTransitionEnv {
     /// A new environment (call [`Env::reset`] before stepping).
-    pub fn new(cfg: GaitTransitionConfig) -> Result<Self, String> {
+    pub fn new(cfg: GaitTransitionConfig) -> Result<Self, TaskError> {
         cfg.validate()?;
         let model = hilo_model::robots::by_name(&cfg.robot).map_err(|e| e.to_string())?;
         let mut ccfg = ControllerConfig { gait: GaitPreset::SlowTrot.params(), use_truth: cfg.use_truth, ..ControllerConfig::default() };
@@ -656,7 +657,7 @@ pub struct GaitObjective {
 
 impl GaitObjective {
     /// An objective for `cfg` with `policy`.
-    pub fn new(cfg: GaitTransitionConfig, policy: EsPolicy) -> Result<Self, String> {
+    pub fn new(cfg: GaitTransitionConfig, policy: EsPolicy) -> Result<Self, TaskError> {
         GaitTransitionEnv::new(cfg.clone())?;
         Ok(GaitObjective { cfg, policy, log: Mutex::new(Vec::new()) })
     }

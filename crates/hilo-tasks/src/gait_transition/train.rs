@@ -5,6 +5,7 @@
 //! checkpoint `policy.safetensors` + `policy.toml` ([`PolicyCheckpoint`]) that
 //! [`super::eval`] loads, whatever the algorithm.
 
+use crate::error::TaskError;
 use super::{initial_params, run_episode, thesis_policy, trot_prior, EpisodeSummary, GaitObjective, GaitTransitionConfig, GaitTransitionEnv, REWARD_TERMS};
 use hilo_learn::checkpoint::{load_checkpoint, save_checkpoint, take_f32, Tensor, TensorMap};
 use hilo_learn::env::BatchEnv;
@@ -101,18 +102,18 @@ pub struct LoadedPolicy {
 }
 
 /// Saves `params` (and `norm`) as `<stem>.safetensors` + `<stem>.toml`.
-pub fn save_policy(stem: &Path, meta: &PolicyCheckpoint, params: &[f32], norm: Option<&RunningMeanStd>) -> Result<(), String> {
+pub fn save_policy(stem: &Path, meta: &PolicyCheckpoint, params: &[f32], norm: Option<&RunningMeanStd>) -> Result<(), TaskError> {
     let mut t = TensorMap::new();
     t.insert("params".into(), Tensor::f32(vec![params.len()], params.to_vec()));
     if let Some(n) = norm {
         n.to_tensors("obs_norm", &mut t);
     }
     let meta = PolicyCheckpoint { obs_norm: norm.is_some(), ..meta.clone() };
-    save_checkpoint(stem, &t, &meta).map_err(|e| e.to_string())
+    save_checkpoint(stem, &t, &meta).map_err(|e| e.to_string().into())
 }
 
 /// Loads a policy from a checkpoint folder (`DIR/policy.*`) or stem.
-pub fn load_policy(path: &Path) -> Result<LoadedPolicy, String> {
+pub fn load_policy(path: &Path) -> Result<LoadedPolicy, TaskError> {
     let stem = if path.is_dir() { path.join("policy") } else { path.with_extension("") };
     if !stem.with_extension("toml").exists() {
         return Err(format!(
@@ -120,7 +121,7 @@ pub fn load_policy(path: &Path) -> Result<LoadedPolicy, String> {
             path.display(),
             path.join("policy.toml").display(),
             path.with_extension("toml").display()
-        ));
+        ).into());
     }
     let (t, meta): (TensorMap, PolicyCheckpoint) = load_checkpoint(&stem).map_err(|e| format!("{}: {e}", stem.display()))?;
     let params = take_f32(&t, "params", meta.policy.num_params()).map_err(|e| format!("{}: {e}", stem.display()))?;
@@ -132,7 +133,7 @@ pub fn load_policy(path: &Path) -> Result<LoadedPolicy, String> {
         None
     };
     if meta.policy.obs_dim() != meta.env.obs_dim() {
-        return Err(format!("{}: policy input {} does not match the env observation {}", stem.display(), meta.policy.obs_dim(), meta.env.obs_dim()));
+        return Err(format!("{}: policy input {} does not match the env observation {}", stem.display(), meta.policy.obs_dim(), meta.env.obs_dim()).into());
     }
     Ok(LoadedPolicy { meta, params, norm })
 }
@@ -182,23 +183,23 @@ pub struct TrainResult {
 }
 
 /// Evaluates `params` on the deterministic ramp episode.
-pub fn evaluate_params(cfg: &GaitTransitionConfig, policy: &EsPolicy, params: &[f32], norm: Option<&RunningMeanStd>) -> Result<EpisodeSummary, String> {
+pub fn evaluate_params(cfg: &GaitTransitionConfig, policy: &EsPolicy, params: &[f32], norm: Option<&RunningMeanStd>) -> Result<EpisodeSummary, TaskError> {
     let mut env = GaitTransitionEnv::new(cfg.clone())?;
     Ok(run_episode(&mut env, policy, params, norm, 7, |_, _, _| {}).0)
 }
 
 /// Trains per `cfg`; `on_iter` sees every log line (progress bars).
-pub fn train(cfg: &TrainConfig, mut on_iter: impl FnMut(&IterLog)) -> Result<TrainResult, String> {
+pub fn train(cfg: &TrainConfig, mut on_iter: impl FnMut(&IterLog)) -> Result<TrainResult, TaskError> {
     if cfg.iterations == 0 || cfg.popsize < 2 {
-        return Err(format!("iterations must be positive and popsize at least 2 (got {} and {})", cfg.iterations, cfg.popsize));
+        return Err(format!("iterations must be positive and popsize at least 2 (got {} and {})", cfg.iterations, cfg.popsize).into());
     }
     std::fs::create_dir_all(&cfg.out).map_err(|e| format!("cannot create {}: {e}", cfg.out.display()))?;
     let mpath = cfg.out.join("metrics.jsonl");
     let mut metrics = std::fs::File::create(&mpath).map_err(|e| format!("cannot create {}: {e}", mpath.display()))?;
     std::fs::write(cfg.out.join("train.toml"), toml_string(cfg)).map_err(|e| format!("cannot write train.toml: {e}"))?;
-    let mut write = |l: &IterLog| -> Result<(), String> {
+    let mut write = |l: &IterLog| -> Result<(), TaskError> {
         let line = serde_json::to_string(l).map_err(|e| e.to_string())?;
-        writeln!(metrics, "{line}").map_err(|e| format!("{}: {e}", mpath.display()))
+        writeln!(metrics, "{line}").map_err(|e| format!("{}: {e}", mpath.display()).into())
     };
     match cfg.algo {
         Algo::Cmaes | Algo::Ars => train_es(cfg, &mut |l| {
@@ -220,7 +221,7 @@ fn toml_string(cfg: &TrainConfig) -> String {
     toml::to_string(&W { train: cfg }).unwrap_or_default()
 }
 
-fn train_es(cfg: &TrainConfig, emit: &mut dyn FnMut(&IterLog) -> Result<(), String>) -> Result<TrainResult, String> {
+fn train_es(cfg: &TrainConfig, emit: &mut dyn FnMut(&IterLog) -> Result<(), TaskError>) -> Result<TrainResult, TaskError> {
     let policy = thesis_policy(cfg.env.obs_dim());
     let x0 = initial_params(&policy, cfg.trot_prior.then(trot_prior), cfg.seed);
     let obj = GaitObjective::new(cfg.env.clone(), policy.clone())?;
@@ -292,7 +293,7 @@ fn train_es(cfg: &TrainConfig, emit: &mut dyn FnMut(&IterLog) -> Result<(), Stri
     Ok(TrainResult { logs, best, wall_seconds: t0.elapsed().as_secs_f64() })
 }
 
-fn train_ppo(cfg: &TrainConfig, emit: &mut dyn FnMut(&IterLog) -> Result<(), String>) -> Result<TrainResult, String> {
+fn train_ppo(cfg: &TrainConfig, emit: &mut dyn FnMut(&IterLog) -> Result<(), TaskError>) -> Result<TrainResult, TaskError> {
     let env_cfg = cfg.env.clone();
     GaitTransitionEnv::new(env_cfg.clone())?;
     let n_envs = cfg.popsize;
