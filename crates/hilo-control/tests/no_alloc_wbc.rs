@@ -1,8 +1,7 @@
 //! `Wbic::step` and `LocomotionController::step` with `use_wbc` allocate nothing once
 //! constructed: a counting global allocator wraps 300 steps with changing contacts and tasks.
 
-use hilo_control::controller::{Command, ControllerConfig, LocomotionController};
-use hilo_control::io::RobotState;
+use hilo_control::controller::ControllerConfig;
 use hilo_control::stance::StanceSolver;
 use hilo_control::wbc::{Task, Wbic, WbicConfig};
 use hilo_model::nalgebra::{Matrix3, Vector3};
@@ -41,25 +40,10 @@ fn wbic_step_does_not_allocate() {
 
 #[test]
 fn controller_step_with_wbc_does_not_allocate() {
-    let model = hilo_model::robots::go1();
     for solver in [StanceSolver::ClosedForm, StanceSolver::Qp, StanceSolver::Mpc] {
         let mut cfg = ControllerConfig { use_wbc: true, ..Default::default() };
         cfg.stance.solver = solver;
-        let mut c = LocomotionController::new(&model, cfg).unwrap();
-        let mut s = RobotState::at_rest(c.robot.standing_joints, c.robot.gravity);
-        let cmd = Command::walk(0.5, 0.0, 0.2, model.standing_height);
-        let _ = c.step(&s, &cmd, 0.002);
-        let mut acc = 0.0;
-        let n = allocations(|| {
-            for k in 0..300 {
-                s.time = k as f64 * 0.002;
-                s.joint_vel[1] = 0.1 * (k as f64 * 0.05).sin();
-                s.imu_gyro[2] = 0.2;
-                let m = c.step(&s, &cmd, 0.002);
-                acc += m.tau_ff[2];
-            }
-        });
-        assert!(acc.is_finite());
+        let n = crate::no_alloc_controller::step_allocations(cfg, 300);
         assert_eq!(n, 0, "{solver:?}: {n} allocations in 300 steps");
     }
 }

@@ -426,20 +426,8 @@ impl QpSolver {
             let s = self.mstart[j].max(start);
             self.v[j] = dot(&self.mcols[j * n + s..(j + 1) * n], &self.mp[s..n]);
         }
-        // Rᵀ d1 = v
-        for j in 0..q {
-            let col = &self.rmat[j * ld..j * ld + j + 1];
-            let s = dot(&col[..j], &self.d1[..j]);
-            self.d1[j] = (self.v[j] - s) / col[j];
-        }
-        // R r = d1
-        self.rr[..q].copy_from_slice(&self.d1[..q]);
-        for j in (0..q).rev() {
-            let col = &self.rmat[j * ld..j * ld + j + 1];
-            let rj = self.rr[j] / col[j];
-            self.rr[j] = rj;
-            axpy(-rj, &col[..j], &mut self.rr[..j]);
-        }
+        // RᵀR r = v
+        solve_rtr(&self.rmat, ld, q, &self.v, &mut self.d1, &mut self.rr);
         self.w[..n].copy_from_slice(&self.mp[..n]);
         for j in 0..q {
             let s = self.mstart[j];
@@ -536,18 +524,7 @@ impl QpSolver {
             let (s0, s1) = side.span;
             self.v[j] = side.rhs - side.sign * dot(&side.row[s0..s1], &self.x0[s0..s1]);
         }
-        for j in 0..q {
-            let col = &self.rmat[j * ld..j * ld + j + 1];
-            let s = dot(&col[..j], &self.d1[..j]);
-            self.d1[j] = (self.v[j] - s) / col[j];
-        }
-        self.u[..q].copy_from_slice(&self.d1[..q]);
-        for j in (0..q).rev() {
-            let col = &self.rmat[j * ld..j * ld + j + 1];
-            let uj = self.u[j] / col[j];
-            self.u[j] = uj;
-            axpy(-uj, &col[..j], &mut self.u[..j]);
-        }
+        solve_rtr(&self.rmat, ld, q, &self.v, &mut self.d1, &mut self.u);
         for i in 0..n {
             self.w[i] = 0.0;
         }
@@ -595,4 +572,22 @@ impl QpSolver {
 #[inline]
 fn bound(b: &[f64], j: usize, default: f64) -> f64 {
     if b.is_empty() { default } else { b[j] }
+}
+
+/// Solves `RᵀR x = v` for the upper-triangular `R` stored column-wise in `rmat` (column `j`
+/// holds its `j + 1` leading entries at `j·ld`): forward `Rᵀ d = v` into `d`, then back `R x = d`
+/// into `x`; only the first `q` entries are used.
+fn solve_rtr(rmat: &[f64], ld: usize, q: usize, v: &[f64], d: &mut [f64], x: &mut [f64]) {
+    for j in 0..q {
+        let col = &rmat[j * ld..j * ld + j + 1];
+        let s = dot(&col[..j], &d[..j]);
+        d[j] = (v[j] - s) / col[j];
+    }
+    x[..q].copy_from_slice(&d[..q]);
+    for j in (0..q).rev() {
+        let col = &rmat[j * ld..j * ld + j + 1];
+        let xj = x[j] / col[j];
+        x[j] = xj;
+        axpy(-xj, &col[..j], &mut x[..j]);
+    }
 }
