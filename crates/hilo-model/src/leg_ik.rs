@@ -77,14 +77,12 @@ impl LegGeometry {
         let (sa, ca) = q[0].sin_cos();
         let (s1, c1) = q[1].sin_cos();
         let (s12, c12) = (q[1] + q[2]).sin_cos();
-        let x = -self.l_up * s1 - self.l_low * s12;
         let zc = -self.l_up * c1 - self.l_low * c12;
         // in-plane derivatives of (x, zc) w.r.t. thigh and knee
         let dx1 = -self.l_up * c1 - self.l_low * c12;
         let dz1 = self.l_up * s1 + self.l_low * s12;
         let dx2 = -self.l_low * c12;
         let dz2 = self.l_low * s12;
-        let _ = x;
         Mat3::new(
             0.0,
             dx1,

@@ -16,7 +16,7 @@
 //! thread in the same order, so results do not depend on the thread count. [`Par::Seq`] never
 //! touches rayon; note that dispatching work to rayon from outside its pool may itself allocate
 //! (its job queue grows in blocks), which is why the allocation-free inference path is `Seq`.
-#![allow(unsafe_code)]
+#![allow(unsafe_code, reason = "SIMD microkernels with run-time feature detection; each unsafe block states its bounds")]
 
 use rayon::prelude::*;
 use std::cell::RefCell;

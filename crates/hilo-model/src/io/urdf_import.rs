@@ -261,8 +261,7 @@ fn walk(link: &str, body: usize, in_body: Se3, links: &HashMap<String, LinkData>
     let ld = &links[link];
     let inr = ld.inertia.transformed(&in_body);
     model.bodies[body].inertia = model.bodies[body].inertia.add(&inr);
-    for (k, (cname, o, shape)) in ld.collisions.iter().enumerate() {
-        let _ = k;
+    for (cname, o, shape) in &ld.collisions {
         model.collisions.push(Collision { name: cname.clone(), body, placement: in_body.compose(o), shape: *shape, kind: collision_kind(cname, body, shape) });
     }
     for j in joints.iter().filter(|j| j.parent == link) {
