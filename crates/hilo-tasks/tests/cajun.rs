@@ -89,6 +89,7 @@ fn inputs() -> RewardInputs {
         base: [0.5, 0.1, 0.62],
         goal: [1.0, 0.1],
         distance: 0.8,
+        motor_power: 2500.0,
     }
 }
 
@@ -113,10 +114,17 @@ fn reward_terms_by_hand() {
     assert!(close(raw[7], -0.390625, 1e-12));
     // height clipped at 0.5
     assert!(close(raw[8], 0.5, 1e-12));
-    let w = r.terms();
-    for k in 0..9 {
+    // alive 1; energy clipped at 2000 W
+    assert_eq!((raw[9], raw[10]), (1.0, -2000.0));
+    let w = r.terms(&REWARD_WEIGHTS);
+    for k in 0..NUM_TERMS {
         assert!(close(w[k], raw[k] * REWARD_WEIGHTS[k] * 2.0, 1e-15), "term {k}");
     }
+    // CAJun leaves alive and energy out; the end-to-end baseline adds 0.02 and 1e-6
+    assert_eq!((w[9], w[10]), (0.0, 0.0));
+    let e = r.terms(&E2E_REWARD_WEIGHTS);
+    assert!(close(e[9], 0.04, 1e-15) && close(e[10], -2000.0 * 1e-6 * 2.0, 1e-15));
+    assert_eq!(&e[..9], &w[..9]);
     // slipping is clipped at 1; frequency below 1.5 gives 0
     let mut r2 = inputs();
     r2.foot_vel_xy = [[10.0, 0.0]; 4];
@@ -147,14 +155,14 @@ fn scripted_rollout_is_finite() {
     for gait in [Gait::Pronk, Gait::Bound] {
         let mut env = CajunEnv::new(CajunConfig::for_gait(gait), Terrain::Flat { height: 0.0 }, 3).unwrap();
         let a = scripted(gait, 2.0);
-        let mut sums = [0.0; 9];
+        let mut sums = [0.0; NUM_TERMS];
         let mut steps = 0;
         for _ in 0..150 {
             let out = *env.step_policy(&a);
             steps += 1;
             assert!(out.terms.iter().all(|t| t.is_finite()), "{gait:?}: {:?}", out.terms);
             assert!(out.obs.iter().all(|t| t.is_finite()));
-            for k in 0..9 {
+            for k in 0..NUM_TERMS {
                 sums[k] += out.terms[k];
             }
             if out.end.is_some() {
@@ -163,7 +171,9 @@ fn scripted_rollout_is_finite() {
         }
         // 2 Hz for up to 1.5 s: the phase counter advanced by f · t cycles
         let t = steps as f64 * 0.01;
-        assert!(close(env.phase() / (2.0 * PI), 2.0 * t, 1e-6), "{gait:?}");
+        // (a fall ends the last policy step early, after at least one controller step)
+        let cycles = env.phase() / (2.0 * PI);
+        assert!(cycles <= 2.0 * t + 1e-6 && cycles >= 2.0 * (t - 0.008) - 1e-6, "{gait:?}: {cycles} cycles in {t} s");
         assert!(env.jumps() <= 3);
         // upright accrues ~0.02 · f · R22 per controller step
         assert!(sums[0] > 0.0 && sums[0] <= 0.02 * 2.0 * 5.0 * steps as f64 + 1e-9);
@@ -203,7 +213,7 @@ fn vec_env_contract_auto_reset_and_truncation() {
     let cfg = CajunConfig { max_jumps: 1, ..CajunConfig::for_gait(Gait::Pronk) };
     let mut env = CajunVecEnv::new(&cfg, 3).unwrap();
     let spec = env.spec().clone();
-    assert_eq!((spec.obs_dim, spec.act_dim, spec.reward_terms.len()), (OBS_DIM, ACT_DIM, 9));
+    assert_eq!((spec.obs_dim, spec.act_dim, spec.reward_terms.len()), (OBS_DIM, ACT_DIM, NUM_TERMS));
     let mut bufs = StepBuffers::new(&spec);
     env.reset(5, &mut bufs);
     let first_obs = bufs.obs[..OBS_DIM].to_vec();
@@ -214,7 +224,7 @@ fn vec_env_contract_auto_reset_and_truncation() {
     for step in 1..=40 {
         env.step(&a, &mut bufs);
         for i in 0..3 {
-            let r: f32 = bufs.reward_terms[i * 9..(i + 1) * 9].iter().sum();
+            let r: f32 = bufs.reward_terms[i * NUM_TERMS..(i + 1) * NUM_TERMS].iter().sum();
             assert!((r - bufs.reward[i]).abs() < 1e-5, "reward is the sum of its terms");
             if bufs.done(i) && ended[i].is_none() {
                 ended[i] = Some((step, bufs.terminated[i], bufs.truncated[i]));
@@ -279,4 +289,65 @@ fn train_checkpoint_then_eval_round_trip() {
     let err = load_policy(&std::env::temp_dir().join("hilo-cajun-missing")).unwrap_err().to_string();
     assert!(err.contains("cajun.toml"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn end_to_end_action_and_joint_command_by_hand() {
+    // a = -1 → lower bounds, +1 → upper; an excess is measured and clipped
+    let (lo, t) = decode_e2e(&[-1.0; E2E_ACT_DIM]);
+    assert!(close(lo.frequency, 0.5, 1e-12) && lo.out_of_bound == 0.0);
+    assert_eq!(t, [-0.3, -0.2, -2.4, -0.3, -0.2, -2.4]);
+    let mut a = [1.0f32; E2E_ACT_DIM];
+    a[3] = 3.0; // calf: x = −2.4 + 2 · 1.2 = 0 → excess 1.2 of range 1.2 → 1, clipped to −1.2
+    let (hi, t) = decode_e2e(&a);
+    assert!(close(hi.frequency, 3.999, 1e-12) && close(hi.out_of_bound, 1.0, 1e-9) && close(t[2], -1.2, 1e-12));
+    assert_eq!((hi.vx, hi.vz, hi.pitch_rate), (0.0, 0.0, 0.0));
+    // front targets on FR/FL, rear on RR/RL, left hips mirrored, each within ±0.5 rad of q
+    let model = hilo_model::robots::go1();
+    let nj = model.nj();
+    let q = model.default_joint_pos.clone(); // (0, 0.9, −1.8) per leg
+    let mut cmd = hilo_sim::MotorCommand::zeros(nj);
+    e2e_motor_command(&model, &[0.2, 1.0, -1.6, -0.1, 0.1, -2.0], &q, &mut cmd);
+    let want = [[0.2, 1.0, -1.6], [-0.2, 1.0, -1.6], [-0.1, 0.4, -2.0], [0.1, 0.4, -2.0]];
+    for (l, leg) in model.legs.iter().enumerate() {
+        for k in 0..3 {
+            let j = leg.joints[k];
+            assert!(close(cmd.q_des[j], want[l][k], 1e-12), "{} joint {k}: {}", leg.name, cmd.q_des[j]);
+            assert_eq!((cmd.kp[j], cmd.kd[j], cmd.tau_ff[j]), (50.0, 0.5, 0.0));
+        }
+    }
+}
+
+#[test]
+fn end_to_end_env_steps_and_has_its_action_width() {
+    let cfg = CajunConfig { policy: PolicyKind::EndToEnd, distance_range: [1.0, 1.0], ..CajunConfig::for_gait(Gait::Pronk) };
+    let mut env = CajunVecEnv::new(&cfg, 2).unwrap();
+    let spec = env.spec().clone();
+    assert_eq!((spec.obs_dim, spec.act_dim), (OBS_DIM, E2E_ACT_DIM));
+    let mut bufs = StepBuffers::new(&spec);
+    env.reset(1, &mut bufs);
+    // the standing pose as targets at 2 Hz: the robot stands, alive and energy accrue
+    let x = [2.0, 0.0, 0.9, -1.8, 0.0, 0.9, -1.8];
+    let a: Vec<f32> = (0..2).flat_map(|_| (0..E2E_ACT_DIM).map(|k| (2.0 * (x[k] - E2E_ACTION_LOW[k]) / (E2E_ACTION_HIGH[k] - E2E_ACTION_LOW[k]) - 1.0) as f32)).collect();
+    for _ in 0..20 {
+        env.step(&a, &mut bufs);
+        assert!(!bufs.done(0) && !bufs.done(1));
+    }
+    // alive = 0.02 · f · 5 controller steps per policy step
+    assert!(close(bufs.reward_terms[9] as f64, 0.02 * 2.0 * 5.0, 1e-6), "{}", bufs.reward_terms[9]);
+    assert!(bufs.reward_terms[10] < 0.0);
+    let e = &env.envs()[0];
+    assert!((e.world().sensors().base_position.z - 0.27).abs() < 0.05);
+    assert!(close(e.phase() / (2.0 * PI), 2.0 * 0.2, 1e-6));
+}
+
+#[test]
+fn joint_dissipation_scales_the_simulated_joints() {
+    let env = CajunEnv::new(CajunConfig { joint_dissipation: 0.5, ..CajunConfig::default() }, Terrain::Flat { height: 0.0 }, 0).unwrap();
+    let built = hilo_model::robots::go1();
+    for (a, b) in env.model().joints.iter().zip(&built.joints) {
+        assert!(close(a.damping, 0.5 * b.damping, 1e-15) && close(a.friction, 0.5 * b.friction, 1e-15));
+    }
+    assert_eq!(CajunConfig::default().joint_dissipation, 0.0);
+    assert!(CajunConfig { joint_dissipation: 1.5, ..CajunConfig::default() }.validate().is_err());
 }

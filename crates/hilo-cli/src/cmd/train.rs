@@ -79,6 +79,14 @@ pub struct TrainArgs {
     /// cajun: no swing residual (no-swing ablation).
     #[arg(long)]
     no_swing_residual: bool,
+    /// cajun: the end-to-end baseline (policy outputs stepping frequency and mirrored joint
+    /// targets; goal fixed at 1 m; rewards + alive and energy) instead of CAJun.
+    #[arg(long)]
+    e2e: bool,
+    /// cajun: scale of the Go1's joint damping and dry friction (0 = the reference's Isaac Gym
+    /// URDF joints, the default; 1 = hilo's Go1 as built, MuJoCo Menagerie values).
+    #[arg(long, default_value_t = 0.0)]
+    joint_dissipation: f64,
 }
 
 /// Runs the training.
@@ -91,7 +99,7 @@ pub fn run(a: &TrainArgs) -> Result<()> {
         Task::GaitTransition => return train_gait_transition(a),
         Task::Cajun => {
             let out = if a.out.as_path() == std::path::Path::new("runs/pendulum") { PathBuf::from(format!("runs/cajun_{}", a.gait)) } else { a.out.clone() };
-            let o = super::train_cajun::CajunTrainOptions { gait: &a.gait, preset: &a.preset, iterations: a.iterations, envs: a.envs, seed: a.seed, out: &out, qp: a.qp, fixed_frequency: a.fixed_frequency, no_swing_residual: a.no_swing_residual };
+            let o = super::train_cajun::CajunTrainOptions { gait: &a.gait, preset: &a.preset, iterations: a.iterations, envs: a.envs, seed: a.seed, out: &out, qp: a.qp, fixed_frequency: a.fixed_frequency, no_swing_residual: a.no_swing_residual, joint_dissipation: a.joint_dissipation, e2e: a.e2e };
             return super::train_cajun::run(&o);
         }
         Task::Pendulum => {

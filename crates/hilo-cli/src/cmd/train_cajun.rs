@@ -2,7 +2,7 @@
 
 use anyhow::{bail, Result};
 use hilo_tasks::cajun::train::{train, Preset, TrainConfig};
-use hilo_tasks::cajun::{CajunConfig, Gait, GrfSolver};
+use hilo_tasks::cajun::{CajunConfig, Gait, GrfSolver, PolicyKind};
 use std::path::Path;
 
 /// Options of `hilo train cajun` (parsed by `train.rs`).
@@ -26,13 +26,25 @@ pub struct CajunTrainOptions<'a> {
     pub fixed_frequency: Option<f64>,
     /// No swing residual (no-swing ablation).
     pub no_swing_residual: bool,
+    /// Scale of the joint damping and dry friction ([`CajunConfig::joint_dissipation`]).
+    pub joint_dissipation: f64,
+    /// End-to-end baseline instead of CAJun.
+    pub e2e: bool,
 }
 
 /// Runs the training and prints the curve's ends.
 pub fn run(o: &CajunTrainOptions) -> Result<()> {
     let Some(gait) = Gait::by_name(o.gait) else { bail!("unknown --gait {:?}: choose pronk or bound", o.gait) };
     let Some(preset) = Preset::by_name(o.preset) else { bail!("unknown --preset {:?}: choose cpu or thesis", o.preset) };
-    let env = CajunConfig { solver: if o.qp { GrfSolver::Qp } else { GrfSolver::ClosedForm }, fixed_frequency: o.fixed_frequency, no_swing_residual: o.no_swing_residual, ..CajunConfig::for_gait(gait) };
+    let mut env = CajunConfig { solver: if o.qp { GrfSolver::Qp } else { GrfSolver::ClosedForm }, fixed_frequency: o.fixed_frequency, no_swing_residual: o.no_swing_residual, joint_dissipation: o.joint_dissipation, ..CajunConfig::for_gait(gait) };
+    if o.e2e {
+        if o.qp || o.no_swing_residual {
+            bail!("--e2e has no leg controller: --qp and --no-swing-residual do not apply");
+        }
+        // CJ configs/{pronk,bound}_e2e.py: the goal is always 1 m
+        env.policy = PolicyKind::EndToEnd;
+        env.distance_range = [1.0, 1.0];
+    }
     env.validate().map_err(anyhow::Error::msg)?;
     let iterations = o.iterations.unwrap_or(500);
     let cfg = TrainConfig { env, preset, num_envs: o.envs, steps_per_env: None, iterations, seed: o.seed, out: o.out.to_path_buf(), save_interval: 10 };

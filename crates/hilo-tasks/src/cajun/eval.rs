@@ -7,7 +7,7 @@
 
 use crate::error::TaskError;
 use super::train::{read_run_info, RunInfo};
-use super::{CajunConfig, CajunEnv, EndReason, GrfSolver, ACT_DIM, OBS_DIM};
+use super::{CajunConfig, CajunEnv, EndReason, GrfSolver, OBS_DIM};
 use hilo_learn::checkpoint::{load_checkpoint, TensorMap};
 use hilo_learn::policy::{ActorCritic, PolicyInference};
 use hilo_learn::rng::Rng;
@@ -34,7 +34,7 @@ pub fn load_policy(dir: &Path) -> Result<LoadedPolicy, TaskError> {
     let info = read_run_info(dir)?;
     let stem = dir.join("model_latest");
     let (t, meta): (TensorMap, CheckpointMeta) = load_checkpoint(&stem).map_err(|e| format!("{}: {e}", stem.display()))?;
-    let mut ac = ActorCritic::new(&meta.actor_critic, OBS_DIM, OBS_DIM, ACT_DIM, &mut Rng::new(0));
+    let mut ac = ActorCritic::new(&meta.actor_critic, OBS_DIM, OBS_DIM, info.env.act_dim(), &mut Rng::new(0));
     ac.load_tensors("ppo.", &t).map_err(|e| format!("{}: {e}", stem.display()))?;
     Ok(LoadedPolicy { ac, info, iteration: meta.iteration, total_steps: meta.total_steps })
 }
@@ -230,18 +230,24 @@ pub fn evaluate(dir: &Path, ec: &EvalConfig, mut progress: impl FnMut(usize, usi
     })
 }
 
-/// Writes `alternating.png` (per-jump distance and air time), `gaps.png`, `payload.png`.
+/// Writes `alternating.png` (per-jump distance and air time; skipped when no jump finished),
+/// `gaps.png` and `payload.png`; returns the files written.
 pub fn write_plots(r: &EvalReport, dir: &Path) -> Result<Vec<PathBuf>, TaskError> {
     use hilo_viz::plot::{LinePlot, Series};
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     let idx = |f: &dyn Fn(&JumpRecord) -> f64| -> Vec<(f64, f64)> { r.alternating.per_jump.iter().enumerate().map(|(i, j)| ((i + 1) as f64, f(j))).collect() };
-    let p1 = dir.join("alternating.png");
-    LinePlot::new(&format!("{}: alternating 1.0 / 0.3 m command", r.gait), "jump", "m | s")
-        .with(Series::line_markers("command [m]", idx(&|j| j.command)))
-        .with(Series::line_markers("distance [m]", idx(&|j| j.distance)))
-        .with(Series::line_markers("air time [s]", idx(&|j| j.air_time)))
-        .save(&p1)
-        .map_err(|e| format!("{}: {e}", p1.display()))?;
+    let mut written = Vec::new();
+    // a policy that falls before its first jump has nothing to draw here
+    if !r.alternating.per_jump.is_empty() {
+        let p1 = dir.join("alternating.png");
+        LinePlot::new(&format!("{}: alternating 1.0 / 0.3 m command", r.gait), "jump", "m | s")
+            .with(Series::line_markers("command [m]", idx(&|j| j.command)))
+            .with(Series::line_markers("distance [m]", idx(&|j| j.distance)))
+            .with(Series::line_markers("air time [s]", idx(&|j| j.air_time)))
+            .save(&p1)
+            .map_err(|e| format!("{}: {e}", p1.display()))?;
+        written.push(p1);
+    }
     let p2 = dir.join("gaps.png");
     LinePlot::new(&format!("{}: gap sweep (1 = crossed)", r.gait), "gap width [m]", "crossed")
         .with(Series::line_markers("crossed", r.gaps.iter().map(|g| (g.width, g.crossed as u8 as f64)).collect()))
@@ -252,5 +258,6 @@ pub fn write_plots(r: &EvalReport, dir: &Path) -> Result<Vec<PathBuf>, TaskError
         .with(Series::line_markers("distance", r.payloads.iter().map(|p| (p.payload, p.distance)).collect()))
         .save(&p3)
         .map_err(|e| format!("{}: {e}", p3.display()))?;
-    Ok(vec![p1, p2, p3])
+    written.extend([p2, p3]);
+    Ok(written)
 }

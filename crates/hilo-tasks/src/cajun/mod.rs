@@ -47,12 +47,29 @@ use std::f64::consts::TAU;
 
 /// Observation width.
 pub const OBS_DIM: usize = 26;
-/// Action width.
+/// Action width of the centroidal (CAJun) policy.
 pub const ACT_DIM: usize = 15;
-/// Reward term names in column order (facts §4; weights in [`REWARD_WEIGHTS`]).
-pub const REWARD_TERMS: [&str; 9] = ["upright", "contact_consistency", "foot_slipping", "foot_clearance", "out_of_bound_action", "knee_contact", "stepping_freq", "com_distance_to_goal_squared", "com_height"];
-/// Reward weights, same order as [`REWARD_TERMS`] (facts §4, CJ configs/{pronk,bound}.py).
-pub const REWARD_WEIGHTS: [f64; 9] = [0.02, 0.008, 0.032, 0.008, 0.01, 0.064, 0.008, 0.016, 0.01];
+/// Action width of the end-to-end baseline: stepping frequency and mirrored front/rear joint
+/// targets (CJ jump_env_e2e.py).
+pub const E2E_ACT_DIM: usize = 7;
+/// Number of reward terms.
+pub const NUM_TERMS: usize = 11;
+/// Reward term names in column order (facts §4; weights in [`REWARD_WEIGHTS`]). The last two
+/// are used only by the end-to-end baseline ([`E2E_REWARD_WEIGHTS`]).
+pub const REWARD_TERMS: [&str; NUM_TERMS] = ["upright", "contact_consistency", "foot_slipping", "foot_clearance", "out_of_bound_action", "knee_contact", "stepping_freq", "com_distance_to_goal_squared", "com_height", "alive", "energy_consumption"];
+/// Reward weights of CAJun, same order as [`REWARD_TERMS`] (facts §4, CJ configs/{pronk,bound}.py).
+pub const REWARD_WEIGHTS: [f64; NUM_TERMS] = [0.02, 0.008, 0.032, 0.008, 0.01, 0.064, 0.008, 0.016, 0.01, 0.0, 0.0];
+/// Reward weights of the end-to-end baseline: CAJun's plus alive 0.02 and energy 1e-6 (CJ
+/// configs/{pronk,bound}_e2e.py).
+pub const E2E_REWARD_WEIGHTS: [f64; NUM_TERMS] = [0.02, 0.008, 0.032, 0.008, 0.01, 0.064, 0.008, 0.016, 0.01, 0.02, 1e-6];
+/// End-to-end action bounds: f [0.5, 3.999] Hz, then (hip, thigh, calf) targets of the front
+/// and of the rear legs, rad (CJ configs/{pronk,bound}_e2e.py).
+pub const E2E_ACTION_LOW: [f64; E2E_ACT_DIM] = [0.5, -0.3, -0.2, -2.4, -0.3, -0.2, -2.4];
+/// Upper end-to-end action bounds (see [`E2E_ACTION_LOW`]).
+pub const E2E_ACTION_HIGH: [f64; E2E_ACT_DIM] = [3.999, 0.3, 2.0, -1.2, 0.3, 2.0, -1.2];
+/// Joint PD of the end-to-end baseline (kp N·m/rad, kd N·m·s/rad) and the largest target offset
+/// from the measured angle, rad (CJ jump_env_e2e.py: 50, 0.5, ±0.5).
+pub const E2E_PD: [f64; 3] = [50.0, 0.5, 0.5];
 /// Per-step diagnostics in the column order of `StepBuffers::metrics`.
 pub const METRICS: [&str; 4] = ["step_freq_hz", "forward_velocity", "base_height", "jumps"];
 /// Height of the landing goal, m (CJ 0.268).
@@ -122,6 +139,18 @@ impl Gait {
     }
 }
 
+/// What the policy commands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PolicyKind {
+    /// CAJun: stepping frequency, CoM velocity and swing residuals for the leg controller.
+    #[default]
+    Centroidal,
+    /// Baseline: stepping frequency (for the reward's contact schedule) and mirrored joint
+    /// position targets tracked by a joint PD; no leg controller.
+    EndToEnd,
+}
+
 /// GRF solver of the stance legs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -161,6 +190,8 @@ pub struct CajunConfig {
     pub robot: String,
     /// Gait.
     pub gait: Gait,
+    /// Policy kind (CAJun or the end-to-end baseline).
+    pub policy: PolicyKind,
     /// Stance GRF solver.
     pub solver: GrfSolver,
     /// Physics and controller step, s (500 Hz).
@@ -191,6 +222,12 @@ pub struct CajunConfig {
     pub min_height: f64,
     /// Terminate when the z component of the base's up axis in the world falls below this.
     pub min_upright: f64,
+    /// Scale of the model's joint viscous damping and dry friction in the simulated robot
+    /// (1 = the hilo Go1 as built, with MuJoCo Menagerie damping 2 N·m·s/rad and 0.2 N·m
+    /// friction; 0 = the reference's Isaac Gym URDF joints, which have neither: the default,
+    /// because at jumping joint speeds of ≈ 15 rad/s the damping alone takes 30 of the calf's
+    /// 35.55 N·m; see docs/cajun.md for the measurement).
+    pub joint_dissipation: f64,
 }
 
 impl Default for CajunConfig {
@@ -198,6 +235,7 @@ impl Default for CajunConfig {
         CajunConfig {
             robot: "go1".into(),
             gait: Gait::Pronk,
+            policy: PolicyKind::Centroidal,
             solver: GrfSolver::ClosedForm,
             control_dt: 0.002,
             policy_every: 5,
@@ -213,6 +251,7 @@ impl Default for CajunConfig {
             no_swing_residual: false,
             min_height: 0.15,
             min_upright: 0.5,
+            joint_dissipation: 0.0,
         }
     }
 }
@@ -221,6 +260,22 @@ impl CajunConfig {
     /// Settings for `gait` with the other defaults.
     pub fn for_gait(gait: Gait) -> Self {
         CajunConfig { gait, ..CajunConfig::default() }
+    }
+
+    /// The action width of the policy kind.
+    pub fn act_dim(&self) -> usize {
+        match self.policy {
+            PolicyKind::Centroidal => ACT_DIM,
+            PolicyKind::EndToEnd => E2E_ACT_DIM,
+        }
+    }
+
+    /// The reward weights of the policy kind.
+    pub fn reward_weights(&self) -> &'static [f64; NUM_TERMS] {
+        match self.policy {
+            PolicyKind::Centroidal => &REWARD_WEIGHTS,
+            PolicyKind::EndToEnd => &E2E_REWARD_WEIGHTS,
+        }
     }
 
     /// Policy steps of the time limit.
@@ -242,6 +297,9 @@ impl CajunConfig {
         }
         if self.distance_schedule.iter().any(|d| !(*d > 0.0 && *d < 5.0)) {
             return Err("distance_schedule entries must be in (0, 5) m".into());
+        }
+        if !(0.0..=1.0).contains(&self.joint_dissipation) {
+            return Err(format!("joint_dissipation {} is outside [0, 1]", self.joint_dissipation).into());
         }
         if let Some(f) = self.fixed_frequency {
             if !(0.5..=4.0).contains(&f) {
@@ -341,11 +399,13 @@ pub struct RewardInputs {
     pub goal: [f64; 2],
     /// Distance of the current jump, m.
     pub distance: f64,
+    /// Σ over joints of max(0.3 τ² + τ q̇, 0), W (CJ energy_consumption).
+    pub motor_power: f64,
 }
 
 impl RewardInputs {
     /// The unweighted terms, in the order of [`REWARD_TERMS`] (facts §4, CJ go1_rewards.py).
-    pub fn raw_terms(&self) -> [f64; 9] {
+    pub fn raw_terms(&self) -> [f64; NUM_TERMS] {
         let n = 4.0;
         let consistent = (0..4).filter(|&l| self.desired_contact[l] == self.actual_contact[l]).count() as f64 / n;
         let slip: f64 = (0..4).filter(|&l| self.desired_contact[l]).map(|l| self.foot_vel_xy[l][0].powi(2) + self.foot_vel_xy[l][1].powi(2)).sum::<f64>() / n;
@@ -353,13 +413,14 @@ impl RewardInputs {
         let knees = self.knee_contact.iter().filter(|&&k| k).count() as f64 / n;
         let d = self.distance.max(1e-6);
         let dist = ((self.base[0] - self.goal[0]) / d).powi(2) + ((self.base[1] - self.goal[1]) / d).powi(2);
-        [self.upright, consistent, -slip.clamp(0.0, 1.0), clearance, -self.out_of_bound, -knees, 1.5 - self.frequency.clamp(1.5, 4.0), -dist, self.base[2].min(0.5)]
+        [self.upright, consistent, -slip.clamp(0.0, 1.0), clearance, -self.out_of_bound, -knees, 1.5 - self.frequency.clamp(1.5, 4.0), -dist, self.base[2].min(0.5), 1.0, -self.motor_power.clamp(0.0, 2000.0)]
     }
 
-    /// The weighted terms × stepping frequency (CJ normalize_reward_by_phase), one controller step.
-    pub fn terms(&self) -> [f64; 9] {
+    /// The terms × `weights` × stepping frequency (CJ normalize_reward_by_phase), one controller
+    /// step.
+    pub fn terms(&self, weights: &[f64; NUM_TERMS]) -> [f64; NUM_TERMS] {
         let raw = self.raw_terms();
-        std::array::from_fn(|k| raw[k] * REWARD_WEIGHTS[k] * self.frequency)
+        std::array::from_fn(|k| raw[k] * weights[k] * self.frequency)
     }
 }
 
@@ -465,7 +526,7 @@ pub struct StepOut {
     /// Observation of the state the episode ended in.
     pub final_obs: [f32; OBS_DIM],
     /// Reward terms summed over the controller steps.
-    pub terms: [f64; 9],
+    pub terms: [f64; NUM_TERMS],
     /// The episode ended, and why.
     pub end: Option<EndReason>,
     /// Diagnostics ([`METRICS`]).
@@ -514,7 +575,11 @@ impl CajunEnv {
     /// A new environment on `terrain`, seeded with `seed` (already reset).
     pub fn new(cfg: CajunConfig, terrain: Terrain, seed: u64) -> Result<Self, TaskError> {
         cfg.validate()?;
-        let model = hilo_model::robots::by_name(&cfg.robot).map_err(|e| e.to_string())?;
+        let mut model = hilo_model::robots::by_name(&cfg.robot).map_err(|e| e.to_string())?;
+        for j in &mut model.joints {
+            j.damping *= cfg.joint_dissipation;
+            j.friction *= cfg.joint_dissipation;
+        }
         let robot = Quadruped::from_model(&model).map_err(|e| e.to_string())?;
         let ctrl = LocomotionController::new(&model, controller_config(&cfg)).map_err(|e| e.to_string())?;
         let sim_cfg = SimConfig { dt: cfg.control_dt, max_delay_steps: cfg.delay_steps, ..SimConfig::default() };
@@ -556,7 +621,7 @@ impl CajunEnv {
             goal: [0.0; 2],
             distance: 1.0,
             schedule_pos: 0,
-            out: StepOut { obs: z, final_obs: z, terms: [0.0; 9], end: None, metrics: [0.0; 4] },
+            out: StepOut { obs: z, final_obs: z, terms: [0.0; NUM_TERMS], end: None, metrics: [0.0; 4] },
             last_command: None,
             obs: z,
             model,
@@ -708,7 +773,9 @@ impl CajunEnv {
             foot_height[l] = p.z - terrain.height(p.x, p.y);
             actual[l] = s.foot_contact.get(l).copied().unwrap_or(false) || knees[l];
         }
+        let motor_power = s.joint_torque.iter().zip(&s.joint_vel).map(|(t, v)| (0.3 * t * t + t * v).max(0.0)).sum();
         let inputs = RewardInputs {
+            motor_power,
             upright: r[(2, 2)],
             desired_contact: desired,
             actual_contact: actual,
@@ -738,9 +805,16 @@ impl CajunEnv {
         c
     }
 
-    /// One policy step with a normalised action; fills [`CajunEnv::out`]. Does not reset.
+    /// One policy step with a normalised action (width [`CajunConfig::act_dim`]); fills
+    /// [`CajunEnv::out`]. Does not reset.
     pub fn step_policy(&mut self, action: &[f32]) -> &StepOut {
-        let mut jc = self.map.decode(action);
+        let (mut jc, targets) = match self.cfg.policy {
+            PolicyKind::Centroidal => (self.map.decode(action), None),
+            PolicyKind::EndToEnd => {
+                let (jc, t) = decode_e2e(action);
+                (jc, Some(t))
+            }
+        };
         if let Some(f) = self.cfg.fixed_frequency {
             jc.frequency = f;
         }
@@ -749,16 +823,23 @@ impl CajunEnv {
         gp.frequency_hz = jc.frequency;
         self.ctrl.gait.set_params(gp);
         let dt = self.cfg.control_dt;
-        let mut terms = [0.0; 9];
+        let mut terms = [0.0; NUM_TERMS];
         let mut end = None;
         let x0 = self.world.sensors().base_position.x;
+        let weights = *self.cfg.reward_weights();
         for _ in 0..self.cfg.policy_every {
-            let cmd = self.controller_command(&jc);
-            let state = robot_state(self.world.sensors());
-            let m = self.ctrl.step(&state, &cmd, dt);
+            let desired = if let Some(t) = &targets {
+                self.ctrl.gait.step(dt);
+                e2e_motor_command(&self.model, t, &self.world.sensors().joint_pos, &mut self.sim_cmd);
+                self.ctrl.gait.contacts()
+            } else {
+                let cmd = self.controller_command(&jc);
+                let state = robot_state(self.world.sensors());
+                let m = self.ctrl.step(&state, &cmd, dt);
+                sim_command(&m, &mut self.sim_cmd);
+                self.ctrl.info().contacts
+            };
             self.phase += TAU * jc.frequency * dt;
-            let desired = self.ctrl.info().contacts;
-            sim_command(&m, &mut self.sim_cmd);
             if self.world.set_command(&self.sim_cmd).is_err() || self.world.step().is_err() {
                 end = Some(EndReason::Diverged);
                 break;
@@ -781,8 +862,8 @@ impl CajunEnv {
             if end.is_some() {
                 break;
             }
-            let t = ri.terms();
-            for k in 0..9 {
+            let t = ri.terms(&weights);
+            for k in 0..NUM_TERMS {
                 terms[k] += t[k];
             }
         }
@@ -818,6 +899,43 @@ impl CajunEnv {
     }
 }
 
+/// Decodes an end-to-end action (normalised, [`E2E_ACT_DIM`] wide): the command (frequency and
+/// out-of-bound measure; the CoM fields are 0) and the clipped joint targets (front hip, thigh,
+/// calf, rear hip, thigh, calf), rad.
+pub fn decode_e2e(a: &[f32]) -> (JumpCommand, [f64; 6]) {
+    let mut oob = 0.0;
+    let mut c = [0.0; E2E_ACT_DIM];
+    for k in 0..E2E_ACT_DIM {
+        let (lo, hi) = (E2E_ACTION_LOW[k], E2E_ACTION_HIGH[k]);
+        let x = a[k] as f64;
+        let x = lo + (if x.is_finite() { x } else { 0.0 } + 1.0) * 0.5 * (hi - lo);
+        let excess = (lo - x).max(x - hi).max(0.0);
+        oob += (excess / (hi - lo)).powi(2);
+        c[k] = x.clamp(lo, hi);
+    }
+    let jc = JumpCommand { frequency: c[0], vx: 0.0, vz: 0.0, pitch_rate: 0.0, front: [0.0; 3], rear: [0.0; 3], out_of_bound: oob };
+    (jc, [c[1], c[2], c[3], c[4], c[5], c[6]])
+}
+
+/// Joint PD command of the end-to-end baseline: the front targets on FR/FL, the rear on RR/RL,
+/// the hip abduction mirrored on the left legs, each target within ±0.5 rad of the measured
+/// angle `q`, kp 50, kd 0.5 ([`E2E_PD`]).
+pub fn e2e_motor_command(model: &Model, targets: &[f64; 6], q: &[f64], out: &mut SimCommand) {
+    let [kp, kd, span] = E2E_PD;
+    for (l, leg) in model.legs.iter().enumerate() {
+        let src = if l < 2 { &targets[..3] } else { &targets[3..] };
+        let left = leg.name.ends_with('L');
+        for (k, &j) in leg.joints.iter().enumerate() {
+            let x = if k == 0 && left { -src[k] } else { src[k] };
+            out.q_des[j] = x.clamp(q[j] - span, q[j] + span);
+            out.qd_des[j] = 0.0;
+            out.kp[j] = kp;
+            out.kd[j] = kd;
+            out.tau_ff[j] = 0.0;
+        }
+    }
+}
+
 /// Many [`CajunEnv`]s stepped in parallel with rayon (see the crate-level [`VecEnv`] contract).
 #[derive(Debug)]
 pub struct CajunVecEnv {
@@ -841,7 +959,7 @@ impl CajunVecEnv {
             num_envs,
             obs_dim: OBS_DIM,
             critic_obs_dim: OBS_DIM,
-            act_dim: ACT_DIM,
+            act_dim: cfg.act_dim(),
             reward_terms: REWARD_TERMS.iter().map(|s| s.to_string()).collect(),
             metrics: METRICS.iter().map(|s| s.to_string()).collect(),
         };
@@ -879,8 +997,9 @@ impl VecEnv for CajunVecEnv {
     }
 
     fn step(&mut self, actions: &[f32], out: &mut StepBuffers) {
-        assert_eq!(actions.len(), self.envs.len() * ACT_DIM, "actions: [num_envs, act_dim]");
-        self.envs.par_iter_mut().zip(actions.par_chunks(ACT_DIM)).for_each(|(e, a)| e.step_auto_reset(a));
+        let ad = self.spec.act_dim;
+        assert_eq!(actions.len(), self.envs.len() * ad, "actions: [num_envs, act_dim]");
+        self.envs.par_iter_mut().zip(actions.par_chunks(ad)).for_each(|(e, a)| e.step_auto_reset(a));
         let nt = REWARD_TERMS.len();
         let nm = METRICS.len();
         for (i, e) in self.envs.iter().enumerate() {
