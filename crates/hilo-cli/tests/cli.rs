@@ -110,6 +110,24 @@ fn play_renders_the_pretrained_gait_policy_and_names_missing_checkpoints() {
     assert!(!ok && err.contains("gait-transition"), "unknown task should list the tasks: {err}");
 }
 
+#[test]
+fn play_cajun_jumps_forward_and_rejects_bad_commands() {
+    let gif = tmp("jump.gif");
+    let ckpt = concat!(env!("CARGO_MANIFEST_DIR"), "/../../checkpoints/cajun/pronk");
+    let (ok, out, err) = hilo(&["play", "--task", "cajun", "--checkpoint", ckpt, "--seconds", "1", "--gif", gif.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    // 1 s of the pretrained pronk: at least one jump and clearly forward, no fall
+    let fwd: f64 = out.split(" m forward").next().and_then(|s| s.rsplit(", ").next()).and_then(|s| s.parse().ok()).unwrap_or_else(|| panic!("{out}"));
+    assert!(fwd > 0.5 && !out.contains("ended TooLow") && !out.contains("ended Tilted"), "{out}");
+    assert!(err.contains("30 frames") || err.contains("31 frames"), "{err}");
+    let (ok, _, err) = hilo(&["play", "--task", "cajun", "--checkpoint", ckpt, "--distance=-1"]);
+    assert!(!ok && err.contains("--distance"), "{err}");
+    let (ok, _, err) = hilo(&["play", "--task", "cajun", "--checkpoint", ckpt, "--gap", "9"]);
+    assert!(!ok && err.contains("--gap"), "{err}");
+    let (ok, _, err) = hilo(&["play", "--task", "cajun", "--checkpoint", "/nonexistent/jump"]);
+    assert!(!ok && err.contains("cajun.toml"), "{err}");
+}
+
 #[cfg(not(feature = "rerun"))]
 #[test]
 fn rrd_without_the_feature_says_how_to_enable_it() {

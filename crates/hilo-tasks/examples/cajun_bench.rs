@@ -1,8 +1,9 @@
 //! CAJun environment and PPO timing for choosing the `cpu` preset (docs/cajun.md).
 //!
-//! `cargo run --release -p hilo-tasks --example cajun_bench -- [threads] [envs,envs,...] [steps]`
+//! `cargo run --release -p hilo-tasks --example cajun_bench -- [threads] [envs,envs,...] [steps] [joint dissipation]`
 //! prints policy steps/s (each = 5 controller + 5 physics steps) of `CajunVecEnv` with random
-//! actions, then the collection / learning seconds of one PPO iteration for a few network sizes.
+//! actions for pronk, bound and the end-to-end pronk baseline, then the collection / learning
+//! seconds of one PPO iteration for a few network sizes.
 
 use hilo_learn::env::{StepBuffers, VecEnv};
 use hilo_learn::nn::Activation;
@@ -10,23 +11,25 @@ use hilo_learn::policy::ActorCriticConfig;
 use hilo_learn::ppo::PpoConfig;
 use hilo_learn::rng::Rng;
 use hilo_learn::runner::{OnPolicyRunner, RunnerConfig};
-use hilo_tasks::cajun::{CajunConfig, CajunVecEnv, Gait, ACT_DIM};
+use hilo_tasks::cajun::{CajunConfig, CajunVecEnv, Gait, PolicyKind};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let threads: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(2);
     let sizes: Vec<usize> = args.get(2).map(|s| s.split(',').filter_map(|x| x.parse().ok()).collect()).unwrap_or_else(|| vec![64, 256]);
     let steps: usize = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(100);
+    let dissipation: f64 = args.get(4).and_then(|s| s.parse().ok()).unwrap_or(0.0);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("thread pool");
     pool.install(|| {
-        for gait in [Gait::Pronk, Gait::Bound] {
-            let cfg = CajunConfig::for_gait(gait);
+        for (gait, policy) in [(Gait::Pronk, PolicyKind::Centroidal), (Gait::Bound, PolicyKind::Centroidal), (Gait::Pronk, PolicyKind::EndToEnd)] {
+            let cfg = CajunConfig { policy, joint_dissipation: dissipation, ..CajunConfig::for_gait(gait) };
+            let name = if policy == PolicyKind::EndToEnd { "pronk-e2e" } else { gait.name() };
             for &n in &sizes {
                 let mut env = CajunVecEnv::new(&cfg, n).expect("env");
                 let mut bufs = StepBuffers::new(env.spec());
                 env.reset(1, &mut bufs);
                 let mut rng = Rng::new(7);
-                let mut act = vec![0.0f32; n * ACT_DIM];
+                let mut act = vec![0.0f32; n * cfg.act_dim()];
                 let mut resets = 0usize;
                 let t0 = std::time::Instant::now();
                 for _ in 0..steps {
@@ -38,10 +41,10 @@ fn main() {
                 }
                 let dt = t0.elapsed().as_secs_f64();
                 let sps = (n * steps) as f64 / dt;
-                println!("env {} threads {threads} envs {n:>5}: {:>8.0} policy steps/s ({:>8.0} controller steps/s), {resets} episode ends in {} steps", gait.name(), sps, 5.0 * sps, n * steps);
+                println!("env {name} dissipation {dissipation} threads {threads} envs {n:>5}: {:>8.0} policy steps/s ({:>8.0} controller steps/s), {resets} episode ends in {} steps", sps, 5.0 * sps, n * steps);
             }
         }
-        let cfg = CajunConfig::for_gait(Gait::Pronk);
+        let cfg = CajunConfig { joint_dissipation: dissipation, ..CajunConfig::for_gait(Gait::Pronk) };
         for (hidden, n, t) in [(vec![512, 256, 128], 256, 24), (vec![256, 128, 64], 256, 24), (vec![128, 128, 64], 256, 24), (vec![128, 128, 64], 512, 24)] {
             let env = CajunVecEnv::new(&cfg, n).expect("env");
             let ac = ActorCriticConfig { actor_hidden: hidden.clone(), critic_hidden: hidden.clone(), activation: Activation::Elu, init_noise_std: 0.5, actor_output_scale: 0.1 };

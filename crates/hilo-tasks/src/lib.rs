@@ -9,6 +9,7 @@ pub mod bridge;
 pub mod error;
 pub mod cajun;
 pub mod gait_transition;
+pub mod joints;
 pub mod walk;
 
 pub use error::TaskError;

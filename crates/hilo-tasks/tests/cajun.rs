@@ -281,6 +281,16 @@ fn train_checkpoint_then_eval_round_trip() {
     let ec = EvalConfig { gap_widths: vec![0.3], payloads: vec![0.0, 2.0], ..EvalConfig::default() };
     let rep = evaluate(&dir, &ec, |_, _| {}).unwrap();
     assert_eq!((rep.gaps.len(), rep.payloads.len()), (1, 2));
+    // every width is tried from each start; the fraction counts the crossings
+    let g = &rep.gaps[0];
+    assert_eq!(g.runs.len(), ec.gap_starts.len());
+    let n = g.runs.iter().filter(|r| r.1).count();
+    assert_eq!((g.crossed, g.crossed_fraction), (n > 0, n as f64 / g.runs.len() as f64));
+    assert!(g.runs.iter().all(|r| r.1 == (r.2 > r.0 + 0.3 + 0.5)));
+    // the solver defaults to the one trained with
+    assert_eq!(rep.solver, GrfSolver::ClosedForm);
+    let none = EvalConfig { gap_starts: vec![], ..ec.clone() };
+    assert!(evaluate(&dir, &none, |_, _| {}).is_err());
     assert!(rep.distance_6x1m.is_finite() && rep.run_6x1m.jumps <= 6);
     assert!(rep.alternating.per_jump.iter().all(|j| j.command == 1.0 || j.command == 0.3));
     let pngs = write_plots(&rep, &dir.join("eval")).unwrap();

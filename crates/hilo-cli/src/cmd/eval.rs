@@ -38,16 +38,33 @@ pub struct EvalArgs {
     /// Print the full report as JSON.
     #[arg(long)]
     json: bool,
-    /// cajun: evaluate with the closed-form GRF instead of the exact QP.
+    /// cajun: GRF solver in the loop (default: the one the policy was trained with).
+    #[arg(long, value_enum)]
+    grf: Option<GrfArg>,
+    /// cajun: override the run's joint damping/friction scale (e.g. 1 = hilo's Go1 as built,
+    /// to test a policy trained with the reference's undamped joints).
     #[arg(long)]
-    closed_form: bool,
+    joint_dissipation: Option<f64>,
+}
+
+/// GRF solver choice of `hilo eval cajun --grf`.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum GrfArg {
+    /// Exact QP with the friction pyramid.
+    Qp,
+    /// CAJun clipped least squares.
+    ClosedForm,
 }
 
 /// Runs the evaluation.
 pub fn run(a: &EvalArgs) -> Result<()> {
     if let EvalTask::Cajun = a.task {
         let dir = if a.checkpoint.as_path() == std::path::Path::new("checkpoints/gait_transition") { PathBuf::from("checkpoints/cajun/pronk") } else { a.checkpoint.clone() };
-        return super::eval_cajun::run(&dir, a.plots.as_deref(), a.closed_form, a.json);
+        let grf = a.grf.map(|g| match g {
+            GrfArg::Qp => hilo_tasks::cajun::GrfSolver::Qp,
+            GrfArg::ClosedForm => hilo_tasks::cajun::GrfSolver::ClosedForm,
+        });
+        return super::eval_cajun::run(&dir, a.plots.as_deref(), grf, a.joint_dissipation, a.json);
     }
     if !(a.measure_seconds > 0.0 && a.measure_seconds <= 60.0) {
         bail!("--measure-seconds {} is outside (0, 60]", a.measure_seconds);

@@ -7,8 +7,8 @@ use hilo_tasks::cajun::GrfSolver;
 use std::path::{Path, PathBuf};
 
 /// Runs the evaluation of the checkpoint folder `dir` (a `hilo train cajun --out` folder).
-pub fn run(dir: &Path, plots: Option<&Path>, closed_form: bool, json: bool) -> Result<()> {
-    let ec = EvalConfig { solver: if closed_form { GrfSolver::ClosedForm } else { GrfSolver::Qp }, ..EvalConfig::default() };
+pub fn run(dir: &Path, plots: Option<&Path>, solver: Option<GrfSolver>, joint_dissipation: Option<f64>, json: bool) -> Result<()> {
+    let ec = EvalConfig { solver, joint_dissipation, ..EvalConfig::default() };
     let bar = super::progress::bar(1, "evaluating cajun");
     let r = evaluate(dir, &ec, |d, n| {
         bar.set_length(n as u64);
@@ -21,12 +21,12 @@ pub fn run(dir: &Path, plots: Option<&Path>, closed_form: bool, json: bool) -> R
     if json {
         println!("{}", serde_json::to_string_pretty(&r)?);
     } else {
-        println!("cajun {} ({:?} GRF), checkpoint iteration {} ({} steps), {:.1} s", r.gait, r.solver, r.iteration, r.total_steps, r.wall_seconds);
+        println!("cajun {} ({:?} GRF, joint dissipation {}), checkpoint iteration {} ({} steps), {:.1} s", r.gait, r.solver, r.joint_dissipation, r.iteration, r.total_steps, r.wall_seconds);
         println!("distance after 6 x 1 m jumps: {:.2} m ({} jumps{})", r.distance_6x1m, r.run_6x1m.jumps, r.run_6x1m.ended.map(|e| format!(", ended {e:?}")).unwrap_or_default());
         let alt: Vec<String> = r.alternating.per_jump.iter().map(|j| format!("{:.1}->{:.2} m/{:.2} s", j.command, j.distance, j.air_time)).collect();
         println!("alternating 1.0/0.3 m (command->distance/air time): {}", alt.join(", "));
-        let gaps: Vec<String> = r.gaps.iter().map(|g| format!("{:.1}:{}", g.width, if g.crossed { "yes" } else { "no" })).collect();
-        println!("gaps crossed: {} (widest {:.1} m)", gaps.join(" "), r.widest_gap);
+        let gaps: Vec<String> = r.gaps.iter().map(|g| format!("{:.1}:{:.0}%", g.width, 100.0 * g.crossed_fraction)).collect();
+        println!("gaps crossed (share of {} start positions): {} (widest {:.1} m from some start, {:.1} m from all)", r.gaps.first().map_or(0, |g| g.runs.len()), gaps.join(" "), r.widest_gap, r.widest_gap_all_starts);
         let pl: Vec<String> = r.payloads.iter().map(|p| format!("{:.0} kg {:.2} m", p.payload, p.distance)).collect();
         println!("payload sweep (6 x 1 m): {}", pl.join(", "));
     }

@@ -83,8 +83,9 @@ pub struct TrainArgs {
     /// targets; goal fixed at 1 m; rewards + alive and energy) instead of CAJun.
     #[arg(long)]
     e2e: bool,
-    /// cajun: scale of the Go1's joint damping and dry friction (0 = the reference's Isaac Gym
-    /// URDF joints, the default; 1 = hilo's Go1 as built, MuJoCo Menagerie values).
+    /// cajun, gait-transition: scale of the robot's joint damping and dry friction (0 = the
+    /// reference simulators' URDF joints, the default; 1 = hilo's model as built, MuJoCo
+    /// Menagerie values).
     #[arg(long, default_value_t = 0.0)]
     joint_dissipation: f64,
 }
@@ -131,7 +132,7 @@ fn train_gait_transition(a: &TrainArgs) -> Result<()> {
     };
     super::robot(&a.robot)?;
     let out = if a.out.as_path() == std::path::Path::new("runs/pendulum") { PathBuf::from("runs/gait_transition") } else { a.out.clone() };
-    let env = GaitTransitionConfig { robot: a.robot.clone(), extended_obs: a.extended_obs, ..GaitTransitionConfig::default() };
+    let env = GaitTransitionConfig { robot: a.robot.clone(), extended_obs: a.extended_obs, joint_dissipation: a.joint_dissipation, ..GaitTransitionConfig::default() };
     let cfg = TrainConfig { algo, env, iterations: a.iterations.unwrap_or(40), popsize: a.popsize, sigma0: a.sigma, seed: a.seed, trot_prior: !a.no_prior, out: out.clone(), ..TrainConfig::default() };
     let bar = super::progress::bar(cfg.iterations as u64, &format!("gait-transition {}", algo.name()));
     let r = train(&cfg, |l| {

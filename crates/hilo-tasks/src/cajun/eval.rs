@@ -2,8 +2,12 @@
 //! 1 m command (Table 5.3), the response to an alternating 1.0 / 0.3 m command (Fig. 5.4: per-jump
 //! distance and air time), a gap-width sweep (Table 5.2) and a payload sweep (Fig. 5.8).
 //!
-//! Every run is one deterministic episode (mean action) of a single [`CajunEnv`] with the exact
-//! GRF QP unless asked otherwise (the thesis evaluates with the QP; training uses the closed form).
+//! Every run is one deterministic episode (mean action) of a single [`CajunEnv`] with the GRF
+//! solver the policy was trained with unless asked otherwise. The exact QP can be swapped in for
+//! a closed-form policy, but that is a different controller: with two stance legs (bound) the
+//! QP respects the friction pyramid and lowers f_z to avoid the pitch moment it cannot cancel,
+//! where the clipped least squares the policy learned with pushes hard and clips f_xy
+//! (docs/cajun.md has the measurement).
 
 use crate::error::TaskError;
 use super::train::{read_run_info, RunInfo};
@@ -109,35 +113,40 @@ pub fn run_jumps(policy: &ActorCritic, cfg: &CajunConfig, terrain: Terrain, sche
 /// Evaluation settings.
 #[derive(Debug, Clone, Serialize)]
 pub struct EvalConfig {
-    /// GRF solver in the loop.
-    pub solver: GrfSolver,
+    /// GRF solver in the loop (None: the one the policy was trained with).
+    pub solver: Option<GrfSolver>,
     /// Gap widths of the sweep, m.
     pub gap_widths: Vec<f64>,
-    /// Near edge of the gap, m ahead of the start.
-    pub gap_start: f64,
+    /// Near edges of the gap tried per width, m ahead of the start. A blind policy's footholds
+    /// are fixed by where it starts, so one edge position would test the placement, not the jump;
+    /// the default spans one jump (1.5 … 2.4 m), like placing the robot before the gap by hand.
+    pub gap_starts: Vec<f64>,
     /// Payloads of the sweep, kg.
     pub payloads: Vec<f64>,
     /// Seed.
     pub seed: u64,
+    /// Override of the run's [`CajunConfig::joint_dissipation`] (None: as trained).
+    pub joint_dissipation: Option<f64>,
 }
 
 impl Default for EvalConfig {
     fn default() -> Self {
-        EvalConfig { solver: GrfSolver::Qp, gap_widths: vec![0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8], gap_start: 1.5, payloads: vec![0.0, 1.0, 2.0, 3.0, 4.0], seed: 1 }
+        EvalConfig { solver: None, gap_widths: vec![0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8], gap_starts: (0..10).map(|i| 1.5 + 0.1 * i as f64).collect(), payloads: vec![0.0, 1.0, 2.0, 3.0, 4.0], seed: 1, joint_dissipation: None }
     }
 }
 
-/// One gap width.
+/// One gap width, tried at every near-edge position of [`EvalConfig::gap_starts`].
 #[derive(Debug, Clone, Serialize)]
 pub struct GapResult {
     /// Width, m.
     pub width: f64,
-    /// The base ended 0.5 m or more past the far edge (a fall into the gap ends short of it).
+    /// Crossed from at least one start: the base ended 0.5 m or more past the far edge (a fall
+    /// into the gap ends short of it) after 10 jumps at a 1 m command.
     pub crossed: bool,
-    /// Base x at the end, m.
-    pub final_x: f64,
-    /// How the run ended.
-    pub ended: Option<EndReason>,
+    /// Fraction of the starts from which it was crossed.
+    pub crossed_fraction: f64,
+    /// Per start: (near edge m, crossed, base x at the end m, how the run ended).
+    pub runs: Vec<(f64, bool, f64, Option<EndReason>)>,
 }
 
 /// One payload.
@@ -158,6 +167,8 @@ pub struct EvalReport {
     pub gait: String,
     /// Solver in the loop.
     pub solver: GrfSolver,
+    /// Joint damping/friction scale of the evaluated robot.
+    pub joint_dissipation: f64,
     /// Checkpoint folder.
     pub checkpoint: String,
     /// Training iterations and steps of the checkpoint.
@@ -172,8 +183,10 @@ pub struct EvalReport {
     pub alternating: JumpRun,
     /// Table 5.2: gap sweep.
     pub gaps: Vec<GapResult>,
-    /// Widest gap crossed, m (0 if none).
+    /// Widest gap crossed from at least one start, m (0 if none).
     pub widest_gap: f64,
+    /// Widest gap crossed from every start, m (0 if none).
+    pub widest_gap_all_starts: f64,
     /// Fig. 5.8: payload sweep.
     pub payloads: Vec<PayloadResult>,
     /// Wall clock, s.
@@ -184,8 +197,12 @@ pub struct EvalReport {
 pub fn evaluate(dir: &Path, ec: &EvalConfig, mut progress: impl FnMut(usize, usize)) -> Result<EvalReport, TaskError> {
     let t0 = std::time::Instant::now();
     let p = load_policy(dir)?;
-    let cfg = CajunConfig { solver: ec.solver, randomization: Default::default(), ..p.info.env.clone() };
+    let cfg = CajunConfig { solver: ec.solver.unwrap_or(p.info.env.solver), randomization: Default::default(), joint_dissipation: ec.joint_dissipation.unwrap_or(p.info.env.joint_dissipation), ..p.info.env.clone() };
+    cfg.validate()?;
     let flat = || Terrain::Flat { height: 0.0 };
+    if ec.gap_starts.is_empty() {
+        return Err("EvalConfig::gap_starts is empty".into());
+    }
     let total = 2 + ec.gap_widths.len() + ec.payloads.len();
     let mut done = 0;
     let run6 = run_jumps(&p.ac, &cfg, flat(), &[1.0], 6, ec.seed)?;
@@ -196,15 +213,19 @@ pub fn evaluate(dir: &Path, ec: &EvalConfig, mut progress: impl FnMut(usize, usi
     progress(done, total);
     let mut gaps = Vec::new();
     for &w in &ec.gap_widths {
-        let terrain = Terrain::Gap { start_x: ec.gap_start, width: w, depth: 0.4 };
-        let r = run_jumps(&p.ac, &cfg, terrain, &[1.0], 10, ec.seed)?;
-        let far = ec.gap_start + w + 0.5;
-        let crossed = r.final_x > far;
-        gaps.push(GapResult { width: w, crossed, final_x: r.final_x, ended: r.ended });
+        let mut runs = Vec::new();
+        for &x0 in &ec.gap_starts {
+            let terrain = Terrain::Gap { start_x: x0, width: w, depth: 0.4 };
+            let r = run_jumps(&p.ac, &cfg, terrain, &[1.0], 10, ec.seed)?;
+            runs.push((x0, r.final_x > x0 + w + 0.5, r.final_x, r.ended));
+        }
+        let n = runs.iter().filter(|r| r.1).count();
+        gaps.push(GapResult { width: w, crossed: n > 0, crossed_fraction: n as f64 / runs.len() as f64, runs });
         done += 1;
         progress(done, total);
     }
     let widest_gap = gaps.iter().filter(|g| g.crossed).map(|g| g.width).fold(0.0, f64::max);
+    let widest_gap_all_starts = gaps.iter().filter(|g| g.crossed_fraction == 1.0).map(|g| g.width).fold(0.0, f64::max);
     let mut payloads = Vec::new();
     for &kg in &ec.payloads {
         let mut c = cfg.clone();
@@ -216,7 +237,8 @@ pub fn evaluate(dir: &Path, ec: &EvalConfig, mut progress: impl FnMut(usize, usi
     }
     Ok(EvalReport {
         gait: p.info.env.gait.name().into(),
-        solver: ec.solver,
+        solver: cfg.solver,
+        joint_dissipation: cfg.joint_dissipation,
         checkpoint: dir.display().to_string(),
         iteration: p.iteration,
         total_steps: p.total_steps,
@@ -225,6 +247,7 @@ pub fn evaluate(dir: &Path, ec: &EvalConfig, mut progress: impl FnMut(usize, usi
         alternating: alt,
         gaps,
         widest_gap,
+        widest_gap_all_starts,
         payloads,
         wall_seconds: t0.elapsed().as_secs_f64(),
     })
@@ -249,8 +272,8 @@ pub fn write_plots(r: &EvalReport, dir: &Path) -> Result<Vec<PathBuf>, TaskError
         written.push(p1);
     }
     let p2 = dir.join("gaps.png");
-    LinePlot::new(&format!("{}: gap sweep (1 = crossed)", r.gait), "gap width [m]", "crossed")
-        .with(Series::line_markers("crossed", r.gaps.iter().map(|g| (g.width, g.crossed as u8 as f64)).collect()))
+    LinePlot::new(&format!("{}: gap sweep, fraction of start positions crossed", r.gait), "gap width [m]", "fraction crossed")
+        .with(Series::line_markers("crossed", r.gaps.iter().map(|g| (g.width, g.crossed_fraction)).collect()))
         .save(&p2)
         .map_err(|e| format!("{}: {e}", p2.display()))?;
     let p3 = dir.join("payload.png");

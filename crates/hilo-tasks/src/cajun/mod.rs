@@ -298,9 +298,7 @@ impl CajunConfig {
         if self.distance_schedule.iter().any(|d| !(*d > 0.0 && *d < 5.0)) {
             return Err("distance_schedule entries must be in (0, 5) m".into());
         }
-        if !(0.0..=1.0).contains(&self.joint_dissipation) {
-            return Err(format!("joint_dissipation {} is outside [0, 1]", self.joint_dissipation).into());
-        }
+        crate::joints::check_dissipation("joint_dissipation", self.joint_dissipation)?;
         if let Some(f) = self.fixed_frequency {
             if !(0.5..=4.0).contains(&f) {
                 return Err(format!("fixed_frequency {f} is outside [0.5, 4] Hz").into());
@@ -576,10 +574,7 @@ impl CajunEnv {
     pub fn new(cfg: CajunConfig, terrain: Terrain, seed: u64) -> Result<Self, TaskError> {
         cfg.validate()?;
         let mut model = hilo_model::robots::by_name(&cfg.robot).map_err(|e| e.to_string())?;
-        for j in &mut model.joints {
-            j.damping *= cfg.joint_dissipation;
-            j.friction *= cfg.joint_dissipation;
-        }
+        crate::joints::scale_dissipation(&mut model, cfg.joint_dissipation);
         let robot = Quadruped::from_model(&model).map_err(|e| e.to_string())?;
         let ctrl = LocomotionController::new(&model, controller_config(&cfg)).map_err(|e| e.to_string())?;
         let sim_cfg = SimConfig { dt: cfg.control_dt, max_delay_steps: cfg.delay_steps, ..SimConfig::default() };

@@ -113,6 +113,10 @@ pub struct GaitTransitionConfig {
     pub noise: bool,
     /// Controller uses the simulator's true base velocity (off: Kalman filter, as the thesis).
     pub use_truth: bool,
+    /// Scale of the robot's joint damping and dry friction in the simulator (0, the default =
+    /// the reference's PyBullet URDF joints, which have neither; 1 = hilo's model as built,
+    /// whose damping roughly triples every gait's CoT through the α τ² heat; docs/gait_transition.md).
+    pub joint_dissipation: f64,
 }
 
 impl Default for GaitTransitionConfig {
@@ -135,6 +139,7 @@ impl Default for GaitTransitionConfig {
             fall_upright: 0.85,
             noise: false,
             use_truth: false,
+            joint_dissipation: 0.0,
         }
     }
 }
@@ -178,6 +183,7 @@ impl GaitTransitionConfig {
         if self.policy_every == 0 || self.episode_steps == 0 {
             return Err("policy_every and episode_steps must be positive".into());
         }
+        crate::joints::check_dissipation("joint_dissipation", self.joint_dissipation)?;
         Ok(())
     }
 }
@@ -351,7 +357,8 @@ impl GaitTransitionEnv {
     /// A new environment (call [`Env::reset`] before stepping).
     pub fn new(cfg: GaitTransitionConfig) -> Result<Self, TaskError> {
         cfg.validate()?;
-        let model = hilo_model::robots::by_name(&cfg.robot).map_err(|e| e.to_string())?;
+        let mut model = hilo_model::robots::by_name(&cfg.robot).map_err(|e| e.to_string())?;
+        crate::joints::scale_dissipation(&mut model, cfg.joint_dissipation);
         let mut ccfg = ControllerConfig { gait: GaitPreset::SlowTrot.params(), use_truth: cfg.use_truth, ..ControllerConfig::default() };
         ccfg.stance.solver = StanceSolver::Mpc;
         let ctrl = LocomotionController::new(&model, ccfg).map_err(|e| e.to_string())?;
