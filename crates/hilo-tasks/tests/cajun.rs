@@ -275,7 +275,7 @@ fn train_checkpoint_then_eval_round_trip() {
     let cfg = TrainConfig { env: CajunConfig::for_gait(Gait::Bound), preset: Preset::Cpu, num_envs: Some(4), steps_per_env: Some(8), iterations: 2, seed: 3, out: dir.clone(), save_interval: 1 };
     let mut n = 0;
     let r = train(&cfg, |_| n += 1).unwrap();
-    assert_eq!((n, r.iterations, r.total_steps), (2, 2, 64));
+    assert_eq!((n, r.iterations, r.total_steps, r.run_steps), (2, 2, 64, 64));
     let p = load_policy(&dir).unwrap();
     assert_eq!((p.iteration, p.info.env.gait, p.info.num_envs), (2, Gait::Bound, 4));
     let ec = EvalConfig { gap_widths: vec![0.3], payloads: vec![0.0, 2.0], ..EvalConfig::default() };
@@ -298,6 +298,10 @@ fn train_checkpoint_then_eval_round_trip() {
     // a folder without cajun.toml is a clear error
     let err = load_policy(&std::env::temp_dir().join("hilo-cajun-missing")).unwrap_err().to_string();
     assert!(err.contains("cajun.toml"), "{err}");
+    // a second call resumes from model_latest: the totals continue, the run's own steps do not
+    let r2 = train(&TrainConfig { iterations: 1, ..cfg.clone() }, |_| {}).unwrap();
+    assert_eq!((r2.total_steps, r2.run_steps), (96, 32));
+    assert_eq!(load_policy(&dir).unwrap().iteration, 3);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -62,13 +62,14 @@ pub fn run(o: &CajunTrainOptions) -> Result<()> {
     .map_err(anyhow::Error::msg)?;
     bar.finish_and_clear();
     println!(
-        "cajun {} ({:?} preset): {} iterations, {} steps in {:.1} s ({:.0} steps/s); mean return first {:.2}, last {:.2}",
+        "cajun {} ({:?} preset): {} iterations, {} steps in {:.1} s ({:.0} steps/s; {} steps in total with a resumed run); mean return first {:.2}, last {:.2}",
         gait.name(),
         preset,
         r.iterations,
-        r.total_steps,
+        r.run_steps,
         r.wall_seconds,
-        r.total_steps as f64 / r.wall_seconds.max(1e-9),
+        r.run_steps as f64 / r.wall_seconds.max(1e-9),
+        r.total_steps,
         r.first_return,
         r.last_return
     );

@@ -92,6 +92,8 @@ pub struct TrainReport {
     pub iterations: usize,
     /// Environment (policy) steps.
     pub total_steps: u64,
+    /// Environment steps of this call (less than `total_steps` after a resume).
+    pub run_steps: u64,
     /// Wall clock, s.
     pub wall_seconds: f64,
     /// Mean return of the first and last iteration with finished episodes.
@@ -133,6 +135,7 @@ pub fn train(cfg: &TrainConfig, mut on_iter: impl FnMut(&IterationLog)) -> Resul
         runner.load(&latest).map_err(|e| e.to_string())?;
     }
     let t0 = std::time::Instant::now();
+    let steps0 = runner.total_steps;
     let mut first = f64::NAN;
     let mut last = f64::NAN;
     let chunk = cfg.save_interval.max(1);
@@ -151,5 +154,5 @@ pub fn train(cfg: &TrainConfig, mut on_iter: impl FnMut(&IterationLog)) -> Resul
             on_iter(l);
         }
     }
-    Ok(TrainReport { iterations: cfg.iterations, total_steps: runner.total_steps, wall_seconds: t0.elapsed().as_secs_f64(), first_return: first, last_return: last })
+    Ok(TrainReport { iterations: cfg.iterations, total_steps: runner.total_steps, run_steps: runner.total_steps - steps0, wall_seconds: t0.elapsed().as_secs_f64(), first_return: first, last_return: last })
 }
