@@ -15,7 +15,7 @@ fn main() {
                     let mut gg = g;
                     gg.frequency_hz = (g.frequency_hz + df).clamp(1.0, 4.0);
                     let r = run_bin(&cfg, &ec, Driver::Fixed(gg), v).unwrap();
-                    if !r.fell && !(r.cot >= best.0) {
+                    if !r.fell && (best.0.is_nan() || r.cot < best.0) {
                         best = (r.cot, gg.frequency_hz);
                     }
                 }

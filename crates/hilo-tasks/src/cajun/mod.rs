@@ -299,10 +299,8 @@ impl CajunConfig {
             return Err("distance_schedule entries must be in (0, 5) m".into());
         }
         crate::joints::check_dissipation("joint_dissipation", self.joint_dissipation)?;
-        if let Some(f) = self.fixed_frequency {
-            if !(0.5..=4.0).contains(&f) {
-                return Err(format!("fixed_frequency {f} is outside [0.5, 4] Hz").into());
-            }
+        if let Some(f) = self.fixed_frequency.filter(|f| !(0.5..=4.0).contains(f)) {
+            return Err(format!("fixed_frequency {f} is outside [0.5, 4] Hz").into());
         }
         Ok(())
     }
