@@ -3,7 +3,7 @@
 //!
 //! A policy at 100 Hz outputs 15 numbers (stepping frequency, CoM velocity, pitch rate, mirrored
 //! front/rear swing-foot residuals); a [`LocomotionController`] with the CAJun closed-form
-//! clipped GRF (or the exact QP for evaluation) runs at 500 Hz in a hilo-sim [`World`]
+//! clipped GRF (or the exact QP) runs at 500 Hz in a hilo-sim [`World`]
 //! (dt 2 ms, one physics step per controller step, a 5-step command delay). Every 2π of gait
 //! phase is one jump; before each jump a distance d ~ U[0.3, 1.0] m is drawn and the landing goal
 //! is placed d ahead of the base along its heading. An episode is 10 jumps (or 20 s).
@@ -14,6 +14,10 @@
 //! - [`observation`] writes the 26-dim observation (fixed-range normalised to [−1, 1]);
 //!   [`ActionMap`] maps the 15-dim policy output (nominally in [−1, 1]) to the facts bounds;
 //!   [`RewardInputs::terms`] computes the nine reward terms, each × weight × stepping frequency.
+//! - [`PolicyKind::EndToEnd`] is the thesis's baseline in the same env: the policy sets the
+//!   stepping frequency and mirrored joint targets ([`decode_e2e`], [`e2e_motor_command`]).
+//! - [`CajunConfig::joint_dissipation`] (default 0) runs the Go1 with the reference's undamped
+//!   joints ([`crate::joints`]).
 //! - [`train`] has the PPO presets, [`eval`] the thesis metrics.
 //!
 //! Differences from the reference (CJ:src/envs/jump_env.py), all documented in `docs/cajun.md`:
@@ -373,7 +377,7 @@ impl ActionMap {
 /// What the nine reward terms read at one controller step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RewardInputs {
-    /// z component of the base's up axis in the world (R[2,2]).
+    /// z component of the base's up axis in the world (R\[2,2\]).
     pub upright: f64,
     /// Planned contacts.
     pub desired_contact: [bool; 4],

@@ -107,7 +107,7 @@ pub struct GaitTransitionConfig {
     pub min_speed: f64,
     /// Fall when the base is at most this high, m (FE 0.18).
     pub fall_height: f64,
-    /// Fall when R[2,2] (cosine of the tilt) is at most this (FE 0.85).
+    /// Fall when R\[2,2\] (cosine of the tilt) is at most this (FE 0.85).
     pub fall_upright: f64,
     /// IMU sensor noise in the simulator.
     pub noise: bool,
