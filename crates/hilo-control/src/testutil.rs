@@ -187,3 +187,51 @@ pub(crate) mod synthetic {
         }
     }
 }
+
+/// KKT residuals of a primal–dual pair (x, λ_eq, λ_in) for `p`, each the worst over its rows:
+/// the QP solvers' independent oracle (λ_in > 0 means the lower bound is active, < 0 the upper).
+pub(crate) struct Kkt {
+    /// max_i |H x + g − A_eqᵀ λ_eq − A_inᵀ λ_in|_i.
+    pub(crate) stationarity: f64,
+    /// max_k |A_eq x − b_eq|_k.
+    pub(crate) equality: f64,
+    /// max_k of the bound violation max(lb − A_in x, A_in x − ub, 0) (missing bounds are ∓∞).
+    pub(crate) bounds: f64,
+    /// max_k |λ_k · slack of its active side| (0 for λ_k = 0).
+    pub(crate) complementarity: f64,
+}
+
+/// The [`Kkt`] residuals of `(x, l_eq, l_in)` for `p`.
+pub(crate) fn kkt(p: &crate::qp::QpProblem, x: &[f64], l_eq: &[f64], l_in: &[f64]) -> Kkt {
+    let n = p.n;
+    let row = |a: &[f64], k: usize| -> f64 { (0..n).map(|i| a[k * n + i] * x[i]).sum() };
+    let mut r = Kkt { stationarity: 0.0, equality: 0.0, bounds: 0.0, complementarity: 0.0 };
+    for i in 0..n {
+        let mut s = p.g[i];
+        for j in 0..n {
+            s += p.h[j * n + i] * x[j];
+        }
+        for (k, l) in l_eq.iter().enumerate() {
+            s -= p.a_eq[k * n + i] * l;
+        }
+        for (k, l) in l_in.iter().enumerate() {
+            s -= p.a_in[k * n + i] * l;
+        }
+        r.stationarity = r.stationarity.max(s.abs());
+    }
+    for k in 0..p.b_eq.len() {
+        r.equality = r.equality.max((row(p.a_eq, k) - p.b_eq[k]).abs());
+    }
+    for (k, &l) in l_in.iter().enumerate().take(p.m_in()) {
+        let ax = row(p.a_in, k);
+        let lb = p.lb.get(k).copied().unwrap_or(f64::NEG_INFINITY);
+        let ub = p.ub.get(k).copied().unwrap_or(f64::INFINITY);
+        r.bounds = r.bounds.max(lb - ax).max(ax - ub);
+        if l > 0.0 {
+            r.complementarity = r.complementarity.max((l * (ax - lb)).abs());
+        } else if l < 0.0 {
+            r.complementarity = r.complementarity.max((l * (ub - ax)).abs());
+        }
+    }
+    r
+}

@@ -127,28 +127,10 @@ fn qp_kkt_holds() {
     let mut qp = GrfQp::new(c);
     let p = standing([6.0, 0.0, 0.0, 0.0, 0.0, 0.0], [true, false, false, true]);
     assert_eq!(qp.solve(&p).status, QpStatus::Solved);
-    let prob = qp.last_problem();
-    let (x, lam) = (qp.solver().x(), qp.solver().lambda_in());
-    let n = prob.n;
-    for i in 0..n {
-        let mut r = prob.g[i];
-        for j in 0..n {
-            r += prob.h[j * n + i] * x[j];
-        }
-        for (k, l) in lam.iter().enumerate() {
-            r -= prob.a_in[k * n + i] * l;
-        }
-        assert!(r.abs() < 1e-8, "stationarity {i}: {r}");
-    }
-    for (k, l) in lam.iter().enumerate() {
-        let ax: f64 = (0..n).map(|i| prob.a_in[k * n + i] * x[i]).sum();
-        assert!(ax >= prob.lb[k] - 1e-9 && ax <= prob.ub[k] + 1e-9);
-        if *l > 0.0 {
-            assert!((*l * (ax - prob.lb[k])).abs() < 1e-8);
-        } else if *l < 0.0 {
-            assert!((*l * (prob.ub[k] - ax)).abs() < 1e-8);
-        }
-    }
+    let r = crate::testutil::kkt(&qp.last_problem(), qp.solver().x(), &[], qp.solver().lambda_in());
+    assert!(r.stationarity < 1e-8, "stationarity {}", r.stationarity);
+    assert!(r.bounds <= 1e-9, "bounds {}", r.bounds);
+    assert!(r.complementarity < 1e-8, "complementarity {}", r.complementarity);
     assert!(!qp.solver().active_set().is_empty(), "friction binds for a 6 m/s² trot-pair demand");
 }
 

@@ -151,25 +151,11 @@ fn trotting_solution_satisfies_kkt() {
     assert_eq!(sol.status, QpStatus::Solved);
     assert_eq!(sol.num_vars, 60);
     let p = mpc.problem();
-    let (x, lam) = (mpc.solver().x(), mpc.solver().lambda_in());
-    let n = p.n;
     let scale = 1.0 + p.g.iter().fold(0.0f64, |a, b| a.max(b.abs()));
-    for i in 0..n {
-        let mut r = p.g[i];
-        for j in 0..n {
-            r += p.h[j * n + i] * x[j];
-        }
-        for (k, l) in lam.iter().enumerate() {
-            r -= p.a_in[k * n + i] * l;
-        }
-        assert!(r.abs() < 1e-8 * scale, "stationarity {i}: {r}");
-    }
-    for (k, l) in lam.iter().enumerate() {
-        let ax: f64 = (0..n).map(|i| p.a_in[k * n + i] * x[i]).sum();
-        assert!(ax >= p.lb[k] - 1e-8 && ax <= p.ub[k] + 1e-8, "row {k}");
-        assert!(*l <= 0.0 || (l * (ax - p.lb[k])).abs() < 1e-8);
-        assert!(*l >= 0.0 || (l * (p.ub[k] - ax)).abs() < 1e-8);
-    }
+    let r = crate::testutil::kkt(&p, mpc.solver().x(), &[], mpc.solver().lambda_in());
+    assert!(r.stationarity < 1e-8 * scale, "stationarity {}", r.stationarity);
+    assert!(r.bounds <= 1e-8, "bounds {}", r.bounds);
+    assert!(r.complementarity < 1e-8, "complementarity {}", r.complementarity);
     assert!(!mpc.solver().active_set().is_empty(), "friction should bind");
     for leg in 0..4 {
         if !contacts.rows()[0][leg] {

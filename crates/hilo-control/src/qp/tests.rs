@@ -80,38 +80,9 @@ fn random_qp(rng: &mut Rng, n: usize, m_eq: usize, m_in: usize, sparse: bool) ->
 /// Max KKT violation of (x, λ) for the problem: stationarity, primal feasibility, dual sign,
 /// complementarity.
 fn kkt_violation(p: &Random, x: &[f64], l_eq: &[f64], l_in: &[f64]) -> f64 {
-    let n = p.n;
-    let mut worst = 0.0f64;
     let scale = 1.0 + p.g.iter().fold(0.0f64, |a, b| a.max(b.abs()));
-    for i in 0..n {
-        let mut r = p.g[i];
-        for j in 0..n {
-            r += p.h[j * n + i] * x[j];
-        }
-        for (k, l) in l_eq.iter().enumerate() {
-            r -= p.a_eq[k * n + i] * l;
-        }
-        for (k, l) in l_in.iter().enumerate() {
-            r -= p.a_in[k * n + i] * l;
-        }
-        worst = worst.max(r.abs() / scale);
-    }
-    for k in 0..p.b_eq.len() {
-        let ax: f64 = (0..n).map(|i| p.a_eq[k * n + i] * x[i]).sum();
-        worst = worst.max((ax - p.b_eq[k]).abs());
-    }
-    for k in 0..p.lb.len() {
-        let ax: f64 = (0..n).map(|i| p.a_in[k * n + i] * x[i]).sum();
-        worst = worst.max(p.lb[k] - ax).max(ax - p.ub[k]);
-        let l = l_in[k];
-        // λ > 0 only at the lower bound, λ < 0 only at the upper bound
-        if l > 0.0 {
-            worst = worst.max(l * (ax - p.lb[k]) / scale);
-        } else if l < 0.0 {
-            worst = worst.max(-l * (p.ub[k] - ax) / scale);
-        }
-    }
-    worst
+    let r = crate::testutil::kkt(&p.problem(), x, l_eq, l_in);
+    (r.stationarity / scale).max(r.equality).max(r.bounds).max(r.complementarity / scale)
 }
 
 #[test]
