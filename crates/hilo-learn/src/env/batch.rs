@@ -85,11 +85,7 @@ impl<E: Env> VecEnv for BatchEnv<E> {
             env.critic_obs(obs, &mut out.critic_obs[i * cd..(i + 1) * cd]);
             self.steps[i] = 0;
         }
-        out.reward.fill(0.0);
-        out.reward_terms.fill(0.0);
-        out.metrics.fill(0.0);
-        out.terminated.fill(false);
-        out.truncated.fill(false);
+        out.clear_step_outputs();
     }
 
     fn step(&mut self, actions: &[f32], out: &mut StepBuffers) {

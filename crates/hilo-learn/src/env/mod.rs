@@ -82,6 +82,15 @@ impl StepBuffers {
         }
     }
 
+    /// Zeroes the per-step outputs (reward, terms, metrics, done flags), as a `reset` leaves them.
+    pub fn clear_step_outputs(&mut self) {
+        self.reward.fill(0.0);
+        self.reward_terms.fill(0.0);
+        self.metrics.fill(0.0);
+        self.terminated.fill(false);
+        self.truncated.fill(false);
+    }
+
     /// Whether environment `i` ended its episode in the last step.
     pub fn done(&self, i: usize) -> bool {
         self.terminated[i] || self.truncated[i]

@@ -986,11 +986,7 @@ impl VecEnv for CajunVecEnv {
             out.obs[i * OBS_DIM..(i + 1) * OBS_DIM].copy_from_slice(e.obs());
             out.critic_obs[i * OBS_DIM..(i + 1) * OBS_DIM].copy_from_slice(e.obs());
         }
-        out.reward.fill(0.0);
-        out.reward_terms.fill(0.0);
-        out.metrics.fill(0.0);
-        out.terminated.fill(false);
-        out.truncated.fill(false);
+        out.clear_step_outputs();
     }
 
     fn step(&mut self, actions: &[f32], out: &mut StepBuffers) {
