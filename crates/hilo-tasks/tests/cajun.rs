@@ -1,4 +1,4 @@
-//! CAJun environment (thesis ch.5): action and observation mapping, the nine reward terms by
+//! CAJun environment (thesis ch.5): action and observation mapping, the eleven reward terms by
 //! hand, termination, a scripted rollout, and the VecEnv contract (auto-reset, terminated vs
 //! truncated).
 

@@ -13,7 +13,8 @@
 //!   contacts `terminated`.
 //! - [`observation`] writes the 26-dim observation (fixed-range normalised to [−1, 1]);
 //!   [`ActionMap`] maps the 15-dim policy output (nominally in [−1, 1]) to the facts bounds;
-//!   [`RewardInputs::terms`] computes the nine reward terms, each × weight × stepping frequency.
+//!   [`RewardInputs::terms`] computes the reward terms (CAJun's nine, plus alive and energy for the
+//!   end-to-end baseline), each × weight × stepping frequency.
 //! - [`PolicyKind::EndToEnd`] is the thesis's baseline in the same env: the policy sets the
 //!   stepping frequency and mirrored joint targets ([`decode_e2e`], [`e2e_motor_command`]).
 //! - [`CajunConfig::joint_dissipation`] (default 0) runs the Go1 with the reference's undamped
@@ -348,11 +349,7 @@ impl ActionMap {
 
     /// De-normalised, unclipped action (NaN read as 0 = mid-range).
     pub fn denormalize(&self, a: &[f32]) -> [f64; ACT_DIM] {
-        std::array::from_fn(|k| {
-            let x = a[k] as f64;
-            let x = if x.is_finite() { x } else { 0.0 };
-            self.lo[k] + (x + 1.0) * 0.5 * (self.hi[k] - self.lo[k])
-        })
+        std::array::from_fn(|k| denormalize(a[k], self.lo[k], self.hi[k]))
     }
 
     /// The normalised action that decodes to `x` (inverse of [`ActionMap::denormalize`]).
@@ -362,19 +359,32 @@ impl ActionMap {
 
     /// Decodes a policy output.
     pub fn decode(&self, a: &[f32]) -> JumpCommand {
-        let x = self.denormalize(a);
-        let mut oob = 0.0;
         let mut c = [0.0; ACT_DIM];
-        for k in 0..ACT_DIM {
-            let excess = (self.lo[k] - x[k]).max(x[k] - self.hi[k]).max(0.0);
-            oob += (excess / (self.hi[k] - self.lo[k])).powi(2);
-            c[k] = x[k].clamp(self.lo[k], self.hi[k]);
-        }
+        let oob = decode_clipped(a, &self.lo, &self.hi, &mut c);
         JumpCommand { frequency: c[0], vx: c[2], vz: c[4], pitch_rate: c[7], front: [c[9], c[10], c[11]], rear: [c[12], c[13], c[14]], out_of_bound: oob }
     }
 }
 
-/// What the nine reward terms read at one controller step.
+/// `lo + (a + 1)/2 (hi − lo)`, NaN read as 0 (mid-range).
+fn denormalize(a: f32, lo: f64, hi: f64) -> f64 {
+    let x = a as f64;
+    lo + (if x.is_finite() { x } else { 0.0 } + 1.0) * 0.5 * (hi - lo)
+}
+
+/// De-normalises `a` into `out`, clipped to [lo, hi]; returns Σ (excess / (hi − lo))² of the
+/// unclipped values (CJ out_of_bound_action).
+fn decode_clipped(a: &[f32], lo: &[f64], hi: &[f64], out: &mut [f64]) -> f64 {
+    let mut oob = 0.0;
+    for k in 0..out.len() {
+        let x = denormalize(a[k], lo[k], hi[k]);
+        let excess = (lo[k] - x).max(x - hi[k]).max(0.0);
+        oob += (excess / (hi[k] - lo[k])).powi(2);
+        out[k] = x.clamp(lo[k], hi[k]);
+    }
+    oob
+}
+
+/// What the reward terms read at one controller step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RewardInputs {
     /// z component of the base's up axis in the world (R\[2,2\]).
@@ -900,16 +910,8 @@ impl CajunEnv {
 /// out-of-bound measure; the CoM fields are 0) and the clipped joint targets (front hip, thigh,
 /// calf, rear hip, thigh, calf), rad.
 pub fn decode_e2e(a: &[f32]) -> (JumpCommand, [f64; 6]) {
-    let mut oob = 0.0;
     let mut c = [0.0; E2E_ACT_DIM];
-    for k in 0..E2E_ACT_DIM {
-        let (lo, hi) = (E2E_ACTION_LOW[k], E2E_ACTION_HIGH[k]);
-        let x = a[k] as f64;
-        let x = lo + (if x.is_finite() { x } else { 0.0 } + 1.0) * 0.5 * (hi - lo);
-        let excess = (lo - x).max(x - hi).max(0.0);
-        oob += (excess / (hi - lo)).powi(2);
-        c[k] = x.clamp(lo, hi);
-    }
+    let oob = decode_clipped(a, &E2E_ACTION_LOW, &E2E_ACTION_HIGH, &mut c);
     let jc = JumpCommand { frequency: c[0], vx: 0.0, vz: 0.0, pitch_rate: 0.0, front: [0.0; 3], rear: [0.0; 3], out_of_bound: oob };
     (jc, [c[1], c[2], c[3], c[4], c[5], c[6]])
 }
