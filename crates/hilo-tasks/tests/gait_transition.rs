@@ -87,12 +87,70 @@ fn action_mapping_covers_the_ranges_and_round_trips() {
     }
     // The initial thesis policy with the trot prior commands the prior.
     let pol = thesis_policy(OBS_DIM);
-    let x = initial_params(&pol, Some(trot_prior()), 1);
+    let x = initial_params(&pol, Some(trot_prior()), HiddenInit::Reference, 1);
     let mut act = [0.0f32; 8];
     pol.act(&x, &[0.5, 0.4, 0.0, 0.0], &mut act, &mut pol.scratch());
     let g = GaitAction::from_action(&act);
     assert!((g.frequency_hz - 2.0).abs() < 0.05 && (g.swing_ratio - 0.5).abs() < 0.02, "{g:?}");
     assert_eq!(classify(g.offsets, g.swing_ratio, 0.0), GaitClass::Trot);
+}
+
+/// Largest |a(0) + a(2.5) − 2 a(1.25)| over the 8 outputs' pre-tanh values, for speed
+/// observations [v, v, 0, 0], after the output weights are set to `w` (a measure of how far
+/// from affine in the speed the policy can be).
+fn speed_curvature(pol: &hilo_learn::es::EsPolicy, x: &[f32]) -> f64 {
+    let mut act = [0.0f32; 8];
+    let mut out = Vec::new();
+    for v in [0.0f32, 1.25, 2.5] {
+        pol.act(x, &[v, v, 0.0, 0.0], &mut act, &mut pol.scratch());
+        out.push(act.map(|a| (a as f64).clamp(-0.999999, 0.999999).atanh()));
+    }
+    (0..8).map(|k| (out[0][k] + out[2][k] - 2.0 * out[1][k]).abs()).fold(0.0, f64::max)
+}
+
+#[test]
+fn hidden_init_sets_how_nonlinear_in_the_speed_the_policy_starts() {
+    let pol = thesis_policy(OBS_DIM);
+    let hilo_learn::es::EsPolicy::Mlp(spec) = &pol else { panic!("thesis policy is an MLP") };
+    let (w0, b0) = spec.offsets(0);
+    let (w1, b1) = spec.offsets(1);
+    let std = |v: &[f32]| (v.iter().map(|&x| (x as f64).powi(2)).sum::<f64>() / v.len() as f64).sqrt();
+    let mut curv = Vec::new();
+    for init in [HiddenInit::Reference, HiddenInit::FanIn] {
+        let mut x = initial_params(&pol, Some(trot_prior()), init, 5);
+        // Output weights start at zero: both commands the trot prior at every speed.
+        for v in [0.0f32, 1.0, 2.5] {
+            let mut act = [0.0f32; 8];
+            pol.act(&x, &[v, v, 0.0, 0.0], &mut act, &mut pol.scratch());
+            let g = GaitAction::from_action(&act);
+            assert!((g.frequency_hz - 2.0).abs() < 0.05 && classify(g.offsets, g.swing_ratio, 0.0) == GaitClass::Trot, "{init:?} v {v}: {g:?}");
+        }
+        assert!(x[w1..b1].iter().all(|&w| w == 0.0), "{init:?}: output weights start at zero");
+        let (w, b) = (&x[w0..b0], &x[b0..b0 + 256]);
+        match init {
+            HiddenInit::Reference => {
+                assert!((std(w) - 0.01).abs() < 0.001, "N(0, 0.01²) weights, rms {}", std(w));
+                assert!(b.iter().all(|&v| v == 0.0), "zero biases");
+            }
+            HiddenInit::FanIn => {
+                // U(±1/√4): inside ±0.5 with rms 0.5/√3.
+                for v in [w, b] {
+                    assert!(v.iter().all(|x| x.abs() <= 0.5), "U(±0.5)");
+                    assert!((std(v) - 0.5 / 3f64.sqrt()).abs() < 0.03, "rms {}", std(v));
+                }
+            }
+        }
+        let mut rng = hilo_learn::rng::Rng::new(2);
+        for v in &mut x[w1..b1] {
+            *v = 0.1 * rng.normal() as f32;
+        }
+        curv.push(speed_curvature(&pol, &x));
+    }
+    eprintln!("pre-activation bend over 0 … 2.5 m/s: reference {:.2e}, fan-in {:.2e}", curv[0], curv[1]);
+    // With the same output weights, the reference init is affine in the speed to within 1e-3 of
+    // pre-activation; the fan-in features bend the output by two orders of magnitude more.
+    assert!(curv[0] < 1e-3, "reference curvature {}", curv[0]);
+    assert!(curv[1] > 0.1, "fan-in curvature {}", curv[1]);
 }
 
 #[test]
@@ -156,7 +214,7 @@ fn cmaes_improves_the_objective_on_a_tiny_budget() {
     // which the tiny budget must beat.
     let cfg = GaitTransitionConfig { episode_steps: 40, profile: SpeedProfile { max_speed: 1.5, ramp_seconds: 2.0 }, ..GaitTransitionConfig::default() };
     let pol = thesis_policy(OBS_DIM);
-    let x0 = initial_params(&pol, None, 3);
+    let x0 = initial_params(&pol, None, HiddenInit::Reference, 3);
     let start = evaluate_params(&cfg, &pol, &x0, None).unwrap();
     let obj = GaitObjective::new(cfg.clone(), pol.clone()).unwrap();
     let x: Vec<f64> = x0.iter().map(|&v| v as f64).collect();
@@ -181,8 +239,8 @@ fn cmaes_improves_the_objective_on_a_tiny_budget() {
 fn checkpoint_round_trip_gives_the_same_actions() {
     let dir = std::env::temp_dir().join(format!("hilo-gt-ckpt-{}", std::process::id()));
     let pol = thesis_policy(OBS_DIM);
-    let x = initial_params(&pol, Some(trot_prior()), 9);
-    let meta = PolicyCheckpoint { algo: Algo::Cmaes, env: GaitTransitionConfig::default(), policy: pol.clone(), obs_norm: false, iterations: 3, wall_seconds: 1.5, eval_return: 123.0 };
+    let x = initial_params(&pol, Some(trot_prior()), HiddenInit::Reference, 9);
+    let meta = PolicyCheckpoint { algo: Algo::Cmaes, env: GaitTransitionConfig::default(), policy: pol.clone(), obs_norm: false, iterations: 3, wall_seconds: 1.5, eval_return: 123.0, hidden_init: Some(HiddenInit::FanIn) };
     let mut norm = hilo_learn::stats::RunningMeanStd::new(OBS_DIM);
     norm.push(&[1.0, 2.0, 3.0, 4.0]);
     norm.push(&[0.0, 1.0, 0.0, 1.0]);
@@ -192,6 +250,7 @@ fn checkpoint_round_trip_gives_the_same_actions() {
     assert!(back.meta.obs_norm && back.norm.is_some());
     assert_eq!(back.meta.env, meta.env);
     assert_eq!(back.meta.policy, pol);
+    assert_eq!(back.meta.hidden_init, Some(HiddenInit::FanIn));
     let (mut a, mut b) = ([0.0f32; 8], [0.0f32; 8]);
     pol.act(&x, &[1.0, 0.9, 0.0, 0.1], &mut a, &mut pol.scratch());
     back.meta.policy.act(&back.params, &[1.0, 0.9, 0.0, 0.1], &mut b, &mut pol.scratch());

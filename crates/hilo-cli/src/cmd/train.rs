@@ -18,6 +18,15 @@ pub enum Task {
     Cajun,
 }
 
+/// Hidden-layer initialisation of `hilo train gait-transition`.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum HiddenInitArg {
+    /// N(0, 0.01²) hidden weights, zero biases (the reference code's).
+    Reference,
+    /// U(±1/√fan_in) hidden weights and biases (PyTorch's default).
+    FanIn,
+}
+
 /// Algorithm of `hilo train gait-transition`.
 #[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum AlgoArg {
@@ -58,12 +67,16 @@ pub struct TrainArgs {
     /// gait-transition: ES population (CMA-ES λ, ARS 2 × directions) or PPO environments.
     #[arg(long, default_value_t = 16)]
     popsize: usize,
-    /// gait-transition: CMA-ES σ0 / ARS noise.
-    #[arg(long, default_value_t = 0.03)]
-    sigma: f64,
+    /// gait-transition: CMA-ES σ0 / ARS noise (default: 0.004 with --hidden-init fan-in, 0.03 with reference).
+    #[arg(long)]
+    sigma: Option<f64>,
     /// gait-transition: start from the reference's zero-output policy instead of the trot prior.
     #[arg(long)]
     no_prior: bool,
+    /// gait-transition: hidden-layer initialisation: fan-in (U(±1/√fan_in), nonlinear tanh
+    /// features of the speed) or reference (N(0, 0.01²), the FE code's).
+    #[arg(long, value_enum, default_value = "fan-in")]
+    hidden_init: HiddenInitArg,
     /// cajun: gait (pronk, bound).
     #[arg(long, default_value = "pronk")]
     gait: String,
@@ -130,10 +143,14 @@ fn train_gait_transition(a: &TrainArgs) -> Result<()> {
         AlgoArg::Ars => Algo::Ars,
         AlgoArg::Ppo => Algo::Ppo,
     };
+    let hidden_init = match a.hidden_init {
+        HiddenInitArg::Reference => hilo_tasks::gait_transition::HiddenInit::Reference,
+        HiddenInitArg::FanIn => hilo_tasks::gait_transition::HiddenInit::FanIn,
+    };
     super::robot(&a.robot)?;
     let out = if a.out.as_path() == std::path::Path::new("runs/pendulum") { PathBuf::from("runs/gait_transition") } else { a.out.clone() };
     let env = GaitTransitionConfig { robot: a.robot.clone(), extended_obs: a.extended_obs, joint_dissipation: a.joint_dissipation, ..GaitTransitionConfig::default() };
-    let cfg = TrainConfig { algo, env, iterations: a.iterations.unwrap_or(40), popsize: a.popsize, sigma0: a.sigma, seed: a.seed, trot_prior: !a.no_prior, out: out.clone(), ..TrainConfig::default() };
+    let cfg = TrainConfig { algo, env, iterations: a.iterations.unwrap_or(40), popsize: a.popsize, sigma0: a.sigma.unwrap_or(hidden_init.default_sigma()), seed: a.seed, trot_prior: !a.no_prior, hidden_init, out: out.clone(), ..TrainConfig::default() };
     let bar = super::progress::bar(cfg.iterations as u64, &format!("gait-transition {}", algo.name()));
     let r = train(&cfg, |l| {
         bar.set_position(l.iteration as u64);

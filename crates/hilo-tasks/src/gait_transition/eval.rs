@@ -468,7 +468,9 @@ pub fn write_plots(r: &EvalReport, dir: &Path) -> Result<Vec<std::path::PathBuf>
     let p1 = dir.join("cot_vs_speed.png");
     plot.save(&p1).map_err(|e| format!("{}: {e}", p1.display()))?;
     let p2 = dir.join("gait_diagram.png");
-    let title = format!("learned gait on the 0-2.5 m/s ramp; switches at {}", r.ramp.switches.iter().map(|s| format!("{:.2} m/s ({}->{})", s.speed, s.from.name(), s.to.name())).collect::<Vec<_>>().join(", "));
+    // Short enough for the 900 px diagram with two switches.
+    let switches: Vec<String> = r.ramp.switches.iter().map(|s| format!("{}->{} {:.2} m/s", s.from.name(), s.to.name(), s.speed)).collect();
+    let title = format!("0-2.5 m/s ramp: {}", if switches.is_empty() { "no switch".to_string() } else { switches.join(", ") });
     GaitDiagram { title, legs: ["FR", "FL", "RR", "RL"].map(String::from).to_vec(), dt: 0.01, contacts: r.ramp.contacts.clone() }.save(&p2).map_err(|e| format!("{}: {e}", p2.display()))?;
     Ok(vec![p1, p2])
 }
@@ -503,6 +505,8 @@ pub struct AlgoRow {
     pub ramp_return: f64,
     /// Bins fallen in.
     pub falls: usize,
+    /// Hidden-layer initialisation of an ES policy.
+    pub hidden_init: Option<super::HiddenInit>,
 }
 
 /// Evaluates each checkpoint (learned policy only) and returns the table rows.
@@ -537,6 +541,8 @@ pub fn algorithm_table(checkpoints: &[std::path::PathBuf], ecfg: &EvalConfig) ->
             speed_error_std: se_std,
             ramp_return: r.ramp.ret,
             falls: r.learned_falls,
+            // ES checkpoints written before the field existed all started from the reference init.
+            hidden_init: p.meta.hidden_init.or((p.meta.algo != super::train::Algo::Ppo).then_some(super::HiddenInit::Reference)),
         });
     }
     Ok(rows)
@@ -547,7 +553,7 @@ pub fn table_markdown(rows: &[AlgoRow]) -> String {
     let mut s = String::from("| Algorithm | Success? | CoT | Avg speed tracking error (s², eq. 3.3) | ramp return (max 30 000) | falls (bins) | training |\n|---|---|---|---|---|---|---|\n");
     for r in rows {
         s += &format!(
-            "| {} | {} | {:.2} ± {:.2} | {:.4} ± {:.4} | {:.0} | {} | {} iters, {:.0} s |\n",
+            "| {} | {} | {:.2} ± {:.2} | {:.4} ± {:.4} | {:.0} | {} | {} iters, {:.0} s{} |\n",
             r.label,
             if r.success { "Yes" } else { "No" },
             r.cot,
@@ -557,7 +563,12 @@ pub fn table_markdown(rows: &[AlgoRow]) -> String {
             r.ramp_return,
             r.falls,
             r.iterations,
-            r.train_seconds
+            r.train_seconds,
+            match r.hidden_init {
+                Some(super::HiddenInit::FanIn) => ", fan-in init",
+                Some(super::HiddenInit::Reference) => ", reference init",
+                None => "",
+            }
         );
     }
     s

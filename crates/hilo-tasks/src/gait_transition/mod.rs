@@ -188,6 +188,11 @@ impl GaitTransitionConfig {
     }
 }
 
+/// CMA-ES σ0 / ARS noise for the fan-in initialisation ([`HiddenInit::default_sigma`]): of the
+/// 0.01 and 0.004 tried, 0.004 kept every candidate of the population standing and reached the
+/// better return (docs/gait_transition.md).
+pub const SIGMA_FAN_IN: f64 = 0.004;
+
 /// Heat coefficient α = (r/k²) / N² at the joint side of a motor with gear ratio N (eq. 3.20).
 pub fn heat_coefficient(r_over_k2: f64, gear_ratio: f64) -> f64 {
     r_over_k2 / (gear_ratio * gear_ratio)
@@ -570,17 +575,56 @@ pub fn thesis_policy(obs_dim: usize) -> EsPolicy {
     EsPolicy::Mlp(spec)
 }
 
-/// Initial parameters of the thesis policy: hidden weights N(0, 0.01²) (FE), output weights 0
-/// and output bias set so that the initial policy commands `prior` (a slow trot by default),
-/// the action prior that lets a small ES budget start from a gait that walks. Pass `None` for
-/// the reference's all-zero output (f = 2 Hz, swing 0.5, all offsets 0: a pronk).
-pub fn initial_params(policy: &EsPolicy, prior: Option<GaitAction>, seed: u64) -> Vec<f32> {
+/// How the hidden layer of the thesis policy is initialised.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum HiddenInit {
+    /// The reference's N(0, 0.01²) weights and zero biases (FE train_cmaes.py, written for ReLU
+    /// units). With tanh units and speeds ≤ 2.5 m/s the pre-activations stay below ≈ 0.05, so
+    /// the policy starts, and for a small ES budget stays, almost affine in the observation.
+    Reference,
+    /// Weights and biases U(±1/√fan_in) (PyTorch's `nn.Linear` default): with 4 inputs the
+    /// pre-activations span ≈ ±2 over the speed range, so the 256 tanh units are nonlinear
+    /// features of the speed and the output layer can shape gait parameters per speed band
+    /// (the default: measured in docs/gait_transition.md).
+    #[default]
+    FanIn,
+}
+
+impl HiddenInit {
+    /// The ES step size (CMA-ES σ0, ARS noise) that goes with this initialisation: FE's 0.03
+    /// for the reference; smaller for fan-in, where each output sums 256 O(0.3) features and a
+    /// σ of 0.01 already moves an output pre-activation by ≈ 0.1.
+    pub fn default_sigma(self) -> f64 {
+        match self {
+            HiddenInit::Reference => 0.03,
+            HiddenInit::FanIn => SIGMA_FAN_IN,
+        }
+    }
+}
+
+/// Initial parameters of the thesis policy: hidden layer per `init`, output weights 0 and
+/// output bias set so that the initial policy commands `prior` (a slow trot by default), the
+/// action prior that lets a small ES budget start from a gait that walks. Pass `None` for the
+/// reference's all-zero output (f = 2 Hz, swing 0.5, all offsets 0: a pronk).
+pub fn initial_params(policy: &EsPolicy, prior: Option<GaitAction>, init: HiddenInit, seed: u64) -> Vec<f32> {
     let mut p = vec![0.0f32; policy.num_params()];
     let EsPolicy::Mlp(spec) = policy else { return p };
     let mut rng = Rng::new(seed);
     let (w0, b0) = spec.offsets(0);
-    for x in &mut p[w0..b0] {
-        *x = 0.01 * rng.normal() as f32;
+    let fan_in = spec.sizes[0] as f64;
+    match init {
+        HiddenInit::Reference => {
+            for x in &mut p[w0..b0] {
+                *x = 0.01 * rng.normal() as f32;
+            }
+        }
+        HiddenInit::FanIn => {
+            let bound = 1.0 / fan_in.sqrt();
+            for x in &mut p[w0..b0 + spec.sizes[1]] {
+                *x = (bound * (2.0 * rng.uniform() - 1.0)) as f32;
+            }
+        }
     }
     if let Some(g) = prior {
         let (_, b1) = spec.offsets(spec.num_layers() - 1);

@@ -6,7 +6,7 @@
 //! [`super::eval`] loads, whatever the algorithm.
 
 use crate::error::TaskError;
-use super::{initial_params, run_episode, thesis_policy, trot_prior, EpisodeSummary, GaitObjective, GaitTransitionConfig, GaitTransitionEnv, REWARD_TERMS};
+use super::{initial_params, run_episode, HiddenInit, SIGMA_FAN_IN, thesis_policy, trot_prior, EpisodeSummary, GaitObjective, GaitTransitionConfig, GaitTransitionEnv, REWARD_TERMS};
 use hilo_learn::checkpoint::{load_checkpoint, save_checkpoint, take_f32, Tensor, TensorMap};
 use hilo_learn::env::BatchEnv;
 use hilo_learn::es::{Ars, ArsConfig, Cmaes, CmaesConfig, EsPolicy};
@@ -53,12 +53,15 @@ pub struct TrainConfig {
     pub iterations: usize,
     /// ES population (CMA-ES λ; ARS uses popsize / 2 directions). PPO: number of environments.
     pub popsize: usize,
-    /// CMA-ES σ0 / ARS noise.
+    /// CMA-ES σ0 / ARS noise ([`HiddenInit::default_sigma`] goes with each initialisation).
     pub sigma0: f64,
     /// Seed.
     pub seed: u64,
     /// Start from the trot action prior ([`initial_params`]); off: the reference's zero output.
     pub trot_prior: bool,
+    /// Initialisation of the policy's hidden layer.
+    #[serde(default)]
+    pub hidden_init: HiddenInit,
     /// Evaluate the search mean every this many iterations (and at the end).
     pub eval_every: usize,
     /// Output folder.
@@ -67,7 +70,7 @@ pub struct TrainConfig {
 
 impl Default for TrainConfig {
     fn default() -> Self {
-        TrainConfig { algo: Algo::Cmaes, env: GaitTransitionConfig::default(), iterations: 40, popsize: 16, sigma0: 0.03, seed: 1000, trot_prior: true, eval_every: 5, out: PathBuf::from("runs/gait_transition") }
+        TrainConfig { algo: Algo::Cmaes, env: GaitTransitionConfig::default(), iterations: 40, popsize: 16, sigma0: SIGMA_FAN_IN, seed: 1000, trot_prior: true, hidden_init: HiddenInit::FanIn, eval_every: 5, out: PathBuf::from("runs/gait_transition") }
     }
 }
 
@@ -88,6 +91,10 @@ pub struct PolicyCheckpoint {
     pub wall_seconds: f64,
     /// Deterministic evaluation return of these parameters.
     pub eval_return: f64,
+    /// Hidden-layer initialisation the ES started from (None: PPO's own actor initialisation,
+    /// or a checkpoint written before this field existed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hidden_init: Option<HiddenInit>,
 }
 
 /// A loaded checkpoint.
@@ -223,7 +230,7 @@ fn toml_string(cfg: &TrainConfig) -> String {
 
 fn train_es(cfg: &TrainConfig, emit: &mut dyn FnMut(&IterLog) -> Result<(), TaskError>) -> Result<TrainResult, TaskError> {
     let policy = thesis_policy(cfg.env.obs_dim());
-    let x0 = initial_params(&policy, cfg.trot_prior.then(trot_prior), cfg.seed);
+    let x0 = initial_params(&policy, cfg.trot_prior.then(trot_prior), cfg.hidden_init, cfg.seed);
     let obj = GaitObjective::new(cfg.env.clone(), policy.clone())?;
     let t0 = std::time::Instant::now();
     let mut cmaes = (cfg.algo == Algo::Cmaes).then(|| {
@@ -264,7 +271,7 @@ fn train_es(cfg: &TrainConfig, emit: &mut dyn FnMut(&IterLog) -> Result<(), Task
                 _ => unreachable!(),
             };
             let e = evaluate_params(&cfg.env, &policy, &params, norm.as_ref())?;
-            let meta = PolicyCheckpoint { algo: cfg.algo, env: cfg.env.clone(), policy: policy.clone(), obs_norm: false, iterations: it, wall_seconds: t0.elapsed().as_secs_f64(), eval_return: e.ret };
+            let meta = PolicyCheckpoint { algo: cfg.algo, env: cfg.env.clone(), policy: policy.clone(), obs_norm: false, iterations: it, wall_seconds: t0.elapsed().as_secs_f64(), eval_return: e.ret, hidden_init: Some(cfg.hidden_init) };
             save_policy(&cfg.out.join("latest"), &meta, &params, norm.as_ref())?;
             if e.ret > best.ret {
                 best = e;
@@ -318,7 +325,7 @@ fn train_ppo(cfg: &TrainConfig, emit: &mut dyn FnMut(&IterLog) -> Result<(), Tas
         let mut eval = None;
         if it % cfg.eval_every.max(1) == 0 || it == cfg.iterations {
             let e = evaluate_params(&cfg.env, &policy, &actor.params, None)?;
-            let meta = PolicyCheckpoint { algo: Algo::Ppo, env: cfg.env.clone(), policy: policy.clone(), obs_norm: false, iterations: it, wall_seconds: t0.elapsed().as_secs_f64(), eval_return: e.ret };
+            let meta = PolicyCheckpoint { algo: Algo::Ppo, env: cfg.env.clone(), policy: policy.clone(), obs_norm: false, iterations: it, wall_seconds: t0.elapsed().as_secs_f64(), eval_return: e.ret, hidden_init: None };
             save_policy(&cfg.out.join("latest"), &meta, &actor.params, None)?;
             if e.ret > best.ret {
                 best = e;
