@@ -67,16 +67,17 @@ pub struct TrainArgs {
     /// gait-transition: ES population (CMA-ES λ, ARS 2 × directions) or PPO environments.
     #[arg(long, default_value_t = 16)]
     popsize: usize,
-    /// gait-transition: CMA-ES σ0 / ARS noise (default: 0.004 with --hidden-init fan-in, 0.03 with reference).
+    /// gait-transition: CMA-ES σ0 / ARS noise (default: 0.004 with the fan-in init, 0.03 with the reference init).
     #[arg(long)]
     sigma: Option<f64>,
     /// gait-transition: start from the reference's zero-output policy instead of the trot prior.
     #[arg(long)]
     no_prior: bool,
-    /// gait-transition: hidden-layer initialisation: fan-in (U(±1/√fan_in), nonlinear tanh
-    /// features of the speed) or reference (N(0, 0.01²), the FE code's).
-    #[arg(long, value_enum, default_value = "fan-in")]
-    hidden_init: HiddenInitArg,
+    /// gait-transition: ES hidden-layer initialisation: fan-in (U(±1/√fan_in), nonlinear tanh
+    /// features of the speed; default for cmaes) or reference (N(0, 0.01²), the FE code's;
+    /// default for ars).
+    #[arg(long, value_enum)]
+    hidden_init: Option<HiddenInitArg>,
     /// cajun: gait (pronk, bound).
     #[arg(long, default_value = "pronk")]
     gait: String,
@@ -144,8 +145,9 @@ fn train_gait_transition(a: &TrainArgs) -> Result<()> {
         AlgoArg::Ppo => Algo::Ppo,
     };
     let hidden_init = match a.hidden_init {
-        HiddenInitArg::Reference => hilo_tasks::gait_transition::HiddenInit::Reference,
-        HiddenInitArg::FanIn => hilo_tasks::gait_transition::HiddenInit::FanIn,
+        Some(HiddenInitArg::Reference) => hilo_tasks::gait_transition::HiddenInit::Reference,
+        Some(HiddenInitArg::FanIn) => hilo_tasks::gait_transition::HiddenInit::FanIn,
+        None => algo.default_hidden_init(),
     };
     super::robot(&a.robot)?;
     let out = if a.out.as_path() == std::path::Path::new("runs/pendulum") { PathBuf::from("runs/gait_transition") } else { a.out.clone() };

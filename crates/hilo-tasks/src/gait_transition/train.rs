@@ -32,6 +32,18 @@ pub enum Algo {
 }
 
 impl Algo {
+    /// The hidden-layer initialisation this algorithm trains best from (measured,
+    /// docs/gait_transition.md): fan-in for CMA-ES; the reference's for ARS, which from fan-in
+    /// fell in every evaluation of 20 iterations (likely through its observation normaliser,
+    /// which scales the nearly constant lateral and vertical velocities up to unit variance).
+    /// PPO builds its own actor and ignores it.
+    pub fn default_hidden_init(self) -> HiddenInit {
+        match self {
+            Algo::Cmaes | Algo::Ppo => HiddenInit::FanIn,
+            Algo::Ars => HiddenInit::Reference,
+        }
+    }
+
     /// CLI name.
     pub fn name(self) -> &'static str {
         match self {
