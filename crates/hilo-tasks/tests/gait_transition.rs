@@ -96,8 +96,7 @@ fn action_mapping_covers_the_ranges_and_round_trips() {
 }
 
 /// Largest |a(0) + a(2.5) − 2 a(1.25)| over the 8 outputs' pre-tanh values, for speed
-/// observations [v, v, 0, 0], after the output weights are set to `w` (a measure of how far
-/// from affine in the speed the policy can be).
+/// observations [v, v, 0, 0] (how far from affine in the speed the policy with parameters `x` is).
 fn speed_curvature(pol: &hilo_learn::es::EsPolicy, x: &[f32]) -> f64 {
     let mut act = [0.0f32; 8];
     let mut out = Vec::new();

@@ -581,7 +581,7 @@ pub fn thesis_policy(obs_dim: usize) -> EsPolicy {
 pub enum HiddenInit {
     /// The reference's N(0, 0.01²) weights and zero biases (FE train_cmaes.py, written for ReLU
     /// units). With tanh units and speeds ≤ 2.5 m/s the pre-activations stay below ≈ 0.05, so
-    /// the policy starts, and for a small ES budget stays, almost affine in the observation.
+    /// the policy starts almost affine in the observation.
     Reference,
     /// Weights and biases U(±1/√fan_in) (PyTorch's `nn.Linear` default): with 4 inputs the
     /// pre-activations span ≈ ±2 over the speed range, so the 256 tanh units are nonlinear
@@ -593,8 +593,8 @@ pub enum HiddenInit {
 
 impl HiddenInit {
     /// The ES step size (CMA-ES σ0, ARS noise) that goes with this initialisation: FE's 0.03
-    /// for the reference; smaller for fan-in, where each output sums 256 O(0.3) features and a
-    /// σ of 0.01 already moves an output pre-activation by ≈ 0.1.
+    /// for the reference; smaller for fan-in, where each output sums 256 order-one features
+    /// (docs/gait_transition.md: σ 0.01 let up to 44 % of a population fall).
     pub fn default_sigma(self) -> f64 {
         match self {
             HiddenInit::Reference => 0.03,

@@ -6,7 +6,7 @@
 //! [`super::eval`] loads, whatever the algorithm.
 
 use crate::error::TaskError;
-use super::{initial_params, run_episode, HiddenInit, SIGMA_FAN_IN, thesis_policy, trot_prior, EpisodeSummary, GaitObjective, GaitTransitionConfig, GaitTransitionEnv, REWARD_TERMS};
+use super::{initial_params, run_episode, HiddenInit, thesis_policy, trot_prior, EpisodeSummary, GaitObjective, GaitTransitionConfig, GaitTransitionEnv, REWARD_TERMS};
 use hilo_learn::checkpoint::{load_checkpoint, save_checkpoint, take_f32, Tensor, TensorMap};
 use hilo_learn::env::BatchEnv;
 use hilo_learn::es::{Ars, ArsConfig, Cmaes, CmaesConfig, EsPolicy};
@@ -82,7 +82,7 @@ pub struct TrainConfig {
 
 impl Default for TrainConfig {
     fn default() -> Self {
-        TrainConfig { algo: Algo::Cmaes, env: GaitTransitionConfig::default(), iterations: 40, popsize: 16, sigma0: SIGMA_FAN_IN, seed: 1000, trot_prior: true, hidden_init: HiddenInit::FanIn, eval_every: 5, out: PathBuf::from("runs/gait_transition") }
+        TrainConfig { algo: Algo::Cmaes, env: GaitTransitionConfig::default(), iterations: 40, popsize: 16, sigma0: HiddenInit::default().default_sigma(), seed: 1000, trot_prior: true, hidden_init: HiddenInit::default(), eval_every: 5, out: PathBuf::from("runs/gait_transition") }
     }
 }
 
