@@ -75,6 +75,18 @@ pub fn take_f32(t: &TensorMap, name: &str, len: usize) -> Result<Vec<f32>> {
     Ok(v)
 }
 
+/// Fetches tensor `name` as f64 with the expected length, or a checkpoint error naming it.
+pub fn take_f64(t: &TensorMap, name: &str, len: usize) -> Result<Vec<f64>> {
+    let v = t
+        .get(name)
+        .ok_or_else(|| Error::Checkpoint { path: PathBuf::new(), msg: format!("missing tensor {name}") })?
+        .to_f64();
+    if v.len() != len {
+        return Err(Error::Shape { what: name.to_string(), expected: len, got: v.len() });
+    }
+    Ok(v)
+}
+
 /// Writes `bytes` to `path` atomically (temp file in the same folder, fsync, rename).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));

@@ -100,3 +100,43 @@ fn cmaes_trains_an_mlp_policy() {
     eprintln!("CMA-ES (separable) MLP point mass: zero {zero:.2}, after 40 generations {after:.2}");
     assert!(after > 0.5 * zero, "MLP policy did not improve: {after:.2} vs {zero:.2}");
 }
+
+#[test]
+fn es_runner_logs_checkpoints_and_resumes_bitwise() {
+    use hilo_learn::es::{load_es_policy, EsAlgo, EsRunner, EsRunnerConfig};
+    let dir = std::env::temp_dir().join(format!("hilo-es-runner-{}", std::process::id()));
+    let policy = EsPolicy::Linear { obs_dim: 4, act_dim: 2 };
+    for algo in [EsAlgo::Cmaes(CmaesConfig { sigma0: 0.5, popsize: 8, ..Default::default() }), EsAlgo::Ars(ArsConfig { num_directions: 4, top_directions: 2, step_size: 0.05, noise: 0.1, ..Default::default() })] {
+        let _ = std::fs::remove_dir_all(&dir);
+        // 6 generations straight
+        let mut a = EsRunner::new(objective(), policy.clone(), &[0.0; 10], algo.clone(), EsRunnerConfig::default()).unwrap();
+        let logs = a.learn_with(6, |_| {}).unwrap();
+        assert_eq!(logs.len(), 6);
+        assert!(logs[5].best_return >= logs[0].max_return);
+        // 3, checkpoint, a fresh runner loads it, 3 more: the same parameters bit for bit
+        let cfg = EsRunnerConfig { save_interval: 0, log_dir: Some(dir.clone()) };
+        let mut b = EsRunner::new(objective(), policy.clone(), &[0.0; 10], algo.clone(), cfg.clone()).unwrap();
+        b.learn_with(3, |_| {}).unwrap();
+        let mut c = EsRunner::new(objective(), policy.clone(), &[0.0; 10], algo.clone(), cfg).unwrap();
+        c.load(&dir.join("model_latest")).unwrap();
+        assert_eq!(c.iteration, 3);
+        c.learn_with(3, |_| {}).unwrap();
+        assert_eq!(a.params(), c.params(), "{algo:?}: resumed run differs");
+        assert_eq!(a.total_steps, c.total_steps);
+        // one JSONL line per generation, and the saved policy is the runner's
+        assert_eq!(std::fs::read_to_string(dir.join("metrics.jsonl")).unwrap().lines().count(), 6);
+        let (meta, params, _) = load_es_policy(&dir.join("model_latest")).unwrap();
+        assert_eq!(meta.iteration, 6);
+        assert_eq!(params, c.params());
+        // a checkpoint of another strategy is refused
+        let other = match algo {
+            EsAlgo::Cmaes(_) => EsAlgo::Ars(ArsConfig::default()),
+            EsAlgo::Ars(_) => EsAlgo::Cmaes(CmaesConfig::default()),
+        };
+        let mut d = EsRunner::new(objective(), policy.clone(), &[0.0; 10], other, EsRunnerConfig::default()).unwrap();
+        assert!(d.load(&dir.join("model_latest")).is_err());
+    }
+    let e = EsRunner::new(objective(), policy.clone(), &[0.0; 3], EsAlgo::Cmaes(CmaesConfig::default()), EsRunnerConfig::default()).unwrap_err();
+    assert!(e.to_string().contains("x0"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

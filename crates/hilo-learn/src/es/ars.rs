@@ -3,6 +3,7 @@
 //! scaled by the standard deviation of their returns.
 
 use super::objective::{evaluate_population, Objective};
+use crate::checkpoint::{take_f32, take_f64, Tensor, TensorMap};
 use crate::rng::Rng;
 use crate::stats::RunningMeanStd;
 use serde::{Deserialize, Serialize};
@@ -67,6 +68,35 @@ impl Ars {
     /// Observation normaliser to use with the current parameters, if any.
     pub fn normalizer(&self) -> Option<&RunningMeanStd> {
         (self.cfg.normalize_obs && self.obs_stats.count > 1.0).then_some(&self.obs_stats)
+    }
+
+    /// Iterations done.
+    pub fn iteration(&self) -> u64 {
+        self.iteration
+    }
+
+    /// Parameters, observation statistics, RNG and counter as tensors under `prefix`.
+    pub fn to_tensors(&self, prefix: &str, out: &mut TensorMap) {
+        out.insert(format!("{prefix}params"), Tensor::f32(vec![self.params.len()], self.params.clone()));
+        out.insert(format!("{prefix}obs_mean"), Tensor::f64(vec![self.obs_stats.mean.len()], self.obs_stats.mean.clone()));
+        out.insert(format!("{prefix}obs_m2"), Tensor::f64(vec![self.obs_stats.m2.len()], self.obs_stats.m2.clone()));
+        let rng: Vec<f64> = self.rng.state().iter().flat_map(|w| [(w >> 32) as f64, (w & 0xffff_ffff) as f64]).collect();
+        out.insert(format!("{prefix}rng"), Tensor::f64(vec![8], rng));
+        out.insert(format!("{prefix}scalars"), Tensor::f64(vec![2], vec![self.obs_stats.count, self.iteration as f64]));
+    }
+
+    /// Restores what [`Ars::to_tensors`] wrote into an ARS of the same shapes.
+    pub fn load_tensors(&mut self, prefix: &str, t: &TensorMap) -> crate::Result<()> {
+        self.params = take_f32(t, &format!("{prefix}params"), self.params.len())?;
+        let d = self.obs_stats.mean.len();
+        self.obs_stats.mean = take_f64(t, &format!("{prefix}obs_mean"), d)?;
+        self.obs_stats.m2 = take_f64(t, &format!("{prefix}obs_m2"), d)?;
+        let r = take_f64(t, &format!("{prefix}rng"), 8)?;
+        self.rng = Rng::from_state(std::array::from_fn(|k| ((r[2 * k] as u64) << 32) | r[2 * k + 1] as u64));
+        let sc = take_f64(t, &format!("{prefix}scalars"), 2)?;
+        self.obs_stats.count = sc[0];
+        self.iteration = sc[1] as u64;
+        Ok(())
     }
 
     /// One iteration: sample N directions, evaluate θ ± νδ in parallel, update θ.

@@ -6,6 +6,7 @@
 
 use super::ars::EsStats;
 use super::objective::{evaluate_population, Objective};
+use crate::checkpoint::{take_f64, Tensor, TensorMap};
 use crate::rng::Rng;
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 use serde::{Deserialize, Serialize};
@@ -227,6 +228,52 @@ impl Cmaes {
             self.d = self.c_diag.map(|c| c.max(1e-20).sqrt());
         }
         self.sigma *= ((cs / self.d_sigma) * (ps_norm / self.chi_n - 1.0)).exp();
+    }
+
+    /// Generations told so far.
+    pub fn generation(&self) -> u64 {
+        self.generation
+    }
+
+    /// The evolving state (mean, step size, paths, covariance, RNG, best point) as tensors under
+    /// `prefix`, for checkpoints; the constants are rebuilt from the config on load.
+    pub fn to_tensors(&self, prefix: &str, out: &mut TensorMap) {
+        let v = |x: &DVector<f64>| Tensor::f64(vec![x.len()], x.as_slice().to_vec());
+        let m = |x: &DMatrix<f64>| Tensor::f64(vec![x.nrows(), x.ncols()], x.as_slice().to_vec());
+        out.insert(format!("{prefix}mean"), v(&self.mean));
+        out.insert(format!("{prefix}p_sigma"), v(&self.p_sigma));
+        out.insert(format!("{prefix}p_c"), v(&self.p_c));
+        out.insert(format!("{prefix}d"), v(&self.d));
+        out.insert(format!("{prefix}c_diag"), v(&self.c_diag));
+        out.insert(format!("{prefix}c"), m(&self.c));
+        out.insert(format!("{prefix}b"), m(&self.b));
+        out.insert(format!("{prefix}best"), Tensor::f64(vec![self.best.0.len() + 1], self.best.0.iter().copied().chain([self.best.1]).collect()));
+        let rng: Vec<f64> = self.rng.state().iter().flat_map(|w| [(w >> 32) as f64, (w & 0xffff_ffff) as f64]).collect();
+        out.insert(format!("{prefix}scalars"), Tensor::f64(vec![2], vec![self.sigma, self.generation as f64]));
+        out.insert(format!("{prefix}rng"), Tensor::f64(vec![8], rng));
+    }
+
+    /// Restores what [`Cmaes::to_tensors`] wrote into a CMA-ES made with the same config and
+    /// dimension.
+    pub fn load_tensors(&mut self, prefix: &str, t: &TensorMap) -> crate::Result<()> {
+        let n = self.mean.len();
+        let get = |name: &str, len: usize| take_f64(t, &format!("{prefix}{name}"), len);
+        self.mean = DVector::from_vec(get("mean", n)?);
+        self.p_sigma = DVector::from_vec(get("p_sigma", n)?);
+        self.p_c = DVector::from_vec(get("p_c", n)?);
+        self.d = DVector::from_vec(get("d", n)?);
+        self.c_diag = DVector::from_vec(get("c_diag", n)?);
+        let (rows, cols) = (self.c.nrows(), self.c.ncols());
+        self.c = DMatrix::from_vec(rows, cols, get("c", rows * cols)?);
+        self.b = DMatrix::from_vec(rows, cols, get("b", rows * cols)?);
+        let best = get("best", n + 1)?;
+        self.best = (best[..n].to_vec(), best[n]);
+        let sc = get("scalars", 2)?;
+        self.sigma = sc[0];
+        self.generation = sc[1] as u64;
+        let r = get("rng", 8)?;
+        self.rng = Rng::from_state(std::array::from_fn(|k| ((r[2 * k] as u64) << 32) | r[2 * k + 1] as u64));
+        Ok(())
     }
 
     /// One generation maximising the return of `obj` (population evaluated in parallel).

@@ -54,6 +54,9 @@ pub struct CheckpointMeta {
     pub ppo: PpoConfig,
     /// Runner config.
     pub runner: RunnerConfig,
+    /// The environment's own config (a task's full run config), opaque to hilo-learn.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub env_config: Option<toml::Table>,
 }
 
 /// One iteration's metrics (one JSONL line; `reward/<term>` and `metric/<name>` are flattened in).
@@ -98,6 +101,8 @@ pub struct OnPolicyRunner<E> {
     pub iteration: usize,
     /// Environment steps taken.
     pub total_steps: u64,
+    /// Environment config recorded in every checkpoint ([`CheckpointMeta::env_config`]).
+    pub env_config: Option<toml::Table>,
     bufs: StepBuffers,
     actions: Vec<f32>,
     tracker: EpisodeTracker,
@@ -123,12 +128,17 @@ impl<E: VecEnv> OnPolicyRunner<E> {
         let bufs = StepBuffers::new(env.spec());
         let tracker = EpisodeTracker::new(env.spec());
         let actions = vec![0.0; env.spec().num_envs * env.spec().act_dim];
-        Ok(OnPolicyRunner { env, ppo, ac_cfg, cfg, iteration: 0, total_steps: 0, bufs, actions, tracker, needs_reset: true })
+        Ok(OnPolicyRunner { env, ppo, ac_cfg, cfg, iteration: 0, total_steps: 0, env_config: None, bufs, actions, tracker, needs_reset: true })
     }
 
     /// Runs `iterations` more iterations; returns their logs (also appended to
     /// `<log_dir>/metrics.jsonl`) and saves checkpoints as configured.
     pub fn learn(&mut self, iterations: usize) -> Result<Vec<IterationLog>> {
+        self.learn_with(iterations, |_| {})
+    }
+
+    /// [`OnPolicyRunner::learn`], calling `on_iter` after every iteration (progress output).
+    pub fn learn_with(&mut self, iterations: usize, mut on_iter: impl FnMut(&IterationLog)) -> Result<Vec<IterationLog>> {
         let spec = self.env.spec().clone();
         self.env.set_training(true);
         if self.needs_reset {
@@ -197,6 +207,7 @@ impl<E: VecEnv> OnPolicyRunner<E> {
             }
             bar.set_message(format!("return {:.2}", log.mean_return));
             bar.inc(1);
+            on_iter(&log);
             logs.push(log);
             if self.cfg.save_interval > 0 && self.iteration.is_multiple_of(self.cfg.save_interval) {
                 self.save_to_log_dir()?;
@@ -227,6 +238,7 @@ impl<E: VecEnv> OnPolicyRunner<E> {
             actor_critic: self.ac_cfg.clone(),
             ppo: self.ppo.cfg.clone(),
             runner: self.cfg.clone(),
+            env_config: self.env_config.clone(),
         };
         save_checkpoint(stem, &t, &meta)
     }
