@@ -46,6 +46,22 @@ pub enum Terrain {
         #[serde(default = "default_steps")]
         num_steps: usize,
     },
+    /// Square stairs around the origin (legged_gym's pyramid stairs): a flat platform of
+    /// half-width `platform`, then `num_steps` rings of width `step_depth`, each `step_height`
+    /// above the previous one (negative: each lower), then flat. Walking out from the centre in
+    /// any direction climbs (or descends) the stairs.
+    PyramidStairs {
+        /// Rise per ring (m); negative for stairs down.
+        step_height: f64,
+        /// Width of a ring (m).
+        step_depth: f64,
+        /// Half-width of the central platform (m).
+        #[serde(default = "default_platform")]
+        platform: f64,
+        /// Number of rings.
+        #[serde(default = "default_steps")]
+        num_steps: usize,
+    },
     /// Square stones on a grid separated by gaps over a void.
     SteppingStones {
         /// Side of a stone (m).
@@ -105,6 +121,9 @@ pub enum Terrain {
 }
 
 fn default_start() -> f64 {
+    1.0
+}
+fn default_platform() -> f64 {
     1.0
 }
 fn default_steps() -> usize {
@@ -200,6 +219,9 @@ impl Terrain {
                 }
             }
             Terrain::Stairs { step_depth, .. } if !(*step_depth > 0.0) => return bad("step_depth", "must be > 0"),
+            Terrain::PyramidStairs { step_height, step_depth, platform, .. } if !(*step_depth > 0.0 && *platform >= 0.0 && step_height.abs() < 1.0) => {
+                return bad("step_depth", "step_depth must be > 0, platform >= 0 and |step_height| < 1 m");
+            }
             Terrain::SteppingStones { stone_size, gap, .. } if !(*stone_size > 0.0 && *gap >= 0.0) => {
                 return bad("stone_size", "stone_size must be > 0 and gap >= 0");
             }
@@ -213,7 +235,7 @@ impl Terrain {
     /// True for piecewise-flat terrains with vertical faces (stairs, stones, gap, pit, step-up):
     /// spheres then also test the faces and edges around them ([`crate::contact`]).
     pub fn has_steps(&self) -> bool {
-        matches!(self, Terrain::Stairs { .. } | Terrain::SteppingStones { .. } | Terrain::Gap { .. } | Terrain::Pit { .. } | Terrain::StepUp { .. })
+        matches!(self, Terrain::Stairs { .. } | Terrain::PyramidStairs { .. } | Terrain::SteppingStones { .. } | Terrain::Gap { .. } | Terrain::Pit { .. } | Terrain::StepUp { .. })
     }
 
     /// Ground height at world (x, y) (m).
@@ -236,6 +258,14 @@ impl Terrain {
                     return (0.0, 0.0, 0.0);
                 }
                 let k = (((x - start_x) / step_depth).floor() as usize + 1).min(*num_steps);
+                (k as f64 * step_height, 0.0, 0.0)
+            }
+            Terrain::PyramidStairs { step_height, step_depth, platform, num_steps } => {
+                let r = x.abs().max(y.abs()) - platform;
+                if r < 0.0 {
+                    return (0.0, 0.0, 0.0);
+                }
+                let k = ((r / step_depth).floor() as usize + 1).min(*num_steps);
                 (k as f64 * step_height, 0.0, 0.0)
             }
             Terrain::SteppingStones { stone_size, gap, start_x, length, depth } => {

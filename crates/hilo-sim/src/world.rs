@@ -210,6 +210,15 @@ impl World {
         &self.terrain
     }
 
+    /// Replaces the terrain (e.g. a curriculum level change); takes effect from the next step,
+    /// so call it before a reset.
+    pub fn set_terrain(&mut self, terrain: Terrain) -> Result<(), SimError> {
+        terrain.validate()?;
+        self.terrain = terrain;
+        self.ws.clear_warm_start();
+        Ok(())
+    }
+
     /// The configuration.
     pub fn config(&self) -> &SimConfig {
         &self.config
