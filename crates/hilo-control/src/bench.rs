@@ -184,7 +184,7 @@ pub fn bench_control(opts: &BenchOptions) -> ControlBenchReport {
         let mut cfg = crate::controller::ControllerConfig { use_wbc, ..Default::default() };
         cfg.stance.solver = solver;
         let mut c = crate::controller::LocomotionController::new(&model, cfg).expect("go1 has the analytic leg layout");
-        let mut s = crate::io::RobotState::at_rest(c.robot.standing_joints, c.robot.gravity);
+        let mut s = crate::io::RobotState::at_rest(&c.robot.standing_joints, c.robot.gravity);
         s.joint_vel[1] = 0.3;
         let cmd = crate::controller::Command::walk(1.0, 0.0, 0.0, model.standing_height);
         let t = time(opts, || {

@@ -7,9 +7,68 @@
 //! maps a leg to its entries.
 
 use crate::NUM_LEGS;
+use std::ops::{Deref, DerefMut};
 
-/// Number of actuated joints of a quadruped (4 legs × 3).
-pub const NUM_JOINTS: usize = 3 * NUM_LEGS;
+/// Most joints the controller types hold: the Go1/A1 have 12, the loco-manipulator 18 plus two
+/// gripper jaws; the count itself is taken from the model at run time.
+pub const MAX_JOINTS: usize = 24;
+
+/// One value per joint, as many as the model has (≤ [`MAX_JOINTS`]), stored inline so that
+/// states and commands stay `Copy` and a control tick allocates nothing. Derefs to `[f64]`.
+#[derive(Clone, Copy, PartialEq)]
+pub struct Joints {
+    len: usize,
+    v: [f64; MAX_JOINTS],
+}
+
+impl Joints {
+    /// `n` zeros. Panics if `n` > [`MAX_JOINTS`] (models are checked when a controller is built).
+    pub fn zeros(n: usize) -> Self {
+        Self::filled(n, 0.0)
+    }
+
+    /// `n` copies of `x`.
+    pub fn filled(n: usize, x: f64) -> Self {
+        assert!(n <= MAX_JOINTS, "{n} joints: the controller types hold at most {MAX_JOINTS}");
+        let mut v = [0.0; MAX_JOINTS];
+        v[..n].fill(x);
+        Joints { len: n, v }
+    }
+
+    /// A copy of `x`.
+    pub fn from_slice(x: &[f64]) -> Self {
+        let mut j = Self::zeros(x.len());
+        j.copy_from_slice(x);
+        j
+    }
+}
+
+impl Deref for Joints {
+    type Target = [f64];
+    fn deref(&self) -> &[f64] {
+        &self.v[..self.len]
+    }
+}
+
+impl DerefMut for Joints {
+    fn deref_mut(&mut self) -> &mut [f64] {
+        &mut self.v[..self.len]
+    }
+}
+
+impl<'a> IntoIterator for &'a Joints {
+    type Item = &'a f64;
+    type IntoIter = std::slice::Iter<'a, f64>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.iter()
+    }
+}
+
+impl std::fmt::Debug for Joints {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_list().entries(self.iter()).finish()
+    }
+}
 
 /// Sensor readings at one control tick (what a robot's low-level interface provides).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -24,10 +83,10 @@ pub struct RobotState {
     /// Accelerometer: specific force in the base frame, m/s² (reads (0, 0, +g) when level and
     /// at rest: a_world = R·accel − (0, 0, g)).
     pub imu_accel: [f64; 3],
-    /// Joint angles, rad (model joint order).
-    pub joint_pos: [f64; NUM_JOINTS],
+    /// Joint angles, rad (model joint order, one per model joint).
+    pub joint_pos: Joints,
     /// Joint velocities, rad/s (model joint order).
-    pub joint_vel: [f64; NUM_JOINTS],
+    pub joint_vel: Joints,
     /// Foot contact flags (FR, FL, RR, RL), e.g. from foot force sensors with a threshold.
     pub foot_contact: [bool; NUM_LEGS],
     /// Ground truth of the base, when the source knows it (simulation, tests); controllers
@@ -46,14 +105,14 @@ pub struct BaseTruth {
 
 impl RobotState {
     /// A level robot at rest with the given joint angles, all feet in contact.
-    pub fn at_rest(joint_pos: [f64; NUM_JOINTS], gravity: f64) -> Self {
+    pub fn at_rest(joint_pos: &[f64], gravity: f64) -> Self {
         RobotState {
             time: 0.0,
             imu_quaternion: [1.0, 0.0, 0.0, 0.0],
             imu_gyro: [0.0; 3],
             imu_accel: [0.0, 0.0, gravity],
-            joint_pos,
-            joint_vel: [0.0; NUM_JOINTS],
+            joint_pos: Joints::from_slice(joint_pos),
+            joint_vel: Joints::zeros(joint_pos.len()),
             foot_contact: [true; NUM_LEGS],
             truth: None,
         }
@@ -70,28 +129,33 @@ impl RobotState {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MotorCommand {
     /// Desired joint angles, rad.
-    pub q_des: [f64; NUM_JOINTS],
+    pub q_des: Joints,
     /// Desired joint velocities, rad/s.
-    pub qd_des: [f64; NUM_JOINTS],
+    pub qd_des: Joints,
     /// Position gains, N·m/rad.
-    pub kp: [f64; NUM_JOINTS],
+    pub kp: Joints,
     /// Velocity gains, N·m·s/rad.
-    pub kd: [f64; NUM_JOINTS],
+    pub kd: Joints,
     /// Feed-forward torques, N·m.
-    pub tau_ff: [f64; NUM_JOINTS],
-}
-
-impl Default for MotorCommand {
-    /// All zero: no torque.
-    fn default() -> Self {
-        MotorCommand { q_des: [0.0; NUM_JOINTS], qd_des: [0.0; NUM_JOINTS], kp: [0.0; NUM_JOINTS], kd: [0.0; NUM_JOINTS], tau_ff: [0.0; NUM_JOINTS] }
-    }
+    pub tau_ff: Joints,
 }
 
 impl MotorCommand {
+    /// All zero for `nj` joints: no torque.
+    pub fn zeros(nj: usize) -> Self {
+        let z = Joints::zeros(nj);
+        MotorCommand { q_des: z, qd_des: z, kp: z, kd: z, tau_ff: z }
+    }
+
     /// Joint-PD hold of `q` with gains kp, kd (no feed-forward).
-    pub fn hold(q: &[f64; NUM_JOINTS], kp: f64, kd: f64) -> Self {
-        MotorCommand { q_des: *q, qd_des: [0.0; NUM_JOINTS], kp: [kp; NUM_JOINTS], kd: [kd; NUM_JOINTS], tau_ff: [0.0; NUM_JOINTS] }
+    pub fn hold(q: &[f64], kp: f64, kd: f64) -> Self {
+        let n = q.len();
+        MotorCommand { q_des: Joints::from_slice(q), qd_des: Joints::zeros(n), kp: Joints::filled(n, kp), kd: Joints::filled(n, kd), tau_ff: Joints::zeros(n) }
+    }
+
+    /// Number of joints.
+    pub fn nj(&self) -> usize {
+        self.q_des.len()
     }
 
     /// Torque of joint `j` at measured (q, q̇): kp (q_des − q) + kd (q̇_des − q̇) + τ_ff, N·m

@@ -3,7 +3,7 @@
 //! the base frame; plus the single-rigid-body parameters the stance controllers need.
 
 use crate::NUM_LEGS;
-use crate::io::{NUM_JOINTS, RobotState};
+use crate::io::{Joints, MAX_JOINTS, RobotState};
 use crate::mpc::SrbModel;
 use hilo_model::{Data, IkError, LegGeometry, Model, centroidal};
 use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
@@ -15,12 +15,14 @@ pub struct Quadruped {
     pub legs: [LegGeometry; NUM_LEGS],
     /// Indices into the joint arrays of (abduction, thigh, calf) for each leg.
     pub joints: [[usize; 3]; NUM_LEGS],
+    /// Number of joints of the model (legs first or not: `joints` maps the legs).
+    pub nj: usize,
     /// Joint lower limits, rad (joint order).
-    pub lower: [f64; NUM_JOINTS],
+    pub lower: Joints,
     /// Joint upper limits, rad (joint order).
-    pub upper: [f64; NUM_JOINTS],
+    pub upper: Joints,
     /// Joint torque limits, N·m (joint order).
-    pub effort: [f64; NUM_JOINTS],
+    pub effort: Joints,
     /// Total mass, kg.
     pub mass: f64,
     /// Centre of mass in the base frame at the standing configuration, m.
@@ -30,7 +32,7 @@ pub struct Quadruped {
     /// Nominal standing base height, m.
     pub standing_height: f64,
     /// Nominal standing joint angles, rad.
-    pub standing_joints: [f64; NUM_JOINTS],
+    pub standing_joints: Joints,
     /// Gravity magnitude, m/s².
     pub gravity: f64,
     /// Radius of the foot spheres, m (0 if the model has none); the foot frame is the sphere
@@ -41,8 +43,8 @@ pub struct Quadruped {
 /// Errors building a [`Quadruped`].
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum QuadrupedError {
-    /// The model does not have 4 legs and 12 joints.
-    #[error("controller needs 4 legs and 12 joints, model `{name}` has {legs} legs and {joints} joints")]
+    /// The model does not have 4 legs, or more joints than the controller types hold.
+    #[error("controller needs 4 legs and at most 24 joints, model `{name}` has {legs} legs and {joints} joints")]
     Shape {
         /// Model name.
         name: String,
@@ -59,7 +61,7 @@ pub enum QuadrupedError {
 impl Quadruped {
     /// Constants of `model` (Go1, A1, or any model with the same leg layout).
     pub fn from_model(model: &Model) -> Result<Self, QuadrupedError> {
-        if model.legs.len() != NUM_LEGS || model.nj() != NUM_JOINTS {
+        if model.legs.len() != NUM_LEGS || model.nj() > MAX_JOINTS {
             return Err(QuadrupedError::Shape { name: model.name.clone(), legs: model.legs.len(), joints: model.nj() });
         }
         let mut legs = [LegGeometry::from_model(model, 0)?; NUM_LEGS];
@@ -73,14 +75,15 @@ impl Quadruped {
         Ok(Quadruped {
             legs,
             joints: std::array::from_fn(|l| model.legs[l].joints),
-            lower: std::array::from_fn(|j| model.joints[j].lower),
-            upper: std::array::from_fn(|j| model.joints[j].upper),
-            effort: std::array::from_fn(|j| model.joints[j].motor.effort),
+            nj: model.nj(),
+            lower: Joints::from_slice(&model.joints.iter().map(|j| j.lower).collect::<Vec<_>>()),
+            upper: Joints::from_slice(&model.joints.iter().map(|j| j.upper).collect::<Vec<_>>()),
+            effort: Joints::from_slice(&model.joints.iter().map(|j| j.motor.effort).collect::<Vec<_>>()),
             mass: c.mass,
             com_base: c.com,
             inertia_base: c.inertia,
             standing_height: model.standing_height,
-            standing_joints: std::array::from_fn(|j| model.default_joint_pos[j]),
+            standing_joints: Joints::from_slice(&model.default_joint_pos),
             gravity: model.gravity.norm(),
             foot_radius: model
                 .collisions
@@ -99,7 +102,7 @@ impl Quadruped {
     }
 
     /// The three joint values of leg `l` from a joint array.
-    pub fn leg_values(&self, l: usize, a: &[f64; NUM_JOINTS]) -> [f64; 3] {
+    pub fn leg_values(&self, l: usize, a: &[f64]) -> [f64; 3] {
         self.joints[l].map(|j| a[j])
     }
 

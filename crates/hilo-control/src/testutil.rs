@@ -41,7 +41,7 @@ impl Rng {
 /// differences of the analytic trajectories.
 pub(crate) mod synthetic {
     use crate::NUM_LEGS;
-    use crate::io::{BaseTruth, NUM_JOINTS, RobotState};
+    use crate::io::{BaseTruth, Joints, RobotState};
     use crate::legs::Quadruped;
     use hilo_model::rpy::rpy_to_matrix;
     use nalgebra::{Matrix3, UnitQuaternion, Vector3};
@@ -112,9 +112,9 @@ pub(crate) mod synthetic {
             p
         }
 
-        pub(crate) fn joints(&self, t: f64) -> [f64; NUM_JOINTS] {
+        pub(crate) fn joints(&self, t: f64) -> Joints {
             let (pb, r) = (self.base_position(t), self.base_rot(t));
-            let mut q = [0.0; NUM_JOINTS];
+            let mut q = Joints::zeros(self.robot.nj);
             for l in 0..NUM_LEGS {
                 let local = r.transpose() * (self.foot_world(l, t) - pb);
                 let ql = self.robot.legs[l].inverse_in_base(local).expect("scripted foot within reach");
@@ -147,7 +147,7 @@ pub(crate) mod synthetic {
                 imu_gyro: [omega.x, omega.y, omega.z],
                 imu_accel: [f.x, f.y, f.z],
                 joint_pos: self.joints(t),
-                joint_vel: std::array::from_fn(|j| (qp[j] - qm[j]) / (2.0 * h)),
+                joint_vel: Joints::from_slice(&(0..qp.len()).map(|j| (qp[j] - qm[j]) / (2.0 * h)).collect::<Vec<_>>()),
                 foot_contact: std::array::from_fn(|l| self.phase(l, t).0),
                 truth: Some(BaseTruth { position_world: [p.x, p.y, p.z], linear_velocity_world: [v.x, v.y, v.z] }),
             }
@@ -180,7 +180,7 @@ pub(crate) mod synthetic {
                 s.imu_gyro[k] += self.gyro * rng.normal();
                 s.imu_accel[k] += self.accel * rng.normal();
             }
-            for j in 0..NUM_JOINTS {
+            for j in 0..s.joint_pos.len() {
                 s.joint_pos[j] += self.joint_pos * rng.normal();
                 s.joint_vel[j] += self.joint_vel * rng.normal();
             }

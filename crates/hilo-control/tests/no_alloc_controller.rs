@@ -12,7 +12,7 @@ use hilo_testkit::allocations;
 pub fn step_allocations(cfg: ControllerConfig, steps: usize) -> usize {
     let model = hilo_model::robots::go1();
     let mut c = LocomotionController::new(&model, cfg).unwrap();
-    let mut s = RobotState::at_rest(c.robot.standing_joints, c.robot.gravity);
+    let mut s = RobotState::at_rest(&c.robot.standing_joints, c.robot.gravity);
     let cmd = Command::walk(0.5, 0.0, 0.2, model.standing_height);
     let _ = c.step(&s, &cmd, 0.002);
     let mut acc = 0.0;

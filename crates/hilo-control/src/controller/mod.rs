@@ -136,10 +136,8 @@ pub struct StepInfo {
 pub struct LocomotionController {
     /// Robot constants.
     pub robot: Quadruped,
-    /// Settings (the stance solver may be switched between steps; the MPC horizon is fixed).
-    pub config: ControllerConfig,
-    /// Gait generator (parameters may be changed between steps).
-    pub gait: GaitGenerator,
+    config: ControllerConfig,
+    gait: GaitGenerator,
     cheap: VelocityFilter,
     kalman: LinearKalmanFilter,
     swing: SwingController,
@@ -175,6 +173,39 @@ impl LocomotionController {
             wbc_v: vec![0.0; model.nv()],
             v_int: [0.0; 2],
         })
+    }
+
+    /// Settings in force.
+    pub fn config(&self) -> &ControllerConfig {
+        &self.config
+    }
+
+    /// Replaces the settings from the next step on (the stance solver may change; the MPC
+    /// horizon and the estimator's noise model stay those the controller was built with). The
+    /// gait parameters are applied as by [`LocomotionController::set_gait`].
+    pub fn set_config(&mut self, config: ControllerConfig) {
+        self.config = config;
+        self.stance.config = config.stance;
+        self.swing.config = config.swing;
+        self.set_gait(config.gait);
+    }
+
+    /// The gait generator (phases, planned contacts).
+    pub fn gait(&self) -> &GaitGenerator {
+        &self.gait
+    }
+
+    /// Sets the gait parameters (frequency, swing ratio, offsets) from the next step on, keeping
+    /// the gait clock (a policy changes them every policy step).
+    pub fn set_gait(&mut self, params: GaitParams) {
+        self.config.gait = params;
+        self.gait.set_params(params);
+    }
+
+    /// Advances only the gait clock by `dt` s (for a baseline that uses the gait schedule
+    /// without the controller).
+    pub fn advance_gait(&mut self, dt: f64) {
+        self.gait.step(dt);
     }
 
     /// Restart estimation at a base position/velocity (world) and the gait at phase 0.
@@ -220,8 +251,6 @@ impl LocomotionController {
             self.reset(p, if cfg.use_truth { v } else { Vector3::zeros() });
             self.gait = g;
         }
-        self.stance.config = self.config.stance;
-        self.swing.config = self.config.swing;
         // gait
         self.gait.step(dt);
         let gp = *self.gait.params();
@@ -283,7 +312,14 @@ impl LocomotionController {
         // swing inputs in the horizontal frame
         let r_level = level_rotation(&legs.rot);
         let w_h = r_level * legs.omega;
-        let mut m = MotorCommand::default();
+        let mut m = MotorCommand::zeros(robot.nj);
+        // joints on no leg (arms, grippers) hold the standing pose with the swing gains until a
+        // task commands them
+        for j in 0..robot.nj {
+            m.q_des[j] = robot.standing_joints[j];
+            m.kp[j] = self.config.swing.kp;
+            m.kd[j] = self.config.swing.kd;
+        }
         let mut clamped = 0;
         let mut foot_targets = [(Vector3::zeros(), Vector3::zeros()); NUM_LEGS];
         let sc = self.config.stance;

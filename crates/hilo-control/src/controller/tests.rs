@@ -61,7 +61,7 @@ fn controller_runs_on_synthetic_trot_and_estimates_velocity() {
 fn standing_still_commands_hold_posture() {
     let model = robots::go1();
     let mut c = LocomotionController::new(&model, ControllerConfig { gait: crate::gait::GaitPreset::SlowTrot.params(), ..Default::default() }).unwrap();
-    let s = RobotState::at_rest(c.robot.standing_joints, c.robot.gravity);
+    let s = RobotState::at_rest(&c.robot.standing_joints, c.robot.gravity);
     let cmd = Command::walk(0.0, 0.0, 0.0, model.standing_height);
     let m = c.step(&s, &cmd, DT);
     assert!(m.is_finite());
@@ -88,7 +88,7 @@ fn wbc_option_standing_matches_the_stance_torques() {
     cfg.gait = GaitPreset::Pronk.params();
     cfg.gait.swing_ratio = 0.01;
     let mut c = LocomotionController::new(&model, cfg).unwrap();
-    let mut s = RobotState::at_rest(c.robot.standing_joints, c.robot.gravity);
+    let mut s = RobotState::at_rest(&c.robot.standing_joints, c.robot.gravity);
     s.truth = Some(crate::io::BaseTruth { position_world: [0.0, 0.0, model.standing_height], linear_velocity_world: [0.0; 3] });
     let cmd = Command::walk(0.0, 0.0, 0.0, model.standing_height);
     let mut cfg_ref = cfg;

@@ -144,7 +144,7 @@ fn kalman_filter_tracks_trot_velocity_and_position_with_noise() {
 fn estimators_hold_still_at_rest() {
     let model = robots::go1();
     let robot = Quadruped::from_model(&model).unwrap();
-    let s = crate::io::RobotState::at_rest(robot.standing_joints, robot.gravity);
+    let s = crate::io::RobotState::at_rest(&robot.standing_joints, robot.gravity);
     let legs = LegsState::new(&robot, &s);
     let u = EstimatorInput::from_legs(&legs, s.imu_accel, [1.0; 4], robot.gravity, DT);
     let mut kf = LinearKalmanFilter::new(KalmanConfig::default(), Vector3::new(0.0, 0.0, 0.3));

@@ -25,8 +25,10 @@ use crate::qp::QpStatus;
 use crate::swing::level_rotation;
 use nalgebra::{Matrix3, Rotation3, Vector3, Vector6};
 
-/// Which force solver the stance legs use.
+/// Which force solver the stance legs use; the one enum for configs (`closed-form`, `qp`,
+/// `mpc` in TOML) and the command line ([`std::str::FromStr`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum StanceSolver {
     /// CAJun closed-form clipped least squares ([`ClosedFormGrf`]).
     ClosedForm,
@@ -34,6 +36,27 @@ pub enum StanceSolver {
     Qp,
     /// Convex MPC ([`ConvexMpc`]) with its one-step QP fallback.
     Mpc,
+}
+
+impl StanceSolver {
+    /// Every solver, in the order of the names.
+    pub const ALL: [StanceSolver; 3] = [StanceSolver::ClosedForm, StanceSolver::Qp, StanceSolver::Mpc];
+
+    /// Name in configs and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            StanceSolver::ClosedForm => "closed-form",
+            StanceSolver::Qp => "qp",
+            StanceSolver::Mpc => "mpc",
+        }
+    }
+}
+
+impl std::str::FromStr for StanceSolver {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Self::ALL.into_iter().find(|x| x.name() == s).ok_or_else(|| format!("unknown stance solver `{s}` (choose closed-form, qp or mpc)"))
+    }
 }
 
 /// CoM PD gains and clips (`Default`: CAJun, facts §2.3).

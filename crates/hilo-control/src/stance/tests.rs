@@ -6,7 +6,7 @@ use hilo_model::{Data, forward_kinematics, gravity_torques, point_jacobian_world
 use nalgebra::{Matrix3xX, UnitQuaternion};
 
 fn tilted_state(robot: &Quadruped, rpy: Vector3<f64>) -> (RobotState, Matrix3<f64>) {
-    let mut s = RobotState::at_rest(robot.standing_joints, robot.gravity);
+    let mut s = RobotState::at_rest(&robot.standing_joints, robot.gravity);
     let r = hilo_model::rpy::rpy_to_matrix(&rpy);
     let q = UnitQuaternion::from_matrix(&r);
     let v = q.quaternion();
@@ -153,7 +153,7 @@ fn stance_lifts_body_in_rigid_body_loop_with_held_feet() {
             let quat = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q[3], q[4], q[5], q[6]));
             let r = *quat.to_rotation_matrix().matrix();
             if step % 4 == 0 {
-                let mut s = RobotState::at_rest(robot.standing_joints, robot.gravity);
+                let mut s = RobotState::at_rest(&robot.standing_joints, robot.gravity);
                 s.imu_quaternion = [q[3], q[4], q[5], q[6]];
                 s.imu_gyro = [v[3], v[4], v[5]];
                 s.joint_pos.copy_from_slice(&q[7..]);

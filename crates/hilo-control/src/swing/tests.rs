@@ -68,7 +68,7 @@ fn raibert_landing_is_under_the_hip_at_rest_and_clipped_when_fast() {
 fn swing_targets_round_trip_through_ik_and_track_the_curve() {
     for model in [robots::go1(), robots::a1()] {
         let robot = Quadruped::from_model(&model).unwrap();
-        let mut state = RobotState::at_rest(robot.standing_joints, robot.gravity);
+        let mut state = RobotState::at_rest(&robot.standing_joints, robot.gravity);
         // a pitched, rolled, yawed body
         let rot = hilo_model::rpy::rpy_to_matrix(&Vector3::new(0.05, -0.08, 0.7));
         let uq = nalgebra::UnitQuaternion::from_matrix(&rot);

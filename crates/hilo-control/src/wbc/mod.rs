@@ -38,7 +38,7 @@ mod linalg;
 #[cfg(test)]
 mod tests;
 
-use crate::io::{MotorCommand, NUM_JOINTS};
+use crate::io::MotorCommand;
 use crate::params;
 use crate::qp::{ConstraintSide, QpProblem, QpSolver, QpStatus};
 use hilo_model::{Data, Model, ReferenceFrame, crba, forward_kinematics, forward_kinematics_velocity, frame_jacobian, frame_velocity, nonlinear_effects};
@@ -551,11 +551,11 @@ impl Wbic {
         &self.qp
     }
 
-    /// Hybrid joint command of the last step for a 12-joint robot: q_des = q + Δq clipped to
+    /// Hybrid joint command of the last step, one entry per model joint: q_des = q + Δq clipped to
     /// `lower..upper`, q̇_des = q̇_cmd, τ_ff = τ clipped to ±`effort`, gains kp/kd per joint.
     pub fn motor_command(&self, q_joints: &[f64], lower: &[f64], upper: &[f64], effort: &[f64], kp: &[f64], kd: &[f64]) -> MotorCommand {
-        let mut m = MotorCommand::default();
-        let nj = (self.nv - 6).min(NUM_JOINTS);
+        let nj = self.nv - 6;
+        let mut m = MotorCommand::zeros(nj);
         for j in 0..nj {
             m.q_des[j] = (q_joints[j] + self.dq[6 + j]).clamp(lower[j], upper[j]);
             m.qd_des[j] = self.qd_cmd[6 + j];
