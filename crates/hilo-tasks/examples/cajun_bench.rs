@@ -25,7 +25,7 @@ fn main() {
             let cfg = CajunConfig { policy, joint_dissipation: dissipation, ..CajunConfig::for_gait(gait) };
             let name = if policy == PolicyKind::EndToEnd { "pronk-e2e" } else { gait.name() };
             for &n in &sizes {
-                let mut env = CajunVecEnv::new(&cfg, n).expect("env");
+                let mut env = CajunVecEnv::for_config(&cfg, n).expect("env");
                 let mut bufs = StepBuffers::new(env.spec());
                 env.reset(1, &mut bufs);
                 let mut rng = Rng::new(7);
@@ -46,7 +46,7 @@ fn main() {
         }
         let cfg = CajunConfig { joint_dissipation: dissipation, ..CajunConfig::for_gait(Gait::Pronk) };
         for (hidden, n, t) in [(vec![512, 256, 128], 256, 24), (vec![256, 128, 64], 256, 24), (vec![128, 128, 64], 256, 24), (vec![128, 128, 64], 512, 24)] {
-            let env = CajunVecEnv::new(&cfg, n).expect("env");
+            let env = CajunVecEnv::for_config(&cfg, n).expect("env");
             let ac = ActorCriticConfig { actor_hidden: hidden.clone(), critic_hidden: hidden.clone(), activation: Activation::Elu, init_noise_std: 0.5, actor_output_scale: 0.1 };
             let ppo = PpoConfig { num_steps_per_env: t, ..PpoConfig::default() };
             let mut runner = OnPolicyRunner::new(env, ac, ppo, RunnerConfig { progress: false, ..RunnerConfig::default() }).expect("runner");

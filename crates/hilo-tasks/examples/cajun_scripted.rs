@@ -1,12 +1,13 @@
 //! Scripted (constant) CAJun actions: what jump distance the leg controller reaches without a
 //! policy. `cargo run --release -p hilo-tasks --example cajun_scripted -- pronk`
 use hilo_sim::Terrain;
-use hilo_tasks::cajun::{ActionMap, CajunConfig, CajunEnv, Gait, GrfSolver, ACT_DIM};
+use hilo_control::stance::StanceSolver;
+use hilo_tasks::cajun::{ActionMap, CajunConfig, CajunEnv, Gait, ACT_DIM};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let gait = Gait::by_name(args.get(1).map(|s| s.as_str()).unwrap_or("pronk")).expect("gait");
-    let solver = if args.iter().any(|a| a == "--qp") { GrfSolver::Qp } else { GrfSolver::ClosedForm };
+    let solver = if args.iter().any(|a| a == "--qp") { StanceSolver::Qp } else { StanceSolver::ClosedForm };
     let map = ActionMap::new(gait);
     let diss: f64 = std::env::var("DISS").ok().and_then(|v| v.parse().ok()).unwrap_or(1.0);
     println!("f vx vz pr rz | jumps end | per-jump distances | air");

@@ -12,6 +12,12 @@ pub enum TaskError {
     /// The simulator rejected a command or diverged.
     #[error(transparent)]
     Sim(#[from] hilo_sim::SimError),
+    /// A learning-library problem (checkpoint I/O, non-finite training values, shapes).
+    #[error(transparent)]
+    Learn(#[from] hilo_learn::Error),
+    /// The controller cannot be built for the model.
+    #[error(transparent)]
+    Controller(#[from] hilo_control::legs::QuadrupedError),
     /// A configuration value, checkpoint or file that cannot be used; the message names it.
     #[error("{0}")]
     Invalid(String),

@@ -6,10 +6,17 @@
 //! tasks of the thesis (gait transitions, CAJun jumping, ...) arrive as modules here.
 
 pub mod bridge;
+pub mod config;
+pub mod core;
 pub mod error;
 pub mod cajun;
 pub mod gait_transition;
 pub mod joints;
+pub mod registry;
+pub mod run;
+pub mod task;
+pub mod vec_env;
+pub mod velocity;
 pub mod walk;
 
 pub use error::TaskError;

@@ -303,7 +303,7 @@ pub fn run_walk(cfg: &WalkConfig, frame_dt: Option<f64>, mut on_frame: impl FnMu
         let state = robot_state(sensors);
         let mut command = Command::walk(vx, vy, wz, height);
         if cfg.hop_feedforward != 0.0 {
-            let stance = (0..4).filter(|&l| ctrl.gait.leg_phase(l).contact).count();
+            let stance = (0..4).filter(|&l| ctrl.gait().leg_phase(l).contact).count();
             if stance >= 2 {
                 command.accel_ff[2] = cfg.hop_feedforward * g;
             }

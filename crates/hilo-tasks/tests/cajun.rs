@@ -211,7 +211,7 @@ fn tilted_robot_terminates() {
 fn vec_env_contract_auto_reset_and_truncation() {
     // one jump per episode at ~4 Hz: the episode times out after ≈ 25 policy steps
     let cfg = CajunConfig { max_jumps: 1, ..CajunConfig::for_gait(Gait::Pronk) };
-    let mut env = CajunVecEnv::new(&cfg, 3).unwrap();
+    let mut env = CajunVecEnv::for_config(&cfg, 3).unwrap();
     let spec = env.spec().clone();
     assert_eq!((spec.obs_dim, spec.act_dim, spec.reward_terms.len()), (OBS_DIM, ACT_DIM, NUM_TERMS));
     let mut bufs = StepBuffers::new(&spec);
@@ -231,8 +231,8 @@ fn vec_env_contract_auto_reset_and_truncation() {
                 // auto-reset: the new episode's first observation (phase 0), its step counter 0
                 let o = &bufs.obs[i * OBS_DIM..(i + 1) * OBS_DIM];
                 assert!((o[3] - 1.0).abs() < 1e-6 && o[4].abs() < 1e-6, "env {i} obs {o:?}");
-                assert_eq!(env.envs()[i].steps(), 0);
-                assert_eq!(env.envs()[i].jumps(), 0);
+                assert_eq!(env.slots()[i].state.steps, 0);
+                assert_eq!(env.slots()[i].state.jumps, 0);
                 // the final observation is the ended state's, not the reset one
                 let f = &bufs.final_critic_obs[i * OBS_DIM..(i + 1) * OBS_DIM];
                 assert!(f.iter().zip(o).any(|(x, y)| (x - y).abs() > 1e-3));
@@ -269,15 +269,22 @@ fn config_rejects_bad_values() {
 #[test]
 fn train_checkpoint_then_eval_round_trip() {
     use hilo_tasks::cajun::eval::{evaluate, load_policy, write_plots, EvalConfig};
-    use hilo_tasks::cajun::train::{train, Preset, TrainConfig};
+    use hilo_tasks::cajun::CajunTask;
+    use hilo_tasks::run::{train, RunConfig, TrainSettings};
     let dir = std::env::temp_dir().join(format!("hilo-cajun-test-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    let cfg = TrainConfig { env: CajunConfig::for_gait(Gait::Bound), preset: Preset::Cpu, num_envs: Some(4), steps_per_env: Some(8), iterations: 2, seed: 3, out: dir.clone(), save_interval: 1 };
+    let mut settings = hilo_tasks::cajun::train::train_settings();
+    settings.num_envs = 4;
+    settings.ppo.num_steps_per_env = 8;
+    settings.iterations = 2;
+    settings.seed = 3;
+    settings.save_interval = 1;
+    let cfg = RunConfig { task: CajunConfig::for_gait(Gait::Bound), train: settings };
     let mut n = 0;
-    let r = train(&cfg, |_| n += 1).unwrap();
+    let r = train::<CajunTask>(&cfg, &dir, false, &mut |_| n += 1).unwrap();
     assert_eq!((n, r.iterations, r.total_steps, r.run_steps), (2, 2, 64, 64));
     let p = load_policy(&dir).unwrap();
-    assert_eq!((p.iteration, p.info.env.gait, p.info.num_envs), (2, Gait::Bound, 4));
+    assert_eq!((p.iteration, p.config.task.gait, p.config.train.num_envs), (2, Gait::Bound, 4));
     let ec = EvalConfig { gap_widths: vec![0.3], payloads: vec![0.0, 2.0], ..EvalConfig::default() };
     let rep = evaluate(&dir, &ec, |_, _| {}).unwrap();
     assert_eq!((rep.gaps.len(), rep.payloads.len()), (1, 2));
@@ -288,18 +295,19 @@ fn train_checkpoint_then_eval_round_trip() {
     assert_eq!((g.crossed, g.crossed_fraction), (n > 0, n as f64 / g.runs.len() as f64));
     assert!(g.runs.iter().all(|r| r.1 == (r.2 > r.0 + 0.3 + 0.5)));
     // the solver defaults to the one trained with
-    assert_eq!(rep.solver, GrfSolver::ClosedForm);
+    assert_eq!(rep.solver, hilo_control::stance::StanceSolver::ClosedForm);
     let none = EvalConfig { gap_starts: vec![], ..ec.clone() };
     assert!(evaluate(&dir, &none, |_, _| {}).is_err());
     assert!(rep.distance_6x1m.is_finite() && rep.run_6x1m.jumps <= 6);
     assert!(rep.alternating.per_jump.iter().all(|j| j.command == 1.0 || j.command == 0.3));
     let pngs = write_plots(&rep, &dir.join("eval")).unwrap();
     assert!(pngs.iter().all(|p| p.exists()));
-    // a folder without cajun.toml is a clear error
+    // a missing checkpoint is a clear error naming the file
     let err = load_policy(&std::env::temp_dir().join("hilo-cajun-missing")).unwrap_err().to_string();
-    assert!(err.contains("cajun.toml"), "{err}");
-    // a second call resumes from model_latest: the totals continue, the run's own steps do not
-    let r2 = train(&TrainConfig { iterations: 1, ..cfg.clone() }, |_| {}).unwrap();
+    assert!(err.contains("hilo-cajun-missing") && err.contains(".toml"), "{err}");
+    // resuming to 3 iterations: the totals continue, the run's own steps do not
+    let more = RunConfig { train: TrainSettings { iterations: 3, ..cfg.train.clone() }, ..cfg.clone() };
+    let r2 = train::<CajunTask>(&more, &dir, true, &mut |_| {}).unwrap();
     assert_eq!((r2.total_steps, r2.run_steps), (96, 32));
     assert_eq!(load_policy(&dir).unwrap().iteration, 3);
     let _ = std::fs::remove_dir_all(&dir);
@@ -335,7 +343,7 @@ fn end_to_end_action_and_joint_command_by_hand() {
 #[test]
 fn end_to_end_env_steps_and_has_its_action_width() {
     let cfg = CajunConfig { policy: PolicyKind::EndToEnd, distance_range: [1.0, 1.0], ..CajunConfig::for_gait(Gait::Pronk) };
-    let mut env = CajunVecEnv::new(&cfg, 2).unwrap();
+    let mut env = CajunVecEnv::for_config(&cfg, 2).unwrap();
     let spec = env.spec().clone();
     assert_eq!((spec.obs_dim, spec.act_dim), (OBS_DIM, E2E_ACT_DIM));
     let mut bufs = StepBuffers::new(&spec);
@@ -350,9 +358,9 @@ fn end_to_end_env_steps_and_has_its_action_width() {
     // alive = 0.02 · f · 5 controller steps per policy step
     assert!(close(bufs.reward_terms[9] as f64, 0.02 * 2.0 * 5.0, 1e-6), "{}", bufs.reward_terms[9]);
     assert!(bufs.reward_terms[10] < 0.0);
-    let e = &env.envs()[0];
-    assert!((e.world().sensors().base_position.z - 0.27).abs() < 0.05);
-    assert!(close(e.phase() / (2.0 * PI), 2.0 * 0.2, 1e-6));
+    let e = &env.slots()[0];
+    assert!((e.core.world().sensors().base_position.z - 0.27).abs() < 0.05);
+    assert!(close(e.state.phase / (2.0 * PI), 2.0 * 0.2, 1e-6));
 }
 
 #[test]

@@ -258,3 +258,22 @@ fn checkpoint_round_trip_gives_the_same_actions() {
     assert!(err.contains("no checkpoint"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn ppo_logs_every_reward_term() {
+    // the runner keys its per-term means `reward/<term>`; the task used to look up `<term>`
+    // and logged NaN for all three
+    use hilo_tasks::gait_transition::train::{train, Algo, TrainConfig};
+    let dir = std::env::temp_dir().join(format!("hilo-gt-ppo-{}", std::process::id()));
+    let env = GaitTransitionConfig { episode_steps: 20, profile: SpeedProfile { max_speed: 1.0, ramp_seconds: 1.0 }, ..GaitTransitionConfig::default() };
+    let cfg = TrainConfig { algo: Algo::Ppo, env, iterations: 1, popsize: 4, eval_every: 100, out: dir.clone(), ..TrainConfig::default() };
+    std::fs::create_dir_all(&dir).unwrap();
+    let r = train(&cfg, |_| {}).unwrap();
+    let terms = &r.logs[0].terms;
+    assert_eq!(terms.len(), 3);
+    for (name, v) in terms {
+        assert!(v.as_f64().is_some_and(f64::is_finite), "{name} logged {v}");
+    }
+    assert!(terms.values().any(|v| v.as_f64() != Some(0.0)));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -2,4 +2,5 @@
 
 mod cajun;
 mod gait_transition;
+mod platform;
 mod walk;

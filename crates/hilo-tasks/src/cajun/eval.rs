@@ -10,37 +10,42 @@
 //! (docs/cajun.md has the measurement).
 
 use crate::error::TaskError;
-use super::train::{read_run_info, RunInfo};
-use super::{CajunConfig, CajunEnv, EndReason, GrfSolver, OBS_DIM};
-use hilo_learn::checkpoint::{load_checkpoint, TensorMap};
+use crate::run::{Policy, RunConfig};
+use super::{CajunConfig, CajunEnv, CajunTask, EndReason};
+use hilo_control::stance::StanceSolver;
 use hilo_learn::policy::{ActorCritic, PolicyInference};
-use hilo_learn::rng::Rng;
-use hilo_learn::runner::CheckpointMeta;
 use hilo_sim::Terrain;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
-/// A loaded policy with the settings it was trained with.
+/// A loaded PPO policy with the run config it was trained with.
 #[derive(Debug, Clone)]
 pub struct LoadedPolicy {
     /// Networks.
     pub ac: ActorCritic,
-    /// What the run recorded.
-    pub info: RunInfo,
+    /// The run config recorded in the checkpoint.
+    pub config: RunConfig<CajunConfig>,
     /// Training iterations of the checkpoint.
     pub iteration: usize,
     /// Environment steps of the checkpoint.
     pub total_steps: u64,
+    /// The checkpoint folder or stem it was read from.
+    pub source: std::path::PathBuf,
 }
 
-/// Loads `<dir>/model_latest` and `<dir>/cajun.toml`.
+impl LoadedPolicy {
+    /// From a platform checkpoint of CAJun (PPO only: the evaluation uses the actor's mean).
+    pub fn from_loaded(p: crate::run::LoadedPolicy<CajunConfig>) -> Result<Self, TaskError> {
+        match p.policy {
+            Policy::Ppo(ac) => Ok(LoadedPolicy { ac, config: p.config, iteration: p.iteration, total_steps: p.total_steps, source: p.source }),
+            Policy::Es { .. } => Err(TaskError::Invalid(format!("{}: the CAJun evaluation needs a PPO checkpoint", p.source.display()))),
+        }
+    }
+}
+
+/// Loads a CAJun checkpoint (a `hilo train cajun` folder or a checkpoint stem).
 pub fn load_policy(dir: &Path) -> Result<LoadedPolicy, TaskError> {
-    let info = read_run_info(dir)?;
-    let stem = dir.join("model_latest");
-    let (t, meta): (TensorMap, CheckpointMeta) = load_checkpoint(&stem).map_err(|e| format!("{}: {e}", stem.display()))?;
-    let mut ac = ActorCritic::new(&meta.actor_critic, OBS_DIM, OBS_DIM, info.env.act_dim(), &mut Rng::new(0));
-    ac.load_tensors("ppo.", &t).map_err(|e| format!("{}: {e}", stem.display()))?;
-    Ok(LoadedPolicy { ac, info, iteration: meta.iteration, total_steps: meta.total_steps })
+    LoadedPolicy::from_loaded(crate::run::load_policy::<CajunTask>(dir)?)
 }
 
 /// One jump of an evaluation run.
@@ -91,7 +96,7 @@ pub fn run_jumps(policy: &ActorCritic, cfg: &CajunConfig, terrain: Terrain, sche
         if s.foot_contact.iter().all(|c| !c) {
             air += dt;
         }
-        fsum += env.last_command.map(|c| c.frequency).unwrap_or(0.0);
+        fsum += env.last_command().map(|c| c.frequency).unwrap_or(0.0);
         n += 1;
         if let Some(e) = out.end {
             ended = Some(e);
@@ -114,7 +119,7 @@ pub fn run_jumps(policy: &ActorCritic, cfg: &CajunConfig, terrain: Terrain, sche
 #[derive(Debug, Clone, Serialize)]
 pub struct EvalConfig {
     /// GRF solver in the loop (None: the one the policy was trained with).
-    pub solver: Option<GrfSolver>,
+    pub solver: Option<StanceSolver>,
     /// Gap widths of the sweep, m.
     pub gap_widths: Vec<f64>,
     /// Near edges of the gap tried per width, m ahead of the start. A blind policy's footholds
@@ -166,7 +171,7 @@ pub struct EvalReport {
     /// Gait.
     pub gait: String,
     /// Solver in the loop.
-    pub solver: GrfSolver,
+    pub solver: StanceSolver,
     /// Joint damping/friction scale of the evaluated robot.
     pub joint_dissipation: f64,
     /// Checkpoint folder.
@@ -194,10 +199,14 @@ pub struct EvalReport {
 }
 
 /// Evaluates the checkpoint in `dir`; `progress(done, total)` after each run.
-pub fn evaluate(dir: &Path, ec: &EvalConfig, mut progress: impl FnMut(usize, usize)) -> Result<EvalReport, TaskError> {
+pub fn evaluate(dir: &Path, ec: &EvalConfig, progress: impl FnMut(usize, usize)) -> Result<EvalReport, TaskError> {
+    evaluate_policy(&load_policy(dir)?, ec, progress)
+}
+
+/// [`evaluate`] of a loaded policy.
+pub fn evaluate_policy(p: &LoadedPolicy, ec: &EvalConfig, mut progress: impl FnMut(usize, usize)) -> Result<EvalReport, TaskError> {
     let t0 = std::time::Instant::now();
-    let p = load_policy(dir)?;
-    let cfg = CajunConfig { solver: ec.solver.unwrap_or(p.info.env.solver), randomization: Default::default(), joint_dissipation: ec.joint_dissipation.unwrap_or(p.info.env.joint_dissipation), ..p.info.env.clone() };
+    let cfg = CajunConfig { solver: ec.solver.unwrap_or(p.config.task.solver), randomization: Default::default(), joint_dissipation: ec.joint_dissipation.unwrap_or(p.config.task.joint_dissipation), ..p.config.task.clone() };
     cfg.validate()?;
     let flat = || Terrain::Flat { height: 0.0 };
     if ec.gap_starts.is_empty() {
@@ -236,10 +245,10 @@ pub fn evaluate(dir: &Path, ec: &EvalConfig, mut progress: impl FnMut(usize, usi
         progress(done, total);
     }
     Ok(EvalReport {
-        gait: p.info.env.gait.name().into(),
+        gait: p.config.task.gait.name().into(),
         solver: cfg.solver,
         joint_dissipation: cfg.joint_dissipation,
-        checkpoint: dir.display().to_string(),
+        checkpoint: p.source.display().to_string(),
         iteration: p.iteration,
         total_steps: p.total_steps,
         distance_6x1m: run6.total_distance,

@@ -8,9 +8,9 @@
 //! phase is one jump; before each jump a distance d ~ U[0.3, 1.0] m is drawn and the landing goal
 //! is placed d ahead of the base along its heading. An episode is 10 jumps (or 20 s).
 //!
-//! - [`CajunEnv`] is one robot; [`CajunVecEnv`] steps many of them in parallel (rayon) and is a
-//!   hilo-learn [`VecEnv`] with auto-reset. Jump-count time-outs are `truncated`, falls and body
-//!   contacts `terminated`.
+//! - [`CajunTask`] is the task on the platform's env core ([`env`]); [`CajunVecEnv`] is the
+//!   generic parallel vector env of it, [`CajunEnv`] one environment with step-level access.
+//!   Jump-count time-outs are `truncated`, falls and body contacts `terminated`.
 //! - [`observation`] writes the 26-dim observation (fixed-range normalised to [−1, 1]);
 //!   [`ActionMap`] maps the 15-dim policy output (nominally in [−1, 1]) to the facts bounds;
 //!   [`RewardInputs::terms`] computes the reward terms (CAJun's nine, plus alive and energy for the
@@ -28,25 +28,24 @@
 //! command has no such fields); the delay holds back the whole motor command, not only the
 //! torque; the goal offset is rotated into the yaw frame without the reference's sign flip of y.
 
+pub mod entry;
+mod env;
 pub mod eval;
 pub mod train;
 
+pub use env::{CajunEnv, CajunState, CajunTask, CajunVecEnv, StepOut};
+
 use crate::error::TaskError;
-use crate::bridge::{robot_state, sim_command};
 use hilo_control::controller::{Command, ControllerConfig, LocomotionController};
 use hilo_control::estimator::EstimatorKind;
 use hilo_control::gait::GaitPreset;
 use hilo_control::legs::{LegsState, Quadruped};
 use hilo_control::stance::{ComPdGains, StanceSolver};
 use hilo_control::swing::SwingConfig;
-use hilo_learn::checkpoint::TensorMap;
-use hilo_learn::env::{EnvSpec, StepBuffers, VecEnv};
 use hilo_learn::rng::Rng;
-use hilo_model::config::SplitMix64;
-use hilo_model::{CollisionKind, Model};
-use hilo_sim::{MotorCommand as SimCommand, RandomizationRanges, SimConfig, Terrain, World};
+use hilo_model::Model;
+use hilo_sim::{MotorCommand as SimCommand, RandomizationRanges, Terrain, World};
 use nalgebra::{Matrix3, Vector3};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
 
@@ -156,16 +155,6 @@ pub enum PolicyKind {
     EndToEnd,
 }
 
-/// GRF solver of the stance legs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum GrfSolver {
-    /// CAJun closed-form clipped least squares (training).
-    ClosedForm,
-    /// Exact QP with the friction pyramid (evaluation, CAJun-QP ablation).
-    Qp,
-}
-
 /// Uniform domain-randomisation ranges, sampled per episode (all neutral by default; facts §4:
 /// strength 1.0, friction 1.0).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -197,8 +186,9 @@ pub struct CajunConfig {
     pub gait: Gait,
     /// Policy kind (CAJun or the end-to-end baseline).
     pub policy: PolicyKind,
-    /// Stance GRF solver.
-    pub solver: GrfSolver,
+    /// Stance GRF solver: `closed-form` (CAJun, training) or `qp` (exact, evaluation and the
+    /// CAJun-QP ablation); the MPC does not apply.
+    pub solver: StanceSolver,
     /// Physics and controller step, s (500 Hz).
     pub control_dt: f64,
     /// Controller steps per policy step (5 → 100 Hz).
@@ -241,7 +231,7 @@ impl Default for CajunConfig {
             robot: "go1".into(),
             gait: Gait::Pronk,
             policy: PolicyKind::Centroidal,
-            solver: GrfSolver::ClosedForm,
+            solver: StanceSolver::ClosedForm,
             control_dt: 0.002,
             policy_every: 5,
             max_jumps: 10,
@@ -304,6 +294,9 @@ impl CajunConfig {
             return Err("distance_schedule entries must be in (0, 5) m".into());
         }
         crate::joints::check_dissipation("joint_dissipation", self.joint_dissipation)?;
+        if self.solver == StanceSolver::Mpc {
+            return Err("solver mpc: CAJun runs closed-form or qp".into());
+        }
         if let Some(f) = self.fixed_frequency.filter(|f| !(0.5..=4.0).contains(f)) {
             return Err(format!("fixed_frequency {f} is outside [0.5, 4] Hz").into());
         }
@@ -522,388 +515,10 @@ pub fn controller_config(cfg: &CajunConfig) -> ControllerConfig {
     c.stance.grf.mu = cfg.grf_mu;
     c.stance.velocity_feedback = false;
     c.stance.solver = match cfg.solver {
-        GrfSolver::ClosedForm => StanceSolver::ClosedForm,
-        GrfSolver::Qp => StanceSolver::Qp,
+        StanceSolver::ClosedForm => StanceSolver::ClosedForm,
+        StanceSolver::Qp | StanceSolver::Mpc => StanceSolver::Qp,
     };
     c
-}
-
-/// Per-policy-step outputs of one environment.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct StepOut {
-    /// Observation after the step (of the new episode if it ended).
-    pub obs: [f32; OBS_DIM],
-    /// Observation of the state the episode ended in.
-    pub final_obs: [f32; OBS_DIM],
-    /// Reward terms summed over the controller steps.
-    pub terms: [f64; NUM_TERMS],
-    /// The episode ended, and why.
-    pub end: Option<EndReason>,
-    /// Diagnostics ([`METRICS`]).
-    pub metrics: [f64; 4],
-}
-
-/// One CAJun environment.
-pub struct CajunEnv {
-    /// Settings.
-    pub cfg: CajunConfig,
-    model: Model,
-    robot: Quadruped,
-    world: World,
-    ctrl: LocomotionController,
-    map: ActionMap,
-    sim_cmd: SimCommand,
-    hold_cmd: SimCommand,
-    /// Leg of each non-foot limb collision (knee/thigh/calf), per collision index.
-    limb_leg: Vec<Option<usize>>,
-    /// Collision is on the trunk.
-    trunk: Vec<bool>,
-    ranges: RandomizationRanges,
-    rng: Rng,
-    /// Cumulative gait phase, rad.
-    phase: f64,
-    jumps: usize,
-    steps: usize,
-    goal: [f64; 2],
-    distance: f64,
-    schedule_pos: usize,
-    /// Outputs of the last step.
-    pub out: StepOut,
-    /// Last decoded command.
-    pub last_command: Option<JumpCommand>,
-    /// Observation after reset or step (before auto-reset replaced it).
-    obs: [f32; OBS_DIM],
-}
-
-impl std::fmt::Debug for CajunEnv {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("CajunEnv").field("gait", &self.cfg.gait).field("time", &self.world.time()).field("jumps", &self.jumps).finish()
-    }
-}
-
-impl CajunEnv {
-    /// A new environment on `terrain`, seeded with `seed` (already reset).
-    pub fn new(cfg: CajunConfig, terrain: Terrain, seed: u64) -> Result<Self, TaskError> {
-        cfg.validate()?;
-        let mut model = hilo_model::robots::by_name(&cfg.robot).map_err(|e| e.to_string())?;
-        crate::joints::scale_dissipation(&mut model, cfg.joint_dissipation);
-        let robot = Quadruped::from_model(&model).map_err(|e| e.to_string())?;
-        let ctrl = LocomotionController::new(&model, controller_config(&cfg)).map_err(|e| e.to_string())?;
-        let sim_cfg = SimConfig { dt: cfg.control_dt, max_delay_steps: cfg.delay_steps, ..SimConfig::default() };
-        let world = World::new(model.clone(), terrain, sim_cfg).map_err(|e| e.to_string())?;
-        let mut body_leg = vec![None; model.bodies.len()];
-        for (l, leg) in model.legs.iter().enumerate() {
-            for &j in &leg.joints {
-                body_leg[j + 1] = Some(l);
-            }
-        }
-        let limb_leg = model.collisions.iter().map(|c| if c.kind == CollisionKind::Foot { None } else { body_leg.get(c.body).copied().flatten() }).collect();
-        let trunk = model.collisions.iter().map(|c| c.kind == CollisionKind::Trunk || (c.body == 0 && c.kind != CollisionKind::Foot)).collect();
-        let nj = model.nj();
-        let q0 = model.default_joint_pos.clone();
-        let mut hold_cmd = SimCommand::zeros(nj);
-        for j in 0..nj {
-            hold_cmd.q_des[j] = q0[j];
-            hold_cmd.kp[j] = 100.0;
-            hold_cmd.kd[j] = 1.0;
-        }
-        let r = &cfg.randomization;
-        let ranges = RandomizationRanges { payload_mass: r.payload_mass, com_shift: r.com_shift, friction_scale: r.friction_scale, motor_strength: r.motor_strength, latency_steps: [cfg.delay_steps; 2] };
-        let map = ActionMap::new(cfg.gait);
-        let z = [0.0f32; OBS_DIM];
-        let mut env = CajunEnv {
-            robot,
-            world,
-            ctrl,
-            map,
-            sim_cmd: SimCommand::zeros(nj),
-            hold_cmd,
-            limb_leg,
-            trunk,
-            ranges,
-            rng: Rng::new(seed),
-            phase: 0.0,
-            jumps: 0,
-            steps: 0,
-            goal: [0.0; 2],
-            distance: 1.0,
-            schedule_pos: 0,
-            out: StepOut { obs: z, final_obs: z, terms: [0.0; NUM_TERMS], end: None, metrics: [0.0; 4] },
-            last_command: None,
-            obs: z,
-            model,
-            cfg,
-        };
-        env.reset_with(seed);
-        Ok(env)
-    }
-
-    /// The robot model.
-    pub fn model(&self) -> &Model {
-        &self.model
-    }
-    /// The simulated world.
-    pub fn world(&self) -> &World {
-        &self.world
-    }
-    /// The controller.
-    pub fn controller(&self) -> &LocomotionController {
-        &self.ctrl
-    }
-    /// Mutable world (e.g. for pushes in evaluation).
-    pub fn world_mut(&mut self) -> &mut World {
-        &mut self.world
-    }
-    /// Jumps (gait cycles) completed in this episode.
-    pub fn jumps(&self) -> usize {
-        self.jumps
-    }
-    /// Cumulative gait phase, rad.
-    pub fn phase(&self) -> f64 {
-        self.phase
-    }
-    /// Landing goal (x, y) of the current jump and its distance.
-    pub fn goal(&self) -> ([f64; 2], f64) {
-        (self.goal, self.distance)
-    }
-    /// Current observation.
-    pub fn obs(&self) -> &[f32; OBS_DIM] {
-        &self.obs
-    }
-    /// Policy steps taken in this episode.
-    pub fn steps(&self) -> usize {
-        self.steps
-    }
-
-    /// Starts a new episode with a fresh RNG stream `seed`.
-    pub fn reset_with(&mut self, seed: u64) {
-        self.rng = Rng::new(seed);
-        self.reset_episode();
-    }
-
-    /// Starts a new episode (randomisation, standing pose, goal), drawing from the env's RNG.
-    pub fn reset_episode(&mut self) {
-        let mut sm = SplitMix64::new(self.rng.next_u64());
-        let nj = self.model.nj();
-        let rnd = self.ranges.sample(nj, &mut sm);
-        self.world.set_randomization(&rnd).expect("validated randomisation");
-        self.world.set_command(&self.hold_cmd).expect("finite hold command");
-        let ground = self.world.terrain().height(0.0, 0.0);
-        self.world.reset_standing(self.model.standing_height + ground).expect("standing reset of a valid model");
-        let p = self.world.sensors().base_position;
-        self.ctrl.config.gait = self.cfg.gait.preset().params();
-        self.ctrl.gait.set_params(self.cfg.gait.preset().params());
-        self.ctrl.reset(Vector3::new(p.x, p.y, p.z), Vector3::zeros());
-        self.phase = 0.0;
-        self.jumps = 0;
-        self.steps = 0;
-        self.schedule_pos = 0;
-        self.last_command = None;
-        self.resample_goal();
-        let mut o = [0.0f32; OBS_DIM];
-        self.observe(&mut o);
-        self.obs = o;
-    }
-
-    fn resample_goal(&mut self) {
-        let d = if self.cfg.distance_schedule.is_empty() {
-            let [lo, hi] = self.cfg.distance_range;
-            self.rng.uniform_range(lo, hi)
-        } else {
-            let d = self.cfg.distance_schedule[self.schedule_pos % self.cfg.distance_schedule.len()];
-            self.schedule_pos += 1;
-            d
-        };
-        let s = self.world.sensors();
-        let yaw = hilo_model::rpy::quaternion_wxyz_to_rpy(s.base_quaternion).z;
-        self.distance = d;
-        self.goal = [s.base_position.x + d * yaw.cos(), s.base_position.y + d * yaw.sin()];
-    }
-
-    /// Raw observation inputs of the current state.
-    pub fn obs_inputs(&self) -> ObsInputs {
-        let s = self.world.sensors();
-        let rpy = hilo_model::rpy::quaternion_wxyz_to_rpy(s.base_quaternion);
-        let state = robot_state(s);
-        let legs = LegsState::new(&self.robot, &state);
-        let bp = s.base_position;
-        ObsInputs {
-            goal_offset_world: [self.goal[0] - bp.x, self.goal[1] - bp.y, GOAL_HEIGHT - bp.z],
-            yaw: rpy.z,
-            phase: self.phase,
-            height: bp.z,
-            pitch: rpy.y,
-            velocity: [s.base_linear_velocity.x, s.base_linear_velocity.y, s.base_linear_velocity.z],
-            omega: [s.base_angular_velocity.x, s.base_angular_velocity.y, s.base_angular_velocity.z],
-            feet: std::array::from_fn(|l| [legs.feet[l].x, legs.feet[l].y, legs.feet[l].z]),
-        }
-    }
-
-    /// Writes the normalised observation of the current state.
-    pub fn observe(&self, out: &mut [f32]) {
-        observation(&self.obs_inputs(), out);
-    }
-
-    /// Limb (knee/thigh/calf) and trunk contacts of the last physics step.
-    fn limb_contacts(&self) -> ([bool; 4], bool) {
-        let mut knees = [false; 4];
-        let mut trunk = false;
-        for c in self.world.contacts() {
-            if c.impulse.x <= 0.0 && c.distance > 0.0 {
-                continue;
-            }
-            if let Some(l) = self.limb_leg[c.collision] {
-                knees[l] = true;
-            }
-            trunk |= self.trunk[c.collision];
-        }
-        (knees, trunk)
-    }
-
-    fn reward_inputs(&self, cmd: &JumpCommand, desired: [bool; 4]) -> (RewardInputs, bool) {
-        let s = self.world.sensors();
-        let r: Matrix3<f64> = hilo_model::config::base_rotation(&self.world.q()[..7]);
-        let state = robot_state(s);
-        let legs = LegsState::new(&self.robot, &state);
-        let (knees, trunk) = self.limb_contacts();
-        let bp = s.base_position;
-        let vb = Vector3::new(s.base_linear_velocity.x, s.base_linear_velocity.y, s.base_linear_velocity.z);
-        let w = Vector3::new(s.base_angular_velocity.x, s.base_angular_velocity.y, s.base_angular_velocity.z);
-        let terrain = self.world.terrain();
-        let mut foot_vel_xy = [[0.0; 2]; 4];
-        let mut foot_height = [0.0; 4];
-        let mut actual = [false; 4];
-        for l in 0..4 {
-            let v = r * (vb + w.cross(&legs.feet[l]) + legs.feet_vel[l]);
-            foot_vel_xy[l] = [v.x, v.y];
-            let p = Vector3::new(bp.x, bp.y, bp.z) + r * legs.feet[l];
-            foot_height[l] = p.z - terrain.height(p.x, p.y);
-            actual[l] = s.foot_contact.get(l).copied().unwrap_or(false) || knees[l];
-        }
-        let motor_power = s.joint_torque.iter().zip(&s.joint_vel).map(|(t, v)| (0.3 * t * t + t * v).max(0.0)).sum();
-        let inputs = RewardInputs {
-            motor_power,
-            upright: r[(2, 2)],
-            desired_contact: desired,
-            actual_contact: actual,
-            knee_contact: knees,
-            foot_vel_xy,
-            foot_height,
-            out_of_bound: cmd.out_of_bound,
-            frequency: cmd.frequency,
-            base: [bp.x, bp.y, bp.z],
-            goal: self.goal,
-            distance: self.distance,
-        };
-        (inputs, trunk)
-    }
-
-    /// The controller command of a decoded action at the current state.
-    fn controller_command(&self, jc: &JumpCommand) -> Command {
-        let g = &self.ctrl.config.stance.gains;
-        let z = self.world.sensors().base_position.z;
-        let mut c = Command::walk(jc.vx, 0.0, 0.0, z.clamp(0.12, 0.4));
-        if !self.cfg.no_swing_residual {
-            c.swing_residual = [jc.front, jc.front, jc.rear, jc.rear];
-        }
-        // v_z and the pitch rate through the CoM PD: k_d (v_des − v) = k_d v_des + k_d (0 − v)
-        c.accel_ff[2] = g.kd_pos[2] * jc.vz;
-        c.accel_ff[4] = g.kd_ori[1] * jc.pitch_rate;
-        c
-    }
-
-    /// One policy step with a normalised action (width [`CajunConfig::act_dim`]); fills
-    /// [`CajunEnv::out`]. Does not reset.
-    pub fn step_policy(&mut self, action: &[f32]) -> &StepOut {
-        let (mut jc, targets) = match self.cfg.policy {
-            PolicyKind::Centroidal => (self.map.decode(action), None),
-            PolicyKind::EndToEnd => {
-                let (jc, t) = decode_e2e(action);
-                (jc, Some(t))
-            }
-        };
-        if let Some(f) = self.cfg.fixed_frequency {
-            jc.frequency = f;
-        }
-        self.last_command = Some(jc);
-        let mut gp = *self.ctrl.gait.params();
-        gp.frequency_hz = jc.frequency;
-        self.ctrl.gait.set_params(gp);
-        let dt = self.cfg.control_dt;
-        let mut terms = [0.0; NUM_TERMS];
-        let mut end = None;
-        let x0 = self.world.sensors().base_position.x;
-        let weights = *self.cfg.reward_weights();
-        for _ in 0..self.cfg.policy_every {
-            let desired = if let Some(t) = &targets {
-                self.ctrl.gait.step(dt);
-                e2e_motor_command(&self.model, t, &self.world.sensors().joint_pos, &mut self.sim_cmd);
-                self.ctrl.gait.contacts()
-            } else {
-                let cmd = self.controller_command(&jc);
-                let state = robot_state(self.world.sensors());
-                let m = self.ctrl.step(&state, &cmd, dt);
-                sim_command(&m, &mut self.sim_cmd);
-                self.ctrl.info().contacts
-            };
-            self.phase += TAU * jc.frequency * dt;
-            if self.world.set_command(&self.sim_cmd).is_err() || self.world.step().is_err() {
-                end = Some(EndReason::Diverged);
-                break;
-            }
-            let (ri, trunk) = self.reward_inputs(&jc, desired);
-            let bz = ri.base[2] - self.world.terrain().height(ri.base[0], ri.base[1]).max(-0.5);
-            end = if !ri.base.iter().all(|x| x.is_finite()) {
-                Some(EndReason::Diverged)
-            } else if ri.upright < self.cfg.min_upright {
-                Some(EndReason::Tilted)
-            } else if ri.base[2] < self.cfg.min_height || bz < self.cfg.min_height {
-                Some(EndReason::TooLow)
-            } else if trunk {
-                Some(EndReason::BodyContact)
-            } else if self.phase / TAU > self.cfg.max_jumps as f64 {
-                Some(EndReason::TimeOut)
-            } else {
-                None
-            };
-            if end.is_some() {
-                break;
-            }
-            let t = ri.terms(&weights);
-            for k in 0..NUM_TERMS {
-                terms[k] += t[k];
-            }
-        }
-        self.steps += 1;
-        if end.is_none() && self.steps >= self.cfg.max_policy_steps() {
-            end = Some(EndReason::TimeOut);
-        }
-        let new_jumps = (self.phase / TAU).floor() as usize;
-        if new_jumps > self.jumps && end.is_none() {
-            self.resample_goal();
-        }
-        self.jumps = new_jumps;
-        let s = self.world.sensors();
-        let vx = (s.base_position.x - x0) / (dt * self.cfg.policy_every as f64);
-        let metrics = [jc.frequency, vx, s.base_position.z, self.jumps as f64];
-        let mut o = [0.0f32; OBS_DIM];
-        if end != Some(EndReason::Diverged) {
-            self.observe(&mut o);
-        }
-        self.obs = o;
-        self.out = StepOut { obs: o, final_obs: o, terms, end, metrics };
-        &self.out
-    }
-
-    /// One policy step with auto-reset: if the episode ended, `out.final_obs` keeps its last
-    /// observation and `out.obs` becomes the first observation of the next episode.
-    pub fn step_auto_reset(&mut self, action: &[f32]) {
-        self.step_policy(action);
-        if self.out.end.is_some() {
-            self.reset_episode();
-            self.out.obs = self.obs;
-        }
-    }
 }
 
 /// Decodes an end-to-end action (normalised, [`E2E_ACT_DIM`] wide): the command (frequency and
@@ -935,89 +550,3 @@ pub fn e2e_motor_command(model: &Model, targets: &[f64; 6], q: &[f64], out: &mut
     }
 }
 
-/// Many [`CajunEnv`]s stepped in parallel with rayon (see the crate-level [`VecEnv`] contract).
-#[derive(Debug)]
-pub struct CajunVecEnv {
-    envs: Vec<CajunEnv>,
-    spec: EnvSpec,
-}
-
-impl CajunVecEnv {
-    /// `num_envs` environments on flat ground.
-    pub fn new(cfg: &CajunConfig, num_envs: usize) -> Result<Self, TaskError> {
-        Self::with_terrain(cfg, num_envs, Terrain::Flat { height: 0.0 })
-    }
-
-    /// `num_envs` environments on `terrain`.
-    pub fn with_terrain(cfg: &CajunConfig, num_envs: usize, terrain: Terrain) -> Result<Self, TaskError> {
-        if num_envs == 0 {
-            return Err("CajunVecEnv needs at least one environment".into());
-        }
-        let envs = (0..num_envs).into_par_iter().map(|i| CajunEnv::new(cfg.clone(), terrain.clone(), i as u64)).collect::<Result<Vec<_>, _>>()?;
-        let spec = EnvSpec {
-            num_envs,
-            obs_dim: OBS_DIM,
-            critic_obs_dim: OBS_DIM,
-            act_dim: cfg.act_dim(),
-            reward_terms: REWARD_TERMS.iter().map(|s| s.to_string()).collect(),
-            metrics: METRICS.iter().map(|s| s.to_string()).collect(),
-        };
-        Ok(CajunVecEnv { envs, spec })
-    }
-
-    /// The environments.
-    pub fn envs(&self) -> &[CajunEnv] {
-        &self.envs
-    }
-
-    /// Mutable environments.
-    pub fn envs_mut(&mut self) -> &mut [CajunEnv] {
-        &mut self.envs
-    }
-}
-
-impl VecEnv for CajunVecEnv {
-    fn spec(&self) -> &EnvSpec {
-        &self.spec
-    }
-
-    fn reset(&mut self, seed: u64, out: &mut StepBuffers) {
-        let root = Rng::new(seed);
-        self.envs.par_iter_mut().enumerate().for_each(|(i, e)| e.reset_with(root.fork(i as u64).next_u64()));
-        for (i, e) in self.envs.iter().enumerate() {
-            out.obs[i * OBS_DIM..(i + 1) * OBS_DIM].copy_from_slice(e.obs());
-            out.critic_obs[i * OBS_DIM..(i + 1) * OBS_DIM].copy_from_slice(e.obs());
-        }
-        out.clear_step_outputs();
-    }
-
-    fn step(&mut self, actions: &[f32], out: &mut StepBuffers) {
-        let ad = self.spec.act_dim;
-        assert_eq!(actions.len(), self.envs.len() * ad, "actions: [num_envs, act_dim]");
-        self.envs.par_iter_mut().zip(actions.par_chunks(ad)).for_each(|(e, a)| e.step_auto_reset(a));
-        let nt = REWARD_TERMS.len();
-        let nm = METRICS.len();
-        for (i, e) in self.envs.iter().enumerate() {
-            let o = &e.out;
-            out.obs[i * OBS_DIM..(i + 1) * OBS_DIM].copy_from_slice(&o.obs);
-            out.critic_obs[i * OBS_DIM..(i + 1) * OBS_DIM].copy_from_slice(&o.obs);
-            let mut sum = 0.0f32;
-            for k in 0..nt {
-                let t = o.terms[k] as f32;
-                out.reward_terms[i * nt + k] = t;
-                sum += t;
-            }
-            out.reward[i] = sum;
-            for k in 0..nm {
-                out.metrics[i * nm + k] = o.metrics[k] as f32;
-            }
-            out.terminated[i] = o.end.is_some_and(|r| r.terminal());
-            out.truncated[i] = o.end == Some(EndReason::TimeOut);
-            if o.end.is_some() {
-                out.final_critic_obs[i * OBS_DIM..(i + 1) * OBS_DIM].copy_from_slice(&o.final_obs);
-            }
-        }
-    }
-
-    fn state_tensors(&self, _prefix: &str, _out: &mut TensorMap) {}
-}

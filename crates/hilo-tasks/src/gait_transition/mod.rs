@@ -362,12 +362,12 @@ impl GaitTransitionEnv {
     /// A new environment (call [`Env::reset`] before stepping).
     pub fn new(cfg: GaitTransitionConfig) -> Result<Self, TaskError> {
         cfg.validate()?;
-        let mut model = hilo_model::robots::by_name(&cfg.robot).map_err(|e| e.to_string())?;
+        let mut model = hilo_model::robots::by_name(&cfg.robot)?;
         crate::joints::scale_dissipation(&mut model, cfg.joint_dissipation);
         let mut ccfg = ControllerConfig { gait: GaitPreset::SlowTrot.params(), use_truth: cfg.use_truth, ..ControllerConfig::default() };
         ccfg.stance.solver = StanceSolver::Mpc;
-        let ctrl = LocomotionController::new(&model, ccfg).map_err(|e| e.to_string())?;
-        let world = World::new(model.clone(), Terrain::Flat { height: 0.0 }, SimConfig { dt: cfg.sim_dt, ..SimConfig::default() }).map_err(|e| e.to_string())?;
+        let ctrl = LocomotionController::new(&model, ccfg)?;
+        let world = World::new(model.clone(), Terrain::Flat { height: 0.0 }, SimConfig { dt: cfg.sim_dt, ..SimConfig::default() })?;
         let substeps = (cfg.control_dt / cfg.sim_dt).round() as usize;
         let alpha = cfg.alpha_for(&model);
         let weights = RewardWeights { alive: cfg.alive, w_speed: cfg.w_speed, w_energy: cfg.w_energy, mass: cfg.mass_for(&model), min_speed: cfg.min_speed };
@@ -436,7 +436,7 @@ impl GaitTransitionEnv {
         }
         self.world.reset_standing(self.model.standing_height).expect("standing reset of a valid model");
         let p0 = self.world.sensors().base_position;
-        self.ctrl.gait.set_params(GaitPreset::SlowTrot.params());
+        self.ctrl.set_gait(GaitPreset::SlowTrot.params());
         self.ctrl.reset(nalgebra::Vector3::new(p0.x, p0.y, p0.z), nalgebra::Vector3::zeros());
         self.step_count = 0;
         self.last = StepMetrics::default();
@@ -448,7 +448,7 @@ impl GaitTransitionEnv {
 
     /// Applies a decoded gait and runs one policy step; returns whether the robot fell.
     pub fn step_gait(&mut self, g: &GaitAction) -> bool {
-        self.ctrl.gait.set_params(g.params());
+        self.ctrl.set_gait(g.params());
         self.contact_log.clear();
         self.frames.clear();
         let (dt, sub) = (self.cfg.control_dt, self.substeps);
@@ -528,7 +528,7 @@ impl GaitTransitionEnv {
                 obs[10 + j] = s.joint_pos_measured.get(j).copied().unwrap_or(0.0) as f32;
             }
             for l in 0..4 {
-                let ph = self.ctrl.gait.leg_phase(l).cycle_phase;
+                let ph = self.ctrl.gait().leg_phase(l).cycle_phase;
                 obs[22 + 2 * l] = ph.sin() as f32;
                 obs[23 + 2 * l] = ph.cos() as f32;
             }

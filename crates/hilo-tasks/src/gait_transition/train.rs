@@ -128,7 +128,7 @@ pub fn save_policy(stem: &Path, meta: &PolicyCheckpoint, params: &[f32], norm: O
         n.to_tensors("obs_norm", &mut t);
     }
     let meta = PolicyCheckpoint { obs_norm: norm.is_some(), ..meta.clone() };
-    save_checkpoint(stem, &t, &meta).map_err(|e| e.to_string().into())
+    Ok(save_checkpoint(stem, &t, &meta)?)
 }
 
 /// Loads a policy from a checkpoint folder (`DIR/policy.*`) or stem.
@@ -322,15 +322,16 @@ fn train_ppo(cfg: &TrainConfig, emit: &mut dyn FnMut(&IterLog) -> Result<(), Tas
     let ac = ActorCriticConfig { actor_hidden: vec![256], critic_hidden: vec![256], activation: Activation::Tanh, init_noise_std: 0.3, actor_output_scale: 0.01 };
     let ppo = PpoConfig { num_steps_per_env: 50, gamma: 0.99, entropy_coef: 0.0, ..PpoConfig::default() };
     let rcfg = RunnerConfig { seed: cfg.seed, save_interval: 0, log_dir: None, progress: false };
-    let mut runner = OnPolicyRunner::new(env, ac, ppo, rcfg).map_err(|e| e.to_string())?;
+    let mut runner = OnPolicyRunner::new(env, ac, ppo, rcfg)?;
     let t0 = std::time::Instant::now();
     let mut best = EpisodeSummary { ret: f64::NEG_INFINITY, ..EpisodeSummary::default() };
     let mut logs = Vec::new();
     for it in 1..=cfg.iterations {
-        let l = runner.learn(1).map_err(|e| e.to_string())?.pop().ok_or("no PPO iteration ran")?;
+        let l = runner.learn(1)?.pop().ok_or("no PPO iteration ran")?;
         let mut terms = [0.0; 3];
         for (k, name) in REWARD_TERMS.iter().enumerate() {
-            terms[k] = l.reward_terms.get(*name).and_then(|v| v.as_f64()).unwrap_or(f64::NAN) * 75.0;
+            // the runner keys the per-term means `reward/<term>` (hilo-learn IterationLog)
+            terms[k] = l.reward_terms.get(&format!("reward/{name}")).and_then(|v| v.as_f64()).unwrap_or(f64::NAN) * 75.0;
         }
         let actor = &runner.ppo.ac.actor;
         let policy = EsPolicy::Mlp(actor.spec.clone());

@@ -1,0 +1,99 @@
+//! Writing observations: entries appended in order with scale, uniform noise and clipping
+//! ([`ObsWriter`]), and legged_gym's height scan around the base ([`HeightScan`]).
+
+use super::EnvCore;
+use hilo_learn::rng::Rng;
+
+/// Appends scaled, noisy, clipped entries to an observation row.
+#[derive(Debug)]
+pub struct ObsWriter<'a> {
+    out: &'a mut [f32],
+    k: usize,
+    rng: Option<&'a mut Rng>,
+    clip: f64,
+}
+
+impl<'a> ObsWriter<'a> {
+    /// Writes into `out` from its start; with `rng`, every entry gets its uniform noise; values
+    /// are clipped to ±`clip`.
+    pub fn new(out: &'a mut [f32], rng: Option<&'a mut Rng>, clip: f64) -> Self {
+        ObsWriter { out, k: 0, rng, clip }
+    }
+
+    /// Appends `x × scale` plus uniform noise of half-width `noise × scale` (physical units ×
+    /// the same scale, as legged_gym's noise vector).
+    pub fn push(&mut self, x: f64, scale: f64, noise: f64) {
+        let e = match self.rng.as_deref_mut() {
+            Some(r) if noise > 0.0 => r.uniform_range(-noise, noise),
+            _ => 0.0,
+        };
+        self.out[self.k] = ((x + e) * scale).clamp(-self.clip, self.clip) as f32;
+        self.k += 1;
+    }
+
+    /// Appends every value of `xs` like [`ObsWriter::push`].
+    pub fn push_all(&mut self, xs: impl IntoIterator<Item = f64>, scale: f64, noise: f64) {
+        for x in xs {
+            self.push(x, scale, noise);
+        }
+    }
+
+    /// Entries written.
+    pub fn len(&self) -> usize {
+        self.k
+    }
+
+    /// True if nothing was written.
+    pub fn is_empty(&self) -> bool {
+        self.k == 0
+    }
+}
+
+/// Terrain heights on a grid around the base in its yaw frame, as `clip(z_base − offset − h,
+/// ±1) × scale` (legged_gym `measured_points` and `height_measurements`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HeightScan {
+    /// Points along x (forward), centred on the base.
+    pub nx: usize,
+    /// Points along y (left), centred on the base.
+    pub ny: usize,
+    /// Spacing, m.
+    pub step: f64,
+    /// Offset subtracted from the base height, m.
+    pub offset: f64,
+    /// Scale of the values.
+    pub scale: f64,
+}
+
+impl HeightScan {
+    /// legged_gym's rough-terrain scan: x ±0.8 m, y ±0.5 m every 0.1 m (17 × 11), offset 0.5 m,
+    /// scale 5.
+    pub const LEGGED_GYM: HeightScan = HeightScan { nx: 17, ny: 11, step: 0.1, offset: 0.5, scale: 5.0 };
+
+    /// Shape `[ny, nx]` of the block.
+    pub fn shape(&self) -> [usize; 2] {
+        [self.ny, self.nx]
+    }
+
+    /// Number of values.
+    pub fn len(&self) -> usize {
+        self.nx * self.ny
+    }
+
+    /// True for an empty grid.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Appends the scan (rows along y) with uniform height noise of half-width `noise`, m.
+    pub fn write(&self, core: &EnvCore, w: &mut ObsWriter, noise: f64) {
+        let z = core.snap.position.z;
+        for iy in 0..self.ny {
+            for ix in 0..self.nx {
+                let dx = (ix as f64 - (self.nx / 2) as f64) * self.step;
+                let dy = (iy as f64 - (self.ny / 2) as f64) * self.step;
+                w.push((z - self.offset - core.height_at_yaw_offset(dx, dy)).clamp(-1.0, 1.0), self.scale, noise);
+            }
+        }
+    }
+}

@@ -1,0 +1,181 @@
+//! The task registry: every task the platform can train, evaluate and play, by name, with its
+//! default run config, key docs and pretrained checkpoints (paths relative to the repository).
+//! The CLI and the Python package reach tasks only through here.
+
+use crate::config;
+use crate::error::TaskError;
+use crate::run::{self, Progress, RunConfig, TrainReport, TrainSettings};
+use crate::task::{Task, TaskConfig};
+use hilo_model::Model;
+use std::path::Path;
+
+/// Options of [`TaskEntry::eval`] and [`TaskEntry::play`] that every task understands.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Seconds to simulate (task default when `None`).
+    pub seconds: Option<f64>,
+    /// Seed.
+    pub seed: u64,
+    /// Task-specific `key=value` options (e.g. `command=[1.0, 0, 0]`).
+    pub sets: Vec<String>,
+}
+
+impl RunOptions {
+    /// The `key=value` options, each key one of `allowed` (the error names `task` and them).
+    pub fn values(&self, task: &str, allowed: &[&str]) -> Result<Vec<(String, toml::Value)>, TaskError> {
+        self.sets
+            .iter()
+            .map(|s| {
+                let (k, v) = config::parse_set(s)?;
+                if allowed.contains(&k.as_str()) {
+                    Ok((k, v))
+                } else {
+                    Err(TaskError::Invalid(format!("unknown option `{k}` ({task} takes {})", allowed.join(", "))))
+                }
+            })
+            .collect()
+    }
+}
+
+/// A TOML number as f64, or an error naming `key`.
+pub fn as_number(key: &str, v: &toml::Value) -> Result<f64, TaskError> {
+    v.as_float().or(v.as_integer().map(|i| i as f64)).ok_or_else(|| TaskError::Invalid(format!("{key} must be a number, got {v}")))
+}
+
+/// A TOML array of numbers as a fixed-size array, or an error naming `key`.
+pub fn as_numbers<const N: usize>(key: &str, v: &toml::Value) -> Result<[f64; N], TaskError> {
+    let a: Vec<f64> = v.as_array().map(|a| a.iter().filter_map(|x| as_number(key, x).ok()).collect()).unwrap_or_default();
+    <[f64; N]>::try_from(a).map_err(|_| TaskError::Invalid(format!("{key} must be an array of {N} numbers, got {v}")))
+}
+
+/// A recorded run for rendering.
+#[derive(Debug, Clone)]
+pub struct Recording {
+    /// The robot as simulated.
+    pub model: Model,
+    /// Frames per second of `frames`.
+    pub fps: f64,
+    /// (configuration, foot contacts, commanded world velocity) per frame.
+    pub frames: Vec<(Vec<f64>, [bool; 4], [f64; 3])>,
+    /// What the run measured (JSON).
+    pub summary: serde_json::Value,
+    /// Terrain to draw (`None`: flat ground).
+    pub terrain: Option<hilo_sim::Terrain>,
+}
+
+/// One registered task.
+pub trait TaskEntry: Sync {
+    /// Name on the command line (`velocity-tracking`).
+    fn name(&self) -> &'static str;
+    /// One line on what it is.
+    fn summary(&self) -> &'static str;
+    /// Pretrained checkpoints (folders relative to the repository root).
+    fn pretrained(&self) -> &'static [&'static str];
+    /// The default run config (`[task]` + `[train]`).
+    fn default_config(&self) -> Result<toml::Table, TaskError>;
+    /// `(dotted key, doc)` for the run config's keys.
+    fn docs(&self) -> Vec<(String, String)>;
+    /// Decodes and validates a layered run config.
+    fn check(&self, t: &toml::Table) -> Result<(), TaskError>;
+    /// Trains into `out` (see [`run::train`]).
+    fn train(&self, t: toml::Table, out: &Path, resume: bool, on_iter: &mut dyn FnMut(&Progress)) -> Result<TrainReport, TaskError>;
+    /// Evaluates a checkpoint; the report as JSON and as text.
+    fn eval(&self, checkpoint: &Path, o: &RunOptions) -> Result<(serde_json::Value, String), TaskError>;
+    /// Runs a checkpoint once for rendering.
+    fn play(&self, checkpoint: &Path, o: &RunOptions) -> Result<Recording, TaskError>;
+}
+
+/// A [`Task`] trained by [`run::train`] (PPO, CMA-ES or ARS), with its eval and play functions.
+pub struct PpoTask<T: Task> {
+    /// Name.
+    pub name: &'static str,
+    /// Summary.
+    pub summary: &'static str,
+    /// Pretrained checkpoints.
+    pub pretrained: &'static [&'static str],
+    /// Default training settings of this task.
+    pub train: fn() -> TrainSettings,
+    /// Evaluation.
+    pub eval: fn(&run::LoadedPolicy<T::Config>, &RunOptions) -> Result<(serde_json::Value, String), TaskError>,
+    /// Play.
+    pub play: fn(&run::LoadedPolicy<T::Config>, &RunOptions) -> Result<Recording, TaskError>,
+    /// Docs of shared sub-tables as (key prefix below `[task]`, docs); `""` for docs whose keys
+    /// carry their prefix (`core.*`). The task's own keys come from [`TaskConfig::docs`].
+    pub sub_docs: &'static [(&'static str, &'static [(&'static str, &'static str)])],
+}
+
+impl<T: Task> TaskEntry for PpoTask<T> {
+    fn name(&self) -> &'static str {
+        self.name
+    }
+    fn summary(&self) -> &'static str {
+        self.summary
+    }
+    fn pretrained(&self) -> &'static [&'static str] {
+        self.pretrained
+    }
+    fn default_config(&self) -> Result<toml::Table, TaskError> {
+        RunConfig { task: T::Config::default(), train: (self.train)() }.to_table()
+    }
+    fn docs(&self) -> Vec<(String, String)> {
+        let own = T::Config::docs().iter().map(|(k, d)| (format!("task.{k}"), d.to_string()));
+        let sub = self.sub_docs.iter().flat_map(|(p, docs)| docs.iter().map(move |(k, d)| (if p.is_empty() { format!("task.{k}") } else { format!("task.{p}.{k}") }, d.to_string())));
+        let task = own.chain(sub);
+        std::iter::once(("task".to_string(), format!("{}: {}", self.name, self.summary))).chain(task).chain(run::TRAIN_DOCS.iter().map(|(k, d)| (k.to_string(), d.to_string()))).collect()
+    }
+    fn check(&self, t: &toml::Table) -> Result<(), TaskError> {
+        config::decode::<RunConfig<T::Config>>(t.clone())?.validate()
+    }
+    fn train(&self, t: toml::Table, out: &Path, resume: bool, on_iter: &mut dyn FnMut(&Progress)) -> Result<TrainReport, TaskError> {
+        let cfg: RunConfig<T::Config> = config::decode(t)?;
+        run::train::<T>(&cfg, out, resume, on_iter)
+    }
+    fn eval(&self, checkpoint: &Path, o: &RunOptions) -> Result<(serde_json::Value, String), TaskError> {
+        (self.eval)(&run::load_policy::<T>(checkpoint)?, o)
+    }
+    fn play(&self, checkpoint: &Path, o: &RunOptions) -> Result<Recording, TaskError> {
+        (self.play)(&run::load_policy::<T>(checkpoint)?, o)
+    }
+}
+
+/// Every registered task.
+pub fn tasks() -> &'static [&'static dyn TaskEntry] {
+    static VELOCITY: PpoTask<crate::velocity::VelocityTracking> = PpoTask {
+        name: "velocity-tracking",
+        summary: "end-to-end PPO joint-target policy (50 Hz) tracking commanded v_x, v_y, yaw rate (legged_gym)",
+        pretrained: &["checkpoints/velocity_tracking/flat", "checkpoints/velocity_tracking/rough"],
+        train: crate::velocity::train_settings,
+        eval: crate::velocity::registry_eval,
+        play: crate::velocity::registry_play,
+        sub_docs: &[("", crate::core::CORE_DOCS), ("terrain", crate::core::CURRICULUM_DOCS)],
+    };
+    static CAJUN: PpoTask<crate::cajun::CajunTask> = PpoTask {
+        name: "cajun",
+        summary: "CAJun continuous jumping (thesis ch. 5): PPO centroidal policy (100 Hz) over the closed-form GRF leg controller, Go1 pronk/bound",
+        pretrained: &["checkpoints/cajun/pronk", "checkpoints/cajun/bound"],
+        train: crate::cajun::train::train_settings,
+        eval: crate::cajun::entry::registry_eval,
+        play: crate::cajun::entry::registry_play,
+        sub_docs: &[],
+    };
+    static TASKS: [&dyn TaskEntry; 2] = [&VELOCITY, &CAJUN];
+    &TASKS
+}
+
+/// The task called `name`.
+pub fn find(name: &str) -> Result<&'static dyn TaskEntry, TaskError> {
+    tasks().iter().copied().find(|t| t.name() == name).ok_or_else(|| TaskError::Invalid(format!("unknown task `{name}` (registered: {})", tasks().iter().map(|t| t.name()).collect::<Vec<_>>().join(", "))))
+}
+
+/// The run config of `entry` from defaults, an optional file and `--set` overrides, validated.
+pub fn resolve(entry: &dyn TaskEntry, file: Option<&Path>, sets: &[String]) -> Result<toml::Table, TaskError> {
+    let defaults = entry.default_config()?;
+    let text = match file {
+        Some(p) => Some(std::fs::read_to_string(p).map_err(|e| TaskError::Invalid(format!("cannot read {}: {e}", p.display())))?),
+        None => None,
+    };
+    let source = file.map(|p| p.display().to_string()).unwrap_or_default();
+    let t = config::layered(&defaults, &entry.docs(), text.as_deref().map(|s| (s, source.as_str())), sets)?;
+    entry.check(&t)?;
+    Ok(t)
+}

@@ -1,0 +1,115 @@
+//! CMA-ES and ARS training of a task: each candidate runs `train.es.episodes` episodes of one
+//! environment of the task (its own [`Slot`], so candidates evaluate in parallel), scored by
+//! the summed reward terms.
+
+use super::{truncate_metrics, Progress, RunConfig, TrainAlgo, TrainReport};
+use crate::error::TaskError;
+use crate::task::Task;
+use crate::vec_env::Slot;
+use hilo_learn::es::{EsAlgo, EsPolicy, EsRunner, EsRunnerConfig, Evaluation, Objective};
+use hilo_learn::stats::RunningMeanStd;
+use std::path::Path;
+use std::sync::Arc;
+
+/// A task as an ES objective: the mean episode return of a parameter vector.
+#[derive(Debug)]
+pub struct TaskObjective<T: Task> {
+    task: Arc<T>,
+    policy: EsPolicy,
+    episodes: usize,
+}
+
+impl<T: Task> TaskObjective<T> {
+    /// Episodes of `task` under `policy` (its observation and action widths must be the task's).
+    pub fn new(task: Arc<T>, policy: EsPolicy, episodes: usize) -> Result<Self, TaskError> {
+        let (od, ad) = (task.obs_spec().policy_dim(), task.action_spec().dim());
+        if policy.obs_dim() != od || policy.act_dim() != ad {
+            return Err(TaskError::Invalid(format!("ES policy {}→{} does not fit the task's {od}→{ad}", policy.obs_dim(), policy.act_dim())));
+        }
+        // build one environment now, so that a broken task fails here rather than as NaN later
+        Slot::new(&*task, 0, 0)?;
+        Ok(TaskObjective { task, policy, episodes: episodes.max(1) })
+    }
+}
+
+impl<T: Task> Objective for TaskObjective<T> {
+    fn evaluate(&self, params: &[f32], seed: u64, obs_norm: Option<&RunningMeanStd>) -> Evaluation {
+        let od = self.policy.obs_dim();
+        let mut stats = RunningMeanStd::new(od);
+        let Ok(mut slot) = Slot::new(&*self.task, 0, seed) else {
+            return Evaluation { ret: f64::NAN, steps: 0, obs_stats: stats };
+        };
+        let mut scratch = self.policy.scratch();
+        let (mut obs, mut act) = (vec![0.0f32; od], vec![0.0f32; self.policy.act_dim()]);
+        let (mut total, mut steps) = (0.0f64, 0u64);
+        for e in 0..self.episodes {
+            if slot.reset_with(&*self.task, seed.wrapping_add(e as u64)).is_err() {
+                return Evaluation { ret: f64::NAN, steps, obs_stats: stats };
+            }
+            loop {
+                obs.copy_from_slice(slot.obs());
+                stats.push(&obs);
+                if let Some(n) = obs_norm {
+                    n.normalize(&mut obs, 10.0, 1e-8);
+                }
+                self.policy.act(params, &obs, &mut act, &mut scratch);
+                slot.step(&*self.task, &act);
+                total += slot.terms().iter().map(|&t| t as f64).sum::<f64>();
+                steps += 1;
+                if slot.end.is_some() {
+                    break;
+                }
+            }
+        }
+        Evaluation { ret: total / self.episodes as f64, steps, obs_stats: stats }
+    }
+}
+
+/// Trains with CMA-ES or ARS from a zero-output policy (see [`super::train`]).
+pub(crate) fn train_es<T: Task>(cfg: &RunConfig<T::Config>, out: &Path, resume: bool, on_iter: &mut dyn FnMut(&Progress)) -> Result<TrainReport, TaskError> {
+    let task = Arc::new(T::new(cfg.task.clone())?);
+    let (od, ad) = (task.obs_spec().policy_dim(), task.action_spec().dim());
+    let es = &cfg.train.es;
+    let policy = if es.hidden.is_empty() { EsPolicy::Linear { obs_dim: od, act_dim: ad } } else { EsPolicy::mlp(od, &es.hidden, ad) };
+    // hidden weights U(±1/√fan_in) (PyTorch's default), output layer zero: the search starts
+    // from the zero action with nonlinear features of the observation
+    let mut x0 = vec![0.0f32; policy.num_params()];
+    if let EsPolicy::Mlp(spec) = &policy {
+        let mut rng = hilo_learn::rng::Rng::new(cfg.train.seed);
+        let n_hidden = spec.num_params() - (spec.sizes[spec.sizes.len() - 2] + 1) * ad;
+        let mut off = 0;
+        for w in spec.sizes.windows(2).take(spec.sizes.len() - 2) {
+            let bound = 1.0 / (w[0] as f64).sqrt();
+            for x in &mut x0[off..off + (w[0] + 1) * w[1]] {
+                *x = rng.uniform_range(-bound, bound) as f32;
+            }
+            off += (w[0] + 1) * w[1];
+        }
+        debug_assert_eq!(off, n_hidden);
+    }
+    let algo = match cfg.train.algo {
+        TrainAlgo::Ars => EsAlgo::Ars(hilo_learn::es::ArsConfig { seed: cfg.train.seed, ..es.ars.clone() }),
+        _ => EsAlgo::Cmaes(hilo_learn::es::CmaesConfig { seed: cfg.train.seed, ..es.cmaes.clone() }),
+    };
+    let obj = TaskObjective::new(task, policy.clone(), es.episodes)?;
+    let rc = EsRunnerConfig { save_interval: cfg.train.save_interval, log_dir: Some(out.to_path_buf()) };
+    let mut runner = EsRunner::new(obj, policy, &x0, algo, rc)?;
+    runner.env_config = Some(cfg.to_table()?);
+    if resume {
+        runner.load(&out.join("model_latest"))?;
+        truncate_metrics(&out.join("metrics.jsonl"), runner.iteration)?;
+    }
+    let t0 = std::time::Instant::now();
+    let steps0 = runner.total_steps;
+    let (mut first, mut last) = (f64::NAN, f64::NAN);
+    let n = cfg.train.iterations.saturating_sub(runner.iteration);
+    let mut prev = runner.total_steps;
+    runner.learn_with(n, |l| {
+        first = if first.is_nan() { l.mean_return } else { first };
+        last = l.mean_return;
+        let steps = l.total_steps - prev;
+        prev = l.total_steps;
+        on_iter(&Progress { iteration: l.iteration, total_steps: l.total_steps, mean_return: l.mean_return, mean_episode_length: f64::NAN, sps: steps as f64 / l.iter_s.max(1e-9), iter_s: l.iter_s });
+    })?;
+    Ok(TrainReport { iterations: runner.iteration, total_steps: runner.total_steps, run_steps: runner.total_steps - steps0, wall_seconds: t0.elapsed().as_secs_f64(), first_return: first, last_return: last, diverged: 0 })
+}

@@ -1,0 +1,246 @@
+//! Training and loading for any [`Task`]: the run config (`[task]` + `[train]`), PPO through
+//! hilo-learn's on-policy runner on a [`crate::vec_env::TaskVecEnv`] or CMA-ES/ARS through its
+//! ES runner, one checkpoint format (safetensors + TOML whose `env_config` is the full run
+//! config), resume, and the deterministic policy for evaluation.
+
+mod es;
+mod policy;
+mod ppo;
+
+pub use es::TaskObjective;
+pub use policy::{checkpoint_stem, load_policy, LoadedPolicy, Policy, PolicyRunner};
+
+use crate::error::TaskError;
+use crate::task::{Task, TaskConfig};
+use hilo_learn::policy::ActorCriticConfig;
+use hilo_learn::ppo::PpoConfig;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Training algorithm of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TrainAlgo {
+    /// PPO (rsl_rl semantics) on the parallel vector env.
+    Ppo,
+    /// CMA-ES over the `es` policy, one episode set per candidate.
+    Cmaes,
+    /// ARS V2-t over the `es` policy.
+    Ars,
+}
+
+/// Settings of the evolution strategies (`[train.es]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EsSettings {
+    /// Hidden widths of the tanh MLP policy (empty: linear).
+    pub hidden: Vec<usize>,
+    /// Episodes per candidate evaluation.
+    pub episodes: usize,
+    /// CMA-ES settings (`popsize` 0: 4 + 3 ln n).
+    pub cmaes: hilo_learn::es::CmaesConfig,
+    /// ARS settings.
+    pub ars: hilo_learn::es::ArsConfig,
+}
+
+impl Default for EsSettings {
+    fn default() -> Self {
+        EsSettings { hidden: vec![32], episodes: 1, cmaes: hilo_learn::es::CmaesConfig { popsize: 16, ..Default::default() }, ars: hilo_learn::es::ArsConfig::default() }
+    }
+}
+
+/// How a task is trained (`[train]` of a run config).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainSettings {
+    /// Algorithm.
+    pub algo: TrainAlgo,
+    /// Iterations (PPO updates or ES generations).
+    pub iterations: usize,
+    /// Parallel environments (PPO).
+    pub num_envs: usize,
+    /// Seed of networks, sampling and resets.
+    pub seed: u64,
+    /// Checkpoint every this many iterations.
+    pub save_interval: usize,
+    /// PPO hyperparameters.
+    pub ppo: PpoConfig,
+    /// Actor and critic networks.
+    pub policy: ActorCriticConfig,
+    /// Start the networks from this checkpoint's (same shapes; optimiser and counters start
+    /// fresh), e.g. a flat-ground policy for the rough-terrain run; empty = random init.
+    pub init_from: String,
+    /// Evolution-strategy settings (used when `algo` is cmaes or ars).
+    pub es: EsSettings,
+}
+
+impl Default for TrainSettings {
+    fn default() -> Self {
+        TrainSettings { algo: TrainAlgo::Ppo, es: EsSettings::default(), iterations: 500, num_envs: 1024, seed: 1, save_interval: 25, ppo: PpoConfig::default(), policy: ActorCriticConfig::default(), init_from: String::new() }
+    }
+}
+
+impl TrainSettings {
+    /// Checks the values; errors name the key (`train.<field>`).
+    pub fn validate(&self) -> Result<(), TaskError> {
+        let bad = |k: &str, v: usize, hi: usize| Err(TaskError::Invalid(format!("train.{k} {v} is outside [1, {hi}]")));
+        if !(1..=1_000_000).contains(&self.iterations) {
+            return bad("iterations", self.iterations, 1_000_000);
+        }
+        if !(1..=65_536).contains(&self.num_envs) {
+            return bad("num_envs", self.num_envs, 65_536);
+        }
+        if !(1..=10_000).contains(&self.ppo.num_steps_per_env) {
+            return bad("ppo.num_steps_per_env", self.ppo.num_steps_per_env, 10_000);
+        }
+        if self.policy.actor_hidden.iter().chain(&self.policy.critic_hidden).any(|&h| !(1..=4096).contains(&h)) || self.policy.actor_hidden.len() > 8 {
+            return Err(TaskError::Invalid("train.policy hidden widths must be in [1, 4096], at most 8 layers".into()));
+        }
+        if self.es.hidden.iter().any(|&h| !(1..=4096).contains(&h)) || self.es.hidden.len() > 8 || !(1..=1000).contains(&self.es.episodes) {
+            return Err(TaskError::Invalid("train.es: hidden widths in [1, 4096] (at most 8 layers), episodes in [1, 1000]".into()));
+        }
+        if !(self.es.cmaes.sigma0 > 0.0 && self.es.cmaes.sigma0.is_finite()) || self.es.cmaes.popsize > 100_000 {
+            return Err(TaskError::Invalid(format!("train.es.cmaes: sigma0 {} must be positive and finite, popsize {} at most 100000", self.es.cmaes.sigma0, self.es.cmaes.popsize)));
+        }
+        let a = &self.es.ars;
+        if !(a.noise > 0.0 && a.noise.is_finite() && a.step_size.is_finite()) || a.top_directions == 0 || a.top_directions > a.num_directions || a.num_directions > 100_000 {
+            return Err(TaskError::Invalid("train.es.ars: noise > 0, finite step_size, 1 <= top_directions <= num_directions <= 100000".into()));
+        }
+        if !(self.policy.init_noise_std > 0.0 && self.policy.init_noise_std.is_finite()) {
+            return Err(TaskError::Invalid(format!("train.policy.init_noise_std {} must be positive", self.policy.init_noise_std)));
+        }
+        Ok(())
+    }
+}
+
+/// Docs of the `[train]` keys, printed by `hilo config`.
+pub const TRAIN_DOCS: &[(&str, &str)] = &[
+    ("train", "training: PPO (rsl_rl semantics) over the task's parallel vector env, or CMA-ES / ARS"),
+    ("train.algo", "ppo, cmaes or ars"),
+    ("train.iterations", "PPO iterations or ES generations"),
+    ("train.num_envs", "parallel environments (PPO)"),
+    ("train.es", "evolution strategies (algo = cmaes | ars): tanh MLP policy over the task's observation"),
+    ("train.es.hidden", "hidden widths of the ES policy ([] = linear)"),
+    ("train.es.episodes", "episodes per candidate"),
+    ("train.es.cmaes", "CMA-ES settings (hilo-learn CmaesConfig)"),
+    ("train.es.cmaes.sigma0", "initial step size"),
+    ("train.es.cmaes.popsize", "population size lambda (0 = 4 + 3 ln n)"),
+    ("train.es.cmaes.covariance", "auto, full or separable"),
+    ("train.es.cmaes.full_max_dim", "auto: full covariance up to this many parameters"),
+    ("train.es.cmaes.mirrored", "mirrored (antithetic) sampling"),
+    ("train.es.cmaes.seed", "replaced by train.seed"),
+    ("train.es.ars", "ARS settings (hilo-learn ArsConfig)"),
+    ("train.es.ars.num_directions", "directions N per iteration (2N evaluations)"),
+    ("train.es.ars.top_directions", "best directions b used in the update"),
+    ("train.es.ars.step_size", "step size alpha"),
+    ("train.es.ars.noise", "exploration noise nu"),
+    ("train.es.ars.normalize_obs", "normalise observations by the visited states' statistics (V2)"),
+    ("train.es.ars.seed", "replaced by train.seed"),
+    ("train.seed", "seed of networks, sampling and resets"),
+    ("train.save_interval", "checkpoint every this many iterations"),
+    ("train.ppo", "PPO hyperparameters (hilo-learn PpoConfig; defaults thesis Table 5.1 / legged_gym)"),
+    ("train.policy", "actor and critic MLPs (hilo-learn ActorCriticConfig)"),
+    ("train.init_from", "start the networks from this checkpoint (same shapes), e.g. the flat policy for a rough run; \"\" = random"),
+];
+
+/// A task's full run config: what `hilo config TASK` prints and a checkpoint records.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunConfig<C> {
+    /// The task's config.
+    pub task: C,
+    /// Training settings.
+    pub train: TrainSettings,
+}
+
+impl<C: TaskConfig> RunConfig<C> {
+    /// Validates both parts.
+    pub fn validate(&self) -> Result<(), TaskError> {
+        self.task.validate()?;
+        self.train.validate()
+    }
+
+    /// As a TOML table.
+    pub fn to_table(&self) -> Result<toml::Table, TaskError> {
+        toml::Table::try_from(self).map_err(|e| TaskError::Invalid(format!("config cannot be written as TOML: {e}")))
+    }
+}
+
+/// One iteration as the progress output shows it (PPO or ES).
+#[derive(Debug, Clone, Serialize)]
+pub struct Progress {
+    /// Iterations completed.
+    pub iteration: usize,
+    /// Environment steps so far.
+    pub total_steps: u64,
+    /// Mean return of the episodes (PPO) or of the population (ES).
+    pub mean_return: f64,
+    /// Mean episode length (PPO; NaN for ES).
+    pub mean_episode_length: f64,
+    /// Environment steps per second of the iteration.
+    pub sps: f64,
+    /// Seconds of the iteration.
+    pub iter_s: f64,
+}
+
+/// Result of [`train`].
+#[derive(Debug, Clone, Serialize)]
+pub struct TrainReport {
+    /// Iterations completed in total (including a resumed run's).
+    pub iterations: usize,
+    /// Environment steps in total.
+    pub total_steps: u64,
+    /// Environment steps of this call.
+    pub run_steps: u64,
+    /// Wall clock of this call, s.
+    pub wall_seconds: f64,
+    /// Mean return of the first and last iteration of this call with finished episodes.
+    pub first_return: f64,
+    /// See `first_return`.
+    pub last_return: f64,
+    /// Episodes ended by a simulator divergence.
+    pub diverged: u64,
+}
+
+/// Trains `cfg` into `out` with `train.algo` (metrics.jsonl, `model_<it>` and `model_latest`
+/// checkpoints). With `resume`, continues from `out/model_latest` up to `train.iterations` in
+/// total; the resumed checkpoint's config must equal `cfg` but for `train.iterations`.
+pub fn train<T: Task>(cfg: &RunConfig<T::Config>, out: &Path, resume: bool, on_iter: &mut dyn FnMut(&Progress)) -> Result<TrainReport, TaskError> {
+    cfg.validate()?;
+    let latest = out.join("model_latest");
+    if resume {
+        let text = std::fs::read_to_string(latest.with_extension("toml")).map_err(|e| TaskError::Invalid(format!("--resume: cannot read {}: {e}", latest.with_extension("toml").display())))?;
+        let meta: toml::Table = toml::from_str(&text).map_err(|e| TaskError::Invalid(format!("{}: {e}", latest.with_extension("toml").display())))?;
+        let mine = cfg.to_table()?;
+        let strip = |t: Option<&toml::Value>| {
+            let mut t = t.and_then(|v| v.as_table()).cloned();
+            if let Some(tr) = t.as_mut().and_then(|t| t.get_mut("train")).and_then(|x| x.as_table_mut()) {
+                tr.remove("iterations");
+            }
+            t
+        };
+        if strip(meta.get("env_config")) != strip(Some(&toml::Value::Table(mine))) {
+            return Err(TaskError::Invalid(format!("--resume: {} was made with another config (compare its [env_config] with this one)", latest.with_extension("toml").display())));
+        }
+    } else if latest.with_extension("safetensors").exists() {
+        return Err(TaskError::Invalid(format!("{} already holds a run: pass --resume to continue it or choose another --out", out.display())));
+    }
+    match cfg.train.algo {
+        TrainAlgo::Ppo => ppo::train_ppo::<T>(cfg, out, resume, on_iter),
+        TrainAlgo::Cmaes | TrainAlgo::Ars => es::train_es::<T>(cfg, out, resume, on_iter),
+    }
+}
+
+/// Drops the lines of `metrics.jsonl` past `iteration` (written after the checkpoint that a
+/// resumed run starts from), so that the file has one line per iteration.
+pub(crate) fn truncate_metrics(path: &Path, iteration: usize) -> Result<(), TaskError> {
+    let Ok(text) = std::fs::read_to_string(path) else { return Ok(()) };
+    let keep: String = text
+        .lines()
+        .filter(|l| serde_json::from_str::<serde_json::Value>(l).ok().and_then(|v| v["iteration"].as_u64()).is_some_and(|i| i as usize <= iteration))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    hilo_learn::checkpoint::write_atomic(path, keep.as_bytes())?;
+    Ok(())
+}
+

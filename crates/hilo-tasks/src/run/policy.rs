@@ -1,0 +1,132 @@
+//! Loading a task checkpoint (PPO or ES) and running its deterministic policy.
+
+use super::RunConfig;
+use crate::error::TaskError;
+use crate::task::Task;
+use hilo_learn::checkpoint::load_checkpoint;
+use hilo_learn::es::{load_es_policy, EsPolicy, PolicyScratch};
+use hilo_learn::policy::{ActorCritic, PolicyInference};
+use hilo_learn::runner::CheckpointMeta;
+use std::path::{Path, PathBuf};
+
+/// The networks of a checkpoint.
+#[derive(Debug, Clone)]
+pub enum Policy {
+    /// A PPO actor-critic (the actor's mean is the action).
+    Ppo(ActorCritic),
+    /// An evolution-strategy policy with its observation normaliser (mean, 1/std), if any.
+    Es {
+        /// Shape.
+        shape: EsPolicy,
+        /// Parameters.
+        params: Vec<f32>,
+        /// Normaliser: per-entry mean and inverse standard deviation.
+        norm: Option<(Vec<f32>, Vec<f32>)>,
+    },
+}
+
+/// A trained policy with the run config that made it.
+#[derive(Debug, Clone)]
+pub struct LoadedPolicy<C> {
+    /// The run config recorded in the checkpoint.
+    pub config: RunConfig<C>,
+    /// The networks.
+    pub policy: Policy,
+    /// Iterations it was trained for.
+    pub iteration: usize,
+    /// Environment steps it was trained on.
+    pub total_steps: u64,
+    /// The checkpoint stem it was read from.
+    pub source: PathBuf,
+}
+
+/// Resolves a checkpoint argument: a folder means its `model_latest`; a path with or without
+/// `.toml`/`.safetensors` means that stem.
+pub fn checkpoint_stem(path: &Path) -> PathBuf {
+    if path.is_dir() {
+        return path.join("model_latest");
+    }
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("toml" | "safetensors") => path.with_extension(""),
+        _ => path.to_path_buf(),
+    }
+}
+
+fn decode_config<T: Task>(table: Option<toml::Table>, stem: &Path) -> Result<RunConfig<T::Config>, TaskError> {
+    let toml_path = stem.with_extension("toml");
+    let table = table.ok_or_else(|| TaskError::Invalid(format!("{}: no [env_config] (not a task checkpoint)", toml_path.display())))?;
+    let config: RunConfig<T::Config> = table.try_into().map_err(|e| TaskError::Invalid(format!("{}: [env_config]: {e}", toml_path.display())))?;
+    config.validate()?;
+    Ok(config)
+}
+
+/// Loads a checkpoint written by [`super::train`] for task `T` (PPO or ES, told apart by its
+/// TOML).
+pub fn load_policy<T: Task>(path: &Path) -> Result<LoadedPolicy<T::Config>, TaskError> {
+    let stem = checkpoint_stem(path);
+    let toml_path = stem.with_extension("toml");
+    let text = std::fs::read_to_string(&toml_path).map_err(|e| TaskError::Invalid(format!("cannot read checkpoint {}: {e}", toml_path.display())))?;
+    let raw: toml::Table = toml::from_str(&text).map_err(|e| TaskError::Invalid(format!("{}: {e}", toml_path.display())))?;
+    if raw.contains_key("actor_critic") {
+        let (tensors, meta): (_, CheckpointMeta) = load_checkpoint(&stem)?;
+        let config = decode_config::<T>(meta.env_config, &stem)?;
+        let task = T::new(config.task.clone())?;
+        let (os, ad) = (task.obs_spec(), task.action_spec().dim());
+        let mut rng = hilo_learn::rng::Rng::new(0);
+        let mut ac = ActorCritic::new(&meta.actor_critic, os.policy_dim(), os.critic_dim(), ad, &mut rng);
+        ac.load_tensors("ppo.", &tensors).map_err(|e| TaskError::Invalid(format!("{}: {e}", stem.with_extension("safetensors").display())))?;
+        Ok(LoadedPolicy { config, policy: Policy::Ppo(ac), iteration: meta.iteration, total_steps: meta.total_steps, source: stem })
+    } else {
+        let (meta, params, norm) = load_es_policy(&stem)?;
+        let config = decode_config::<T>(meta.env_config.clone(), &stem)?;
+        let task = T::new(config.task.clone())?;
+        if meta.policy.obs_dim() != task.obs_spec().policy_dim() || meta.policy.act_dim() != task.action_spec().dim() {
+            return Err(TaskError::Invalid(format!("{}: policy shape does not fit the task's observation/action", toml_path.display())));
+        }
+        let norm = norm.map(|(m, v)| (m.iter().map(|&x| x as f32).collect(), v.iter().map(|&x| (1.0 / (x + 1e-8).sqrt()) as f32).collect()));
+        Ok(LoadedPolicy { config, policy: Policy::Es { shape: meta.policy, params, norm }, iteration: meta.iteration, total_steps: meta.total_steps, source: stem })
+    }
+}
+
+/// Deterministic actions of a loaded policy for a batch of observations.
+#[derive(Debug)]
+pub struct PolicyRunner {
+    policy: Policy,
+    inf: Option<PolicyInference>,
+    scratch: Option<PolicyScratch>,
+    obs: Vec<f32>,
+    act: Vec<f32>,
+    batch: usize,
+}
+
+impl PolicyRunner {
+    /// For up to `batch` observation rows.
+    pub fn new(policy: &Policy, batch: usize) -> Self {
+        match policy {
+            Policy::Ppo(ac) => PolicyRunner { inf: Some(PolicyInference::new(ac, batch)), scratch: None, obs: Vec::new(), act: Vec::new(), batch, policy: policy.clone() },
+            Policy::Es { shape, .. } => PolicyRunner { inf: None, scratch: Some(shape.scratch()), obs: vec![0.0; shape.obs_dim()], act: vec![0.0; batch * shape.act_dim()], batch, policy: policy.clone() },
+        }
+    }
+
+    /// Mean actions for `obs` (`rows × obs_dim`).
+    pub fn act(&mut self, obs: &[f32], rows: usize) -> &[f32] {
+        assert!(rows <= self.batch, "more rows than the runner was sized for");
+        match &self.policy {
+            Policy::Ppo(ac) => self.inf.as_mut().expect("PPO inference").act(ac, obs, rows),
+            Policy::Es { shape, params, norm } => {
+                let (od, ad) = (shape.obs_dim(), shape.act_dim());
+                let scratch = self.scratch.as_mut().expect("ES scratch");
+                for r in 0..rows {
+                    self.obs.copy_from_slice(&obs[r * od..(r + 1) * od]);
+                    if let Some((m, inv)) = norm {
+                        for k in 0..od {
+                            self.obs[k] = ((self.obs[k] - m[k]) * inv[k]).clamp(-10.0, 10.0);
+                        }
+                    }
+                    shape.act(params, &self.obs, &mut self.act[r * ad..(r + 1) * ad], scratch);
+                }
+                &self.act[..rows * ad]
+            }
+        }
+    }
+}

@@ -1,0 +1,280 @@
+//! Velocity tracking: the standard end-to-end locomotion task (Rudin et al. 2021, legged_gym;
+//! MuJoCo Playground's Go1 joystick) on the hilo platform. A policy at 50 Hz outputs joint-angle
+//! offsets around the standing pose, tracked by a joint PD; it is rewarded for following a
+//! commanded (v_x, v_y, yaw rate) that is resampled during the episode.
+//!
+//! Numbers are legged_gym's (`legged_robot_config.py`, A1 overrides in `a1_config.py`; facts §4
+//! "Reference tasks" and §5) unless a field doc says otherwise: observation 48 = base linear
+//! velocity ×2, angular velocity ×0.25, projected gravity, command ×(2, 2, 0.25), joint angle
+//! offsets, joint rates ×0.05, previous action; uniform noise of the reference's magnitudes;
+//! reward terms × policy dt. Termination on trunk contact or a tipped base.
+
+mod config;
+pub mod eval;
+mod entry;
+
+pub use entry::{registry_eval, registry_play, train_settings};
+
+pub use config::{CommandRanges, ObsNoise, RewardWeights, VelocityConfig};
+
+use crate::core::terms::{diff_sq, exp_kernel, limit_violation, sum_sq, AirTime};
+use crate::core::{CoreConfig, EnvCore, HeightScan, ObsWriter};
+use crate::error::TaskError;
+use crate::task::{ActionSpec, EpisodeEnd, ObsGroup, ObsSpec, RewardSink, Task, TaskConfig};
+use hilo_learn::rng::Rng;
+use hilo_model::spatial::Vec3;
+
+/// Proprioceptive observation width.
+pub const OBS_DIM: usize = 48;
+/// Observation scales of linear velocity, angular velocity, joint rates (legged_gym `obs_scales`).
+const SCALE_LIN: f64 = 2.0;
+const SCALE_ANG: f64 = 0.25;
+const SCALE_QD: f64 = 0.05;
+/// Largest |observation| and |action| passed on (legged_gym `clip_observations`, `clip_actions`).
+const CLIP: f64 = 100.0;
+
+/// The velocity-tracking task.
+#[derive(Debug, Clone)]
+pub struct VelocityTracking {
+    cfg: VelocityConfig,
+    nj: usize,
+    q0: Vec<f64>,
+    soft_lower: Vec<f64>,
+    soft_upper: Vec<f64>,
+}
+
+/// Per-environment state.
+#[derive(Debug, Clone)]
+pub struct VelocityState {
+    /// Command (v_x, v_y in the base's yaw frame, m/s; yaw rate, rad/s).
+    pub command: [f64; 3],
+    /// Policy steps until the next command resample.
+    pub until_resample: usize,
+    /// Action of this step and of the previous one (clipped, unscaled).
+    pub action: Vec<f64>,
+    prev_action: Vec<f64>,
+    prev_joint_vel: Vec<f64>,
+    air: AirTime,
+    /// Base (x, y) at the episode start, m (curriculum distance).
+    pub start: [f64; 2],
+    /// Whether `command` is fixed by the caller (evaluation): no resampling.
+    pub fixed_command: bool,
+    /// Terrain type (curriculum column).
+    pub column: usize,
+    /// Curriculum level of the episode.
+    pub level: usize,
+}
+
+impl VelocityTracking {
+    /// Samples a command from the configured ranges; small planar commands become 0.
+    fn sample_command(&self, rng: &mut Rng) -> [f64; 3] {
+        let c = &self.cfg.commands;
+        let mut cmd = [rng.uniform_range(c.lin_vel_x[0], c.lin_vel_x[1]), rng.uniform_range(c.lin_vel_y[0], c.lin_vel_y[1]), rng.uniform_range(c.yaw_rate[0], c.yaw_rate[1])];
+        if cmd[0].hypot(cmd[1]) < c.zero_below {
+            cmd[0] = 0.0;
+            cmd[1] = 0.0;
+        }
+        cmd
+    }
+
+    fn write_obs(&self, core: &EnvCore, st: &VelocityState, rng: Option<&mut Rng>, out: &mut [f32]) {
+        let (s, n) = (&core.snap, &self.cfg.noise);
+        let mut w = ObsWriter::new(out, rng, CLIP);
+        w.push_all(s.lin_vel.iter().copied(), SCALE_LIN, n.lin_vel);
+        w.push_all(s.ang_vel.iter().copied(), SCALE_ANG, n.ang_vel);
+        w.push_all(s.gravity_base.iter().copied(), 1.0, n.gravity);
+        w.push_all([st.command[0], st.command[1]], SCALE_LIN, 0.0);
+        w.push(st.command[2], SCALE_ANG, 0.0);
+        w.push_all(s.joint_pos.iter().zip(&self.q0).map(|(q, q0)| q - q0), 1.0, n.joint_pos);
+        w.push_all(s.joint_vel.iter().copied(), SCALE_QD, n.joint_vel);
+        w.push_all(st.action.iter().copied(), 1.0, 0.0);
+        if self.cfg.height_scan {
+            HeightScan::LEGGED_GYM.write(core, &mut w, self.cfg.height_noise);
+        }
+    }
+
+    /// Planar velocity error |v_cmd − v| (base axes, m/s) and yaw-rate error (rad/s) now.
+    pub fn tracking_error(core: &EnvCore, st: &VelocityState) -> (f64, f64) {
+        let v = core.snap.lin_vel;
+        ((st.command[0] - v.x).hypot(st.command[1] - v.y), st.command[2] - core.snap.ang_vel.z)
+    }
+}
+
+impl Task for VelocityTracking {
+    type Config = VelocityConfig;
+    type State = VelocityState;
+
+    fn new(cfg: VelocityConfig) -> Result<Self, TaskError> {
+        cfg.validate()?;
+        let model = hilo_model::robots::by_name(&cfg.core.robot)?;
+        let nj = model.nj();
+        if nj != 12 || model.legs.len() != 4 {
+            return Err(TaskError::Invalid(format!("core.robot {}: velocity tracking needs a quadruped with 12 joints (has {nj})", cfg.core.robot)));
+        }
+        let soft = |j: &hilo_model::Joint, side: f64| {
+            let (m, r) = ((j.lower + j.upper) / 2.0, (j.upper - j.lower) / 2.0);
+            m + side * r * cfg.soft_joint_limit
+        };
+        Ok(VelocityTracking {
+            q0: if cfg.default_pose.is_empty() { model.default_joint_pos.clone() } else { cfg.default_pose.clone() },
+            soft_lower: model.joints.iter().map(|j| soft(j, -1.0)).collect(),
+            soft_upper: model.joints.iter().map(|j| soft(j, 1.0)).collect(),
+            nj,
+            cfg,
+        })
+    }
+    fn config(&self) -> &VelocityConfig {
+        &self.cfg
+    }
+    fn core_config(&self) -> &CoreConfig {
+        &self.cfg.core
+    }
+    fn obs_spec(&self) -> ObsSpec {
+        let (mut policy, mut critic) = (vec![ObsGroup::vector("proprio", OBS_DIM)], vec![ObsGroup::vector("proprio_clean", OBS_DIM)]);
+        if self.cfg.height_scan {
+            policy.push(ObsGroup { name: "height_scan", shape: HeightScan::LEGGED_GYM.shape().to_vec() });
+            critic.push(ObsGroup { name: "height_scan_clean", shape: HeightScan::LEGGED_GYM.shape().to_vec() });
+        }
+        ObsSpec { policy, critic }
+    }
+    fn num_levels(&self) -> usize {
+        if self.cfg.terrain.enabled { self.cfg.terrain.levels } else { 1 }
+    }
+    fn initial_level(&self, _index: usize, rng: &mut Rng) -> usize {
+        if self.cfg.terrain.enabled { rng.below(self.cfg.terrain.max_init_level + 1) } else { 0 }
+    }
+    fn action_spec(&self) -> ActionSpec {
+        let m = hilo_model::robots::by_name(&self.cfg.core.robot).expect("validated robot");
+        ActionSpec { names: m.joints.iter().map(|j| j.name.clone()).collect(), low: vec![-1.0; self.nj], high: vec![1.0; self.nj] }
+    }
+    fn metric_names(&self) -> Vec<&'static str> {
+        vec!["lin_vel_error", "yaw_rate_error", "forward_velocity", "base_height", "terrain_level"]
+    }
+    fn max_episode_steps(&self) -> usize {
+        (self.cfg.episode_s / self.cfg.core.policy_dt()).round() as usize
+    }
+    fn reward_scale(&self) -> f64 {
+        self.cfg.core.policy_dt()
+    }
+
+    fn new_state(&self, index: usize) -> VelocityState {
+        let z = vec![0.0; self.nj];
+        VelocityState { command: [0.0; 3], until_resample: 0, action: z.clone(), prev_action: z, prev_joint_vel: vec![0.0; self.nj], air: AirTime::default(), start: [0.0; 2], fixed_command: false, column: self.cfg.terrain.column(index), level: 0 }
+    }
+
+    fn reset(&self, core: &mut EnvCore, st: &mut VelocityState, rng: &mut Rng, level: usize) -> Result<(), TaskError> {
+        if self.cfg.terrain.enabled {
+            core.set_terrain(self.cfg.terrain.terrain(st.column, level, rng.next_u64()))?;
+        }
+        st.level = level;
+        core.reset_standing(rng.next_u64(), [0.0; 3])?;
+        if !st.fixed_command {
+            st.command = self.sample_command(rng);
+        }
+        st.until_resample = (self.cfg.commands.resample_s / self.cfg.core.policy_dt()).round() as usize;
+        st.action.fill(0.0);
+        st.prev_action.fill(0.0);
+        st.prev_joint_vel.fill(0.0);
+        st.air = AirTime::default();
+        st.start = [core.snap.position.x, core.snap.position.y];
+        Ok(())
+    }
+
+    fn step(&self, core: &mut EnvCore, st: &mut VelocityState, action: &[f32], rng: &mut Rng) -> Result<(), TaskError> {
+        std::mem::swap(&mut st.prev_action, &mut st.action);
+        st.prev_joint_vel.copy_from_slice(&core.snap.joint_vel);
+        let (kp, kd, scale) = (self.cfg.kp, self.cfg.kd, self.cfg.action_scale);
+        let cmd = core.command_mut();
+        for j in 0..self.nj {
+            let a = if action[j].is_finite() { (action[j] as f64).clamp(-CLIP, CLIP) } else { 0.0 };
+            st.action[j] = a;
+            cmd.q_des[j] = self.q0[j] + scale * a;
+            cmd.qd_des[j] = 0.0;
+            cmd.kp[j] = kp;
+            cmd.kd[j] = kd;
+            cmd.tau_ff[j] = 0.0;
+        }
+        core.step_policy()?;
+        let dt = self.cfg.core.policy_dt();
+        st.air.update(&core.contacts.feet_now, dt);
+        st.until_resample = st.until_resample.saturating_sub(1);
+        if st.until_resample == 0 && !st.fixed_command {
+            st.command = self.sample_command(rng);
+            st.until_resample = (self.cfg.commands.resample_s / dt).round() as usize;
+        }
+        Ok(())
+    }
+
+    fn observe(&self, core: &EnvCore, st: &VelocityState, rng: &mut Rng, policy: &mut [f32], critic: &mut [f32]) {
+        self.write_obs(core, st, self.cfg.noise.enabled.then_some(rng), policy);
+        self.write_obs(core, st, None, critic);
+    }
+
+    fn rewards(&self, core: &EnvCore, st: &VelocityState, r: &mut RewardSink) {
+        let (w, s, sigma) = (&self.cfg.rewards, &core.snap, self.cfg.tracking_sigma);
+        let (ev, ew) = Self::tracking_error(core, st);
+        let dt = self.cfg.core.policy_dt();
+        let acc: f64 = s.joint_vel.iter().zip(&st.prev_joint_vel).map(|(v, p)| ((v - p) / dt).powi(2)).sum();
+        let moving = st.command[0].hypot(st.command[1]) > 0.1;
+        r.term("tracking_lin_vel", w.tracking_lin_vel, exp_kernel(ev * ev, sigma));
+        r.term("tracking_ang_vel", w.tracking_ang_vel, exp_kernel(ew * ew, sigma));
+        r.term("lin_vel_z", w.lin_vel_z, s.lin_vel.z * s.lin_vel.z);
+        r.term("ang_vel_xy", w.ang_vel_xy, s.ang_vel.x * s.ang_vel.x + s.ang_vel.y * s.ang_vel.y);
+        r.term("orientation", w.orientation, s.gravity_base.x * s.gravity_base.x + s.gravity_base.y * s.gravity_base.y);
+        r.term("torques", w.torques, sum_sq(&s.joint_torque));
+        r.term("dof_acc", w.dof_acc, acc);
+        r.term("action_rate", w.action_rate, diff_sq(&st.action, &st.prev_action));
+        r.term("dof_pos_limits", w.dof_pos_limits, limit_violation(&s.joint_pos, &self.soft_lower, &self.soft_upper));
+        r.term("collision", w.collision, core.contacts.limbs.iter().filter(|c| **c).count() as f64);
+        r.term("feet_air_time", w.feet_air_time, if moving { st.air.touchdown_reward(0.5) } else { 0.0 });
+        if self.cfg.only_positive_rewards {
+            r.clip_total_at_zero("clip_to_positive");
+        }
+    }
+
+    fn terminated(&self, core: &EnvCore, _st: &VelocityState) -> Option<&'static str> {
+        if !core.snap.is_finite() {
+            Some("non_finite")
+        } else if core.contacts.trunk {
+            Some("trunk_contact")
+        } else if self.cfg.terminate_on_limb_contact && core.contacts.limbs.iter().any(|c| *c) {
+            Some("limb_contact")
+        } else if core.snap.upright() < self.cfg.min_upright {
+            Some("tipped")
+        } else {
+            None
+        }
+    }
+
+    fn metrics(&self, core: &EnvCore, st: &VelocityState, out: &mut [f32]) {
+        let (ev, ew) = Self::tracking_error(core, st);
+        out[0] = ev as f32;
+        out[1] = ew.abs() as f32;
+        out[2] = core.snap.lin_vel.x as f32;
+        out[3] = core.snap.height as f32;
+        out[4] = st.level as f32;
+    }
+
+    /// legged_gym's rule: up a level after walking more than 4 m, down one after less than
+    /// half the commanded distance; past the top, a random level.
+    fn next_level(&self, core: &EnvCore, st: &VelocityState, level: usize, _end: EpisodeEnd, rng: &mut Rng) -> usize {
+        if !self.cfg.terrain.enabled {
+            return 0;
+        }
+        let d = distance_walked(core, st);
+        let commanded = st.command[0].hypot(st.command[1]) * self.cfg.episode_s * 0.5;
+        if d > 4.0 {
+            if level + 1 >= self.cfg.terrain.levels { rng.below(self.cfg.terrain.levels) } else { level + 1 }
+        } else if d < commanded {
+            level.saturating_sub(1)
+        } else {
+            level
+        }
+    }
+}
+
+/// The base (x, y) displacement since the episode start, m.
+pub fn distance_walked(core: &EnvCore, st: &VelocityState) -> f64 {
+    let p: Vec3 = core.snap.position;
+    (p.x - st.start[0]).hypot(p.y - st.start[1])
+}

@@ -1,0 +1,239 @@
+//! The task platform: env core, generic vector env, reward sink, config layering — checked on
+//! the velocity-tracking task.
+
+use hilo_learn::env::{StepBuffers, VecEnv};
+use hilo_tasks::core::{ContactClass, CoreConfig, EnvCore};
+use hilo_tasks::task::{RewardSink, Task, TaskConfig};
+use hilo_tasks::vec_env::TaskVecEnv;
+use hilo_tasks::velocity::{VelocityConfig, VelocityTracking};
+use std::sync::Arc;
+
+fn task(cfg: VelocityConfig) -> Arc<VelocityTracking> {
+    Arc::new(VelocityTracking::new(cfg).unwrap())
+}
+
+#[test]
+fn contact_classes_cover_feet_limbs_and_trunk() {
+    let core = EnvCore::new(&CoreConfig::default(), hilo_sim::Terrain::default(), None).unwrap();
+    let c = core.contact_classes();
+    for l in 0..4 {
+        assert!(c.contains(&ContactClass::Foot(l)), "no foot of leg {l}");
+    }
+    assert!(c.contains(&ContactClass::Trunk));
+    assert!(c.iter().any(|x| matches!(x, ContactClass::Limb(_))), "the Go1's knees/calves are limbs");
+}
+
+#[test]
+fn zero_action_stands_on_its_feet_without_body_contact() {
+    // the reference PD (kp 20, kd 0.5) at the standing pose with a 5 ms physics step: the Go1
+    // sags a little but stays up, feet down, no trunk or limb contact, over 4 s
+    let cfg = VelocityConfig { noise: hilo_tasks::velocity::ObsNoise { enabled: false, ..Default::default() }, ..VelocityConfig::default() };
+    let t = task(cfg);
+    let mut env = TaskVecEnv::new(t.clone(), 1).unwrap();
+    let mut out = StepBuffers::new(env.spec());
+    env.reset(3, &mut out);
+    let act = vec![0.0f32; 12];
+    for _ in 0..200 {
+        env.step(&act, &mut out);
+        assert!(!out.terminated[0], "fell while standing still");
+    }
+    let s = &env.slots()[0].core.snap;
+    assert!(s.height > 0.2 && s.height < 0.4, "base height {}", s.height);
+    assert!(s.upright() > 0.99, "upright {}", s.upright());
+    assert!(env.slots()[0].core.contacts.feet_now.iter().all(|c| *c), "all four feet in contact");
+    assert_eq!(env.diverged(), 0);
+}
+
+#[test]
+fn reward_terms_are_named_once_and_sum_to_the_reward() {
+    let t = task(VelocityConfig::default());
+    let mut env = TaskVecEnv::new(t.clone(), 3).unwrap();
+    let names = env.spec().reward_terms.clone();
+    assert_eq!(names.len(), 12);
+    assert_eq!(names[11], "clip_to_positive");
+    assert_eq!(names[0], "tracking_lin_vel");
+    let mut out = StepBuffers::new(env.spec());
+    env.reset(1, &mut out);
+    let act: Vec<f32> = (0..36).map(|k| ((k * 7 % 11) as f32 - 5.0) * 0.1).collect();
+    env.step(&act, &mut out);
+    let nt = names.len();
+    for i in 0..3 {
+        let sum: f32 = out.reward_terms[i * nt..(i + 1) * nt].iter().sum();
+        assert!((sum - out.reward[i]).abs() < 1e-6);
+        // tracking_lin_vel is weight 1 × exp(..) × dt 0.02: in (0, 0.02]
+        let r0 = out.reward_terms[i * nt];
+        assert!(r0 > 0.0 && r0 <= 0.02 + 1e-7, "tracking term {r0}");
+    }
+    // a task that writes terms in another order is caught
+    let slot = &env.slots()[0];
+    let mut names: Vec<&'static str> = vec!["tracking_ang_vel"];
+    let mut vals = vec![0.0; 12];
+    let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| t.rewards(&slot.core, &slot.state, &mut RewardSink::writing(&mut names, &mut vals, 1.0))));
+    assert!(caught.is_err());
+}
+
+#[test]
+fn auto_reset_starts_a_new_episode_and_keeps_the_final_observation() {
+    // a 0.1 s episode (5 policy steps) is truncated at step 5
+    let cfg = VelocityConfig { episode_s: 0.1, ..VelocityConfig::default() };
+    let mut env = TaskVecEnv::new(task(cfg), 2).unwrap();
+    let mut out = StepBuffers::new(env.spec());
+    env.reset(7, &mut out);
+    let act = vec![0.0f32; 24];
+    for k in 1..=5 {
+        env.step(&act, &mut out);
+        assert_eq!(out.truncated[0], k == 5, "step {k}");
+        assert!(!out.terminated[0]);
+    }
+    assert_eq!(env.slots()[0].steps, 0, "reset after the time limit");
+    // the new episode's observation: at rest, so the joint rates (×0.05) are ~0 while the
+    // final critic observation is the moving end state of the old one
+    let od = env.spec().obs_dim;
+    let rates = &out.critic_obs[24..36];
+    assert!(rates.iter().all(|x| x.abs() < 1e-6), "{rates:?}");
+    assert_ne!(&out.final_critic_obs[..od], &out.critic_obs[..od]);
+}
+
+#[test]
+fn same_seed_same_rollout() {
+    let run = || {
+        let mut env = TaskVecEnv::new(task(VelocityConfig::default()), 2).unwrap();
+        let mut out = StepBuffers::new(env.spec());
+        env.reset(11, &mut out);
+        let act: Vec<f32> = (0..24).map(|k| (k as f32 * 0.37).sin()).collect();
+        for _ in 0..20 {
+            env.step(&act, &mut out);
+        }
+        out.obs.clone()
+    };
+    assert_eq!(run(), run());
+}
+
+#[test]
+fn bad_config_values_name_the_key() {
+    let mut cfg = VelocityConfig::default();
+    cfg.core.sim_dt = 0.5;
+    let e = VelocityTracking::new(cfg).unwrap_err().to_string();
+    assert!(e.contains("core.sim_dt"), "{e}");
+    let mut cfg = VelocityConfig::default();
+    cfg.commands.lin_vel_x = [1.0, -1.0];
+    let e = cfg.validate().unwrap_err().to_string();
+    assert!(e.contains("commands.lin_vel_x"), "{e}");
+    let mut cfg = VelocityConfig::default();
+    cfg.core.robot = "spot".into();
+    assert!(cfg.validate().unwrap_err().to_string().contains("spot"));
+}
+
+#[test]
+fn config_layers_defaults_file_and_overrides_and_names_unknown_keys() {
+    use hilo_tasks::config::{commented, layered};
+    use hilo_tasks::registry::{find, resolve};
+    let entry = find("velocity-tracking").unwrap();
+    let defaults = entry.default_config().unwrap();
+    let docs = entry.docs();
+    // every key of the default config is documented (so `hilo config` explains all of them)
+    fn walk(t: &toml::Table, prefix: &str, out: &mut Vec<String>) {
+        for (k, v) in t {
+            let p = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+            out.push(p.clone());
+            if let toml::Value::Table(t) = v {
+                if !p.starts_with("train.ppo") && !p.starts_with("train.policy") {
+                    walk(t, &p, out);
+                }
+            }
+        }
+    }
+    let mut keys = Vec::new();
+    walk(&defaults, "", &mut keys);
+    let undocumented: Vec<_> = keys.iter().filter(|k| !docs.iter().any(|(d, _)| d == *k)).collect();
+    assert!(undocumented.is_empty(), "keys without docs: {undocumented:?}");
+    // file then --set, later wins; a bare word is a string
+    let file = "[task]\nkp = 30.0\n[task.core]\nrobot = \"a1\"\n";
+    let t = layered(&defaults, &docs, Some((file, "f.toml")), &["task.kp=35".into(), "task.core.robot=go1".into(), "task.commands.lin_vel_x=[0.0, 1.0]".into()]).unwrap();
+    let cfg: hilo_tasks::run::RunConfig<VelocityConfig> = hilo_tasks::config::decode(t.clone()).unwrap();
+    assert_eq!(cfg.task.kp, 35.0);
+    assert_eq!(cfg.task.core.robot, "go1");
+    assert_eq!(cfg.task.commands.lin_vel_x, [0.0, 1.0]);
+    assert_eq!(cfg.task.kd, VelocityConfig::default().kd);
+    // unknown keys, in a file or an override, name the dotted key and the known siblings
+    let e = layered(&defaults, &docs, Some(("[task]\nkpp = 1\n", "f.toml")), &[]).unwrap_err().to_string();
+    assert!(e.contains("f.toml") && e.contains("task.kpp") && e.contains("kp"), "{e}");
+    let e = layered(&defaults, &docs, None, &["task.core.gravity=1".into()]).unwrap_err().to_string();
+    assert!(e.contains("task.core.gravity") && e.contains("sim_dt"), "{e}");
+    let e = layered(&defaults, &docs, None, &["task.core=1".into()]).unwrap_err().to_string();
+    assert!(e.contains("is a table"), "{e}");
+    // bad values are caught by validate() with the key
+    let e = resolve(entry, None, &["train.num_envs=0".into()]).unwrap_err().to_string();
+    assert!(e.contains("train.num_envs"), "{e}");
+    let e = resolve(entry, None, &["task.kp=stiff".into()]).unwrap_err().to_string();
+    assert!(e.contains("kp"), "{e}");
+    // the commented TOML parses back to the same table
+    let text = commented(&t, &docs, "x").unwrap();
+    assert!(text.contains("# joint PD stiffness"));
+    assert_eq!(toml::from_str::<toml::Table>(&text).unwrap(), t);
+    assert!(find("moonwalk").err().unwrap().to_string().contains("velocity-tracking"));
+}
+
+#[test]
+fn training_on_the_platform_learns_to_stand_longer() {
+    // 12 PPO iterations on 64 robots: the episodes get longer than the first iteration's
+    // (falls become rarer), and a checkpoint written by the run loads back for evaluation
+    use hilo_tasks::run::{load_policy, train, RunConfig};
+    let dir = std::env::temp_dir().join(format!("hilo-vt-learn-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut settings = hilo_tasks::velocity::train_settings();
+    settings.num_envs = 64;
+    settings.iterations = 12;
+    settings.ppo.num_steps_per_env = 24;
+    settings.policy.actor_hidden = vec![64, 64];
+    settings.policy.critic_hidden = vec![64, 64];
+    let cfg = RunConfig { task: VelocityConfig::default(), train: settings };
+    let mut lens = Vec::new();
+    let r = train::<VelocityTracking>(&cfg, &dir, false, &mut |l| lens.push(l.mean_episode_length)).unwrap();
+    assert_eq!(r.iterations, 12);
+    assert_eq!(r.diverged, 0);
+    let first = lens.iter().copied().find(|x| x.is_finite()).unwrap();
+    let best = lens.iter().copied().filter(|x| x.is_finite()).fold(0.0, f64::max);
+    assert!(best > 1.5 * first, "episode lengths {lens:?}");
+    let p = load_policy::<VelocityTracking>(&dir).unwrap();
+    assert_eq!(p.iteration, 12);
+    assert_eq!(p.config, cfg);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn evolution_strategies_train_a_registered_task_resume_and_evaluate() {
+    // CMA-ES through the same run config: 2 generations, resumed to 4, equal to 4 straight;
+    // the ES checkpoint loads for evaluation like a PPO one
+    use hilo_tasks::run::{load_policy, train, Policy, RunConfig, TrainAlgo};
+    let base = std::env::temp_dir().join(format!("hilo-vt-es-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    let mut train_cfg = hilo_tasks::velocity::train_settings();
+    train_cfg.algo = TrainAlgo::Cmaes;
+    train_cfg.es.hidden = vec![8];
+    train_cfg.es.cmaes.popsize = 6;
+    train_cfg.es.cmaes.sigma0 = 0.1;
+    let task = VelocityConfig { episode_s: 0.2, ..VelocityConfig::default() };
+    let run = |dir: &std::path::Path, iterations: usize, resume: bool| {
+        let cfg = RunConfig { task: task.clone(), train: hilo_tasks::run::TrainSettings { iterations, ..train_cfg.clone() } };
+        train::<VelocityTracking>(&cfg, dir, resume, &mut |_| {}).unwrap()
+    };
+    let straight = base.join("straight");
+    let r = run(&straight, 4, false);
+    assert_eq!(r.iterations, 4);
+    // 4 generations x 6 candidates x 10 policy steps (no falls in 0.2 s)
+    assert_eq!(r.total_steps, 4 * 6 * 10);
+    let resumed = base.join("resumed");
+    run(&resumed, 2, false);
+    let r2 = run(&resumed, 4, true);
+    assert_eq!((r2.iterations, r2.run_steps), (4, 2 * 6 * 10));
+    let (a, b) = (load_policy::<VelocityTracking>(&straight).unwrap(), load_policy::<VelocityTracking>(&resumed).unwrap());
+    match (&a.policy, &b.policy) {
+        (Policy::Es { params: pa, .. }, Policy::Es { params: pb, .. }) => assert_eq!(pa, pb, "resumed ES run differs"),
+        _ => panic!("expected ES policies"),
+    }
+    let opts = hilo_tasks::velocity::eval::EvalOptions { episodes: 2, seconds: 0.5, settle: 0.1, commands: vec![[0.5, 0.0, 0.0]], ..Default::default() };
+    let rep = hilo_tasks::velocity::eval::evaluate(&a, &opts).unwrap();
+    assert!(rep.commands[0].speed_rmse.is_finite());
+    std::fs::remove_dir_all(&base).unwrap();
+}
