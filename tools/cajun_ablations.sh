@@ -28,7 +28,8 @@ while [ $# -gt 0 ]; do
 done
 cargo build --release -q -p hilo-cli
 hilo=target/release/hilo
-variants=("cajun|" "cajun-qp|--qp" "no-swing|--no-swing-residual" "no-gait|--fixed-frequency 1.66" "e2e|--e2e")
+# CJ configs/{pronk,bound}_e2e.py: the end-to-end goal is always 1 m
+variants=("cajun|" "cajun-qp|--set task.solver=qp" "no-swing|--set task.no_swing_residual=true" "no-gait|--set task.fixed_frequency=1.66" "e2e|--set task.policy=end-to-end --set task.distance_range=[1.0,1.0]")
 for gait in $gaits; do
   for v in "${variants[@]}"; do
     name=${v%%|*}
@@ -40,15 +41,15 @@ for gait in $gaits; do
     fi
     rm -rf "$dir"
     mkdir -p "$dir"
-    echo "== $gait $name: hilo train cajun --gait $gait $flags --iterations $iters"
+    echo "== $gait $name: hilo train cajun --set task.gait=$gait $flags --set train.iterations=$iters"
     t0=$(date +%s.%N)
     # shellcheck disable=SC2086
-    "$hilo" train cajun --gait "$gait" --preset cpu --iterations "$iters" --seed "$seed" --out "$dir" $flags > "$dir/train.log" 2>&1
+    "$hilo" train cajun --set task.gait="$gait" --set train.iterations="$iters" --set train.seed="$seed" --out "$dir" $flags > "$dir/train.log" 2>&1
     t1=$(date +%s.%N)
     echo "$t0 $t1" > "$dir/wall.txt"
-    "$hilo" eval cajun --checkpoint "$dir" --json > "$dir/eval.json" 2> "$dir/eval.log"
+    "$hilo" eval cajun --checkpoint "$dir" --json --set plots="$dir/eval" > "$dir/eval.json" 2> "$dir/eval.log"
     if [ "$name" != e2e ]; then
-      "$hilo" eval cajun --checkpoint "$dir" --grf qp --json --plots "$dir/eval_qp" > "$dir/eval_qp.json" 2>> "$dir/eval.log"
+      "$hilo" eval cajun --checkpoint "$dir" --set grf=qp --json --set plots="$dir/eval_qp" > "$dir/eval_qp.json" 2>> "$dir/eval.log"
     fi
     tail -1 "$dir/train.log"
   done

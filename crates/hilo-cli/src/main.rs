@@ -41,12 +41,28 @@ enum Command {
     /// Evaluate a trained policy (metrics, plots).
     #[command(after_help = "Example:\n  hilo eval gait-transition --checkpoint checkpoints/gait_transition --json")]
     Eval(cmd::eval::EvalArgs),
+    /// Print a task's full run config as commented TOML (defaults, or layered with --config/--set).
+    #[command(after_help = "Examples:\n  hilo config velocity-tracking > vt.toml\n  hilo train velocity-tracking --config vt.toml --set train.num_envs=512")]
+    Config(ConfigArgs),
     /// Learning curves of a run as PNG (DIR/plots/*.png).
     #[command(after_help = "Example:\n  hilo plot runs/pendulum")]
     Plot(cmd::plot::PlotArgs),
     /// Benchmarks (release build recommended: cargo run --release -p hilo-cli -- bench ...).
     #[command(after_help = "Example:\n  hilo bench dynamics --robot go1 --json\n  hilo bench control --json\n  hilo bench learn --json\n  hilo bench sim --scenario trot --threads 2 --json")]
     Bench(cmd::bench::BenchArgs),
+}
+
+/// Arguments of `hilo config`.
+#[derive(clap::Args, Debug)]
+struct ConfigArgs {
+    /// Registered task.
+    task: String,
+    /// Config file to layer over the defaults.
+    #[arg(long)]
+    config: Option<std::path::PathBuf>,
+    /// Override one key (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
 }
 
 fn main() {
@@ -61,6 +77,7 @@ fn main() {
         Command::Play(a) => cmd::play::run(&a),
         Command::Eval(a) => cmd::eval::run(&a),
         Command::Plot(a) => cmd::plot::run(&a),
+        Command::Config(a) => cmd::task::config(&a.task, a.config.as_deref(), &a.sets),
     };
     if let Err(e) = result {
         eprintln!("error: {e:#}");

@@ -117,15 +117,18 @@ fn play_cajun_jumps_forward_and_rejects_bad_commands() {
     let (ok, out, err) = hilo(&["play", "--task", "cajun", "--checkpoint", ckpt, "--seconds", "1", "--gif", gif.to_str().unwrap()]);
     assert!(ok, "{err}");
     // 1 s of the pretrained pronk: at least one jump and clearly forward, no fall
-    let fwd: f64 = out.split(" m forward").next().and_then(|s| s.rsplit(", ").next()).and_then(|s| s.parse().ok()).unwrap_or_else(|| panic!("{out}"));
-    assert!(fwd > 0.5 && !out.contains("ended TooLow") && !out.contains("ended Tilted"), "{out}");
-    assert!(err.contains("30 frames") || err.contains("31 frames"), "{err}");
-    let (ok, _, err) = hilo(&["play", "--task", "cajun", "--checkpoint", ckpt, "--distance=-1"]);
-    assert!(!ok && err.contains("--distance"), "{err}");
-    let (ok, _, err) = hilo(&["play", "--task", "cajun", "--checkpoint", ckpt, "--gap", "9"]);
-    assert!(!ok && err.contains("--gap"), "{err}");
+    let summary: serde_json::Value = serde_json::from_str(out.split_once(": ").map(|x| x.1).unwrap_or_else(|| panic!("{out}")).trim()).unwrap();
+    assert!(summary["forward_m"].as_f64().unwrap() > 0.5 && summary["jumps"].as_u64().unwrap() >= 1, "{out}");
+    assert!(summary["ended"].is_null(), "{out}");
+    assert!(err.contains("25 frames") || err.contains("26 frames"), "{err}");
+    let (ok, _, err) = hilo(&["play", "--task", "cajun", "--checkpoint", ckpt, "--set", "distance=-1"]);
+    assert!(!ok && err.contains("distance"), "{err}");
+    let (ok, _, err) = hilo(&["play", "--task", "cajun", "--checkpoint", ckpt, "--set", "gap=9"]);
+    assert!(!ok && err.contains("gap"), "{err}");
+    let (ok, _, err) = hilo(&["play", "--task", "cajun", "--checkpoint", ckpt, "--set", "jump=1"]);
+    assert!(!ok && err.contains("jump") && err.contains("distance"), "{err}");
     let (ok, _, err) = hilo(&["play", "--task", "cajun", "--checkpoint", "/nonexistent/jump"]);
-    assert!(!ok && err.contains("cajun.toml"), "{err}");
+    assert!(!ok && err.contains("/nonexistent/jump"), "{err}");
 }
 
 #[cfg(not(feature = "rerun"))]
@@ -144,4 +147,50 @@ fn walk_writes_a_rerun_recording() {
     let bytes = std::fs::read(&rrd).unwrap();
     assert_eq!(&bytes[..3], b"RRF");
     assert!(bytes.len() > 10_000, "{} bytes", bytes.len());
+}
+
+#[test]
+fn registered_task_configs_train_resume_eval_and_play_through_one_set_of_flags() {
+    // the full default config, commented, round-trips through --config
+    let (ok, out, err) = hilo(&["config", "velocity-tracking"]);
+    assert!(ok, "{err}");
+    assert!(out.contains("[task.core]") && out.contains("# joint PD stiffness") && out.contains("num_envs = 1024"), "{out}");
+    let file = tmp("vt.toml");
+    std::fs::write(&file, &out).unwrap();
+    let (ok, layered, err) = hilo(&["config", "velocity-tracking", "--config", file.to_str().unwrap(), "--set", "task.kp=25"]);
+    assert!(ok && layered.contains("kp = 25"), "{err}");
+    // unknown keys and bad values are one-line errors naming the key
+    let (ok, _, err) = hilo(&["config", "velocity-tracking", "--set", "task.kpp=1"]);
+    assert!(!ok && err.contains("task.kpp") && err.contains("kp"), "{err}");
+    let (ok, _, err) = hilo(&["train", "velocity-tracking", "--set", "task.core.sim_dt=0.5"]);
+    assert!(!ok && err.contains("core.sim_dt"), "{err}");
+    let (ok, _, err) = hilo(&["train", "velocity-tracking", "--set", "task.kp=stiff"]);
+    assert!(!ok && err.contains("kp"), "{err}");
+    // a tiny run, resumed to 3 iterations, then evaluated and played from its checkpoint
+    let dir = tmp("vt_run");
+    let _ = std::fs::remove_dir_all(&dir);
+    let d = dir.to_str().unwrap();
+    let tiny = ["--set", "train.num_envs=8", "--set", "train.ppo.num_steps_per_env=4", "--set", "train.policy.actor_hidden=[16]", "--set", "train.policy.critic_hidden=[16]"];
+    let mut args = vec!["train", "velocity-tracking", "--out", d, "--set", "train.iterations=2"];
+    args.extend(tiny);
+    let (ok, out, err) = hilo(&args);
+    assert!(ok && out.contains("2 iterations"), "{out}{err}");
+    let (ok, _, err) = hilo(&args);
+    assert!(!ok && err.contains("--resume"), "a second run into the same --out is refused: {err}");
+    let mut args = vec!["train", "velocity-tracking", "--out", d, "--resume", "--set", "train.iterations=3"];
+    args.extend(tiny);
+    let (ok, out, err) = hilo(&args);
+    assert!(ok && out.contains("3 iterations (96 steps in total)") && out.contains("this run 32 steps"), "{out}{err}");
+    assert_eq!(std::fs::read_to_string(dir.join("metrics.jsonl")).unwrap().lines().count(), 3);
+    let (ok, out, err) = hilo(&["eval", "velocity-tracking", "--checkpoint", d, "--seconds", "1", "--set", "episodes=2", "--set", "command=[0.5, 0, 0]", "--json"]);
+    assert!(ok, "{err}");
+    let r: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(r["iterations"], 3);
+    assert_eq!(r["commands"][0]["command"][0], 0.5);
+    assert!(r["commands"][0]["speed_rmse"].as_f64().unwrap() > 0.0);
+    let gif = tmp("vt.gif");
+    let (ok, _, err) = hilo(&["play", "--task", "velocity-tracking", "--checkpoint", d, "--seconds", "1", "--gif", gif.to_str().unwrap()]);
+    assert!(ok && err.contains("25 frames"), "{err}");
+    let (ok, _, err) = hilo(&["eval", "velocity-tracking", "--checkpoint", "/nonexistent/vt"]);
+    assert!(!ok && err.contains("/nonexistent/vt"), "{err}");
 }

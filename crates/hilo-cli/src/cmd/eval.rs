@@ -10,18 +10,25 @@ use std::path::PathBuf;
 pub enum EvalTask {
     /// Gait transitions (thesis ch.3): learned policy vs the hand-tuned gaits of Table 3.1.
     GaitTransition,
-    /// CAJun jumping (thesis ch.5): 6 x 1 m distance, alternating command, gap and payload sweeps.
-    Cajun,
 }
 
 /// Arguments of `hilo eval`.
 #[derive(Args, Debug)]
 pub struct EvalArgs {
-    /// Task.
-    task: EvalTask,
-    /// Checkpoint folder (with policy.safetensors and policy.toml).
-    #[arg(long, default_value = "checkpoints/gait_transition")]
-    checkpoint: PathBuf,
+    /// Task: a registered task (`hilo list`; e.g. velocity-tracking), gait-transition or cajun.
+    task: String,
+    /// Checkpoint folder or stem (default: the task's pretrained checkpoint).
+    #[arg(long)]
+    checkpoint: Option<PathBuf>,
+    /// Registered tasks: a task-specific option, e.g. `--set episodes=32 --set command=[1.0,0,0]`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+    /// Registered tasks: simulated seconds per episode (task default when omitted).
+    #[arg(long)]
+    seconds: Option<f64>,
+    /// Registered tasks: seed of the evaluation.
+    #[arg(long, default_value_t = 1000)]
+    seed: u64,
     /// Write the algorithm table (thesis Table 3.2) of these checkpoint folders to --table-out
     /// instead (learned policies only).
     #[arg(long, num_args = 1..)]
@@ -38,33 +45,21 @@ pub struct EvalArgs {
     /// Print the full report as JSON.
     #[arg(long)]
     json: bool,
-    /// cajun: GRF solver in the loop (default: the one the policy was trained with).
-    #[arg(long, value_enum)]
-    grf: Option<GrfArg>,
-    /// cajun: override the run's joint damping/friction scale (e.g. 1 = hilo's Go1 as built,
-    /// to test a policy trained with the reference's undamped joints).
-    #[arg(long)]
-    joint_dissipation: Option<f64>,
-}
-
-/// GRF solver choice of `hilo eval cajun --grf`.
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
-pub enum GrfArg {
-    /// Exact QP with the friction pyramid.
-    Qp,
-    /// CAJun clipped least squares.
-    ClosedForm,
 }
 
 /// Runs the evaluation.
 pub fn run(a: &EvalArgs) -> Result<()> {
-    if let EvalTask::Cajun = a.task {
-        let dir = if a.checkpoint.as_path() == std::path::Path::new("checkpoints/gait_transition") { PathBuf::from("checkpoints/cajun/pronk") } else { a.checkpoint.clone() };
-        let grf = a.grf.map(|g| match g {
-            GrfArg::Qp => hilo_tasks::cajun::GrfSolver::Qp,
-            GrfArg::ClosedForm => hilo_tasks::cajun::GrfSolver::ClosedForm,
-        });
-        return super::eval_cajun::run(&dir, a.plots.as_deref(), grf, a.joint_dissipation, a.json);
+    if let Ok(entry) = hilo_tasks::registry::find(&a.task) {
+        let o = hilo_tasks::registry::RunOptions { seconds: a.seconds, seed: a.seed, sets: a.sets.clone() };
+        return super::task::eval(entry, a.checkpoint.as_deref(), &o, a.json);
+    }
+    let _task = EvalTask::from_str(&a.task, true).map_err(|_| {
+        let mut names: Vec<String> = hilo_tasks::registry::tasks().iter().map(|t| t.name().to_string()).collect();
+        names.extend(EvalTask::value_variants().iter().filter_map(|t| t.to_possible_value()).map(|v| v.get_name().to_string()));
+        anyhow::anyhow!("unknown task `{}` (choose one of: {})", a.task, names.join(", "))
+    })?;
+    if !a.sets.is_empty() || a.seconds.is_some() {
+        bail!("--set and --seconds apply to registered tasks; {} has its own flags", a.task);
     }
     if !(a.measure_seconds > 0.0 && a.measure_seconds <= 60.0) {
         bail!("--measure-seconds {} is outside (0, 60]", a.measure_seconds);
@@ -84,7 +79,8 @@ pub fn run(a: &EvalArgs) -> Result<()> {
         return Ok(());
     }
     let bar = super::progress::bar(1, "evaluating");
-    let r = evaluate(&a.checkpoint, &ecfg, |d, n| {
+    let checkpoint = a.checkpoint.clone().unwrap_or_else(|| PathBuf::from("checkpoints/gait_transition"));
+    let r = evaluate(&checkpoint, &ecfg, |d, n| {
         bar.set_length(n as u64);
         bar.set_position(d as u64);
     })

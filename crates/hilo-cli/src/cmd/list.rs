@@ -24,10 +24,14 @@ pub fn run() -> Result<()> {
     println!("  stance (hilo walk --solver): closed-form (CAJun clipped LS), qp (friction-pyramid GRF QP), mpc (convex MPC 10 x 25 ms)");
     println!("  estimators: Kalman filter (MIT, default), cheap velocity filter (CAJun)");
     println!("  swing: Raibert footholds + residual, IK -> joint PD; whole-body: WBIC (ControllerConfig::use_wbc)");
-    println!("\ntasks (hilo train TASK):");
+    println!("\ntasks (hilo train|eval|play|config TASK [--config FILE] [--set key=value]):");
+    for t in hilo_tasks::registry::tasks() {
+        println!("  {:<18} {}", t.name(), t.summary());
+    }
+    println!("  tasks with their own flags (hilo train TASK --help):");
     for t in super::train::Task::value_variants() {
         if let Some(pv) = t.to_possible_value() {
-            println!("  {:<16} {}", pv.get_name(), pv.get_help().map(|h| h.to_string()).unwrap_or_default());
+            println!("  {:<18} {}", pv.get_name(), pv.get_help().map(|h| h.to_string()).unwrap_or_default());
         }
     }
     println!("\npretrained checkpoints:");
@@ -35,25 +39,36 @@ pub fn run() -> Result<()> {
     if found.is_empty() {
         println!("  none found (looked in ./checkpoints and {})", repo_checkpoints().display());
     }
+    let root = repo_root();
     for p in found {
-        println!("  {}", p.display());
+        let rel = p.strip_prefix(&root).or_else(|_| p.strip_prefix(std::env::current_dir().unwrap_or_default())).unwrap_or(&p);
+        let task = hilo_tasks::registry::tasks().iter().find(|t| t.pretrained().iter().any(|d| rel.starts_with(d))).map(|t| format!("  ({})", t.name())).unwrap_or_default();
+        println!("  {}{task}", rel.display());
     }
     Ok(())
 }
 
+fn repo_root() -> PathBuf {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join("..");
+    p.canonicalize().unwrap_or(p)
+}
+
 fn repo_checkpoints() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join("..").join("checkpoints")
+    repo_root().join("checkpoints")
 }
 
 /// Checkpoint stems (`*.toml` with a `.safetensors` beside them) under ./checkpoints or the
-/// repository's checkpoints folder, two levels deep.
+/// repository's checkpoints folder, three levels deep.
 fn checkpoints() -> Vec<PathBuf> {
-    let root = [PathBuf::from("checkpoints"), repo_checkpoints()].into_iter().find(|p| p.is_dir());
+    let root = [PathBuf::from("checkpoints"), repo_checkpoints()].into_iter().find(|p| p.is_dir()).map(|p| p.canonicalize().unwrap_or(p));
     let mut out = Vec::new();
     let Some(root) = root else { return out };
     let mut dirs = vec![root.clone()];
-    if let Ok(rd) = std::fs::read_dir(&root) {
-        dirs.extend(rd.flatten().map(|e| e.path()).filter(|p| p.is_dir()));
+    for _ in 0..2 {
+        let level: Vec<PathBuf> = dirs.iter().flat_map(|d| std::fs::read_dir(d).into_iter().flatten().flatten().map(|e| e.path()).filter(|p| p.is_dir())).collect();
+        dirs.extend(level);
+        dirs.sort();
+        dirs.dedup();
     }
     for d in dirs {
         if let Ok(rd) = std::fs::read_dir(&d) {

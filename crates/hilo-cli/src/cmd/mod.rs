@@ -3,7 +3,6 @@
 pub mod bench;
 pub mod demo;
 pub mod eval;
-pub mod eval_cajun;
 pub mod export;
 pub mod list;
 pub mod play;
@@ -11,7 +10,7 @@ pub mod plot;
 pub mod progress;
 pub mod rrd;
 pub mod train;
-pub mod train_cajun;
+pub mod task;
 pub mod walk;
 
 use anyhow::{Context, Result};

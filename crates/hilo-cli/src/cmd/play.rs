@@ -13,19 +13,21 @@ use std::path::PathBuf;
 pub enum PlayTask {
     /// Learned gait transitions over the convex MPC (thesis ch. 3).
     GaitTransition,
-    /// CAJun continuous jumping (thesis ch. 5); default checkpoint checkpoints/cajun/pronk.
-    Cajun,
 }
 
 /// Arguments of `hilo play`.
 #[derive(Args, Debug)]
 pub struct PlayArgs {
-    /// Task of the policy.
-    #[arg(long, value_enum, default_value = "gait-transition")]
-    task: PlayTask,
-    /// Checkpoint folder (or file stem) written by `hilo train`.
-    #[arg(long, default_value = "checkpoints/gait_transition")]
-    checkpoint: PathBuf,
+    /// Task of the policy: a registered task (`hilo list`: velocity-tracking, cajun) or
+    /// gait-transition.
+    #[arg(long, default_value = "gait-transition")]
+    task: String,
+    /// Checkpoint folder (or file stem) written by `hilo train` (default: the task's pretrained one).
+    #[arg(long)]
+    checkpoint: Option<PathBuf>,
+    /// Registered tasks: a task-specific option, e.g. `--set command=[0.5,0,0.3]`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
     /// Simulated seconds (at most the task's episode).
     #[arg(long, default_value_t = 20.0)]
     seconds: f64,
@@ -38,23 +40,6 @@ pub struct PlayArgs {
     /// Write a Rerun recording (needs a build with `--features rerun`).
     #[arg(long)]
     rrd: Option<PathBuf>,
-    /// cajun: commanded jump distance, m.
-    #[arg(long, default_value_t = 1.0)]
-    distance: f64,
-    /// cajun: put a gap of this width (m) ahead of the start (see --gap-at).
-    #[arg(long)]
-    gap: Option<f64>,
-    /// cajun: distance from the start to the gap's near edge, m (a blind policy's footholds
-    /// depend on it; `hilo eval cajun` lists which starts cross which widths).
-    #[arg(long, default_value_t = 1.5)]
-    gap_at: f64,
-}
-
-/// `path`, or the same path under the source tree when run from elsewhere (the defaults are
-/// relative to the repository root).
-fn checkpoint_path(path: &std::path::Path) -> PathBuf {
-    let repo = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(path);
-    if path.exists() || !repo.exists() { path.to_path_buf() } else { repo }
 }
 
 /// Runs the policy.
@@ -62,10 +47,22 @@ pub fn run(a: &PlayArgs) -> Result<()> {
     if !(a.seconds > 0.0 && a.seconds <= 600.0) {
         bail!("--seconds {} is outside (0, 600]", a.seconds);
     }
-    match a.task {
-        PlayTask::Cajun => play_cajun(a)?,
+    if let Ok(entry) = hilo_tasks::registry::find(&a.task) {
+        let o = hilo_tasks::registry::RunOptions { seconds: Some(a.seconds), seed: 7, sets: a.sets.clone() };
+        let outputs = super::task::PlayOutputs { gif: a.gif.as_deref(), plots: a.plots.as_deref(), rrd: a.rrd.as_deref() };
+        return super::task::play(entry, a.checkpoint.as_deref(), &o, outputs);
+    }
+    let task = PlayTask::from_str(&a.task, true).map_err(|_| {
+        let mut names: Vec<String> = hilo_tasks::registry::tasks().iter().map(|t| t.name().to_string()).collect();
+        names.extend(PlayTask::value_variants().iter().filter_map(|t| t.to_possible_value()).map(|v| v.get_name().to_string()));
+        anyhow!("unknown task `{}` (choose one of: {})", a.task, names.join(", "))
+    })?;
+    if !a.sets.is_empty() {
+        bail!("--set applies to registered tasks; {} has its own flags", a.task);
+    }
+    match task {
         PlayTask::GaitTransition => {
-            let ckpt = checkpoint_path(&a.checkpoint);
+            let ckpt = super::task::repo_path(&a.checkpoint.clone().unwrap_or_else(|| PathBuf::from("checkpoints/gait_transition")));
             let p = load_policy(&ckpt).map_err(|e| anyhow!(e)).context("hilo play needs a checkpoint from `hilo train gait-transition` (a pretrained one is in checkpoints/gait_transition)")?;
             let mut env = GaitTransitionEnv::new(p.meta.env.clone()).map_err(|e| anyhow!(e))?;
             let policy_dt = env.cfg.control_dt * env.cfg.policy_every as f64;
@@ -121,88 +118,5 @@ pub fn run(a: &PlayArgs) -> Result<()> {
             );
         }
     }
-    Ok(())
-}
-
-/// `hilo play --task cajun`: one episode of a CAJun policy at a fixed distance command.
-fn play_cajun(a: &PlayArgs) -> Result<()> {
-    use hilo_learn::policy::PolicyInference;
-    use hilo_sim::Terrain;
-    use hilo_tasks::cajun::{eval::load_policy, CajunConfig, CajunEnv};
-    if !(a.distance > 0.0 && a.distance < 5.0) {
-        bail!("--distance {} is outside (0, 5) m", a.distance);
-    }
-    let dir = if a.checkpoint.as_path() == std::path::Path::new("checkpoints/gait_transition") { PathBuf::from("checkpoints/cajun/pronk") } else { a.checkpoint.clone() };
-    let dir = checkpoint_path(&dir);
-    let p = load_policy(&dir).map_err(|e| anyhow!(e)).context("hilo play --task cajun needs a `hilo train cajun` folder (pretrained: checkpoints/cajun/pronk, checkpoints/cajun/bound)")?;
-    let terrain = match a.gap {
-        Some(w) if !(w > 0.0 && w < 3.0) => bail!("--gap {w} is outside (0, 3) m"),
-        Some(_) if !(a.gap_at > 0.3 && a.gap_at < 20.0) => bail!("--gap-at {} is outside (0.3, 20) m", a.gap_at),
-        Some(w) => Terrain::Gap { start_x: a.gap_at, width: w, depth: 0.4 },
-        None => Terrain::Flat { height: 0.0 },
-    };
-    let cfg = CajunConfig { distance_schedule: vec![a.distance], max_jumps: 1000, episode_seconds: a.seconds, randomization: Default::default(), ..p.info.env.clone() };
-    let mut env = CajunEnv::new(cfg, terrain.clone(), 1).map_err(|e| anyhow!(e))?;
-    let model = env.model().clone();
-    let mut gif = match &a.gif {
-        Some(path) => Some(RobotGif::create(path, &model, 640, 360, 30.0).with_context(|| format!("cannot create {}", path.display()))?),
-        None => None,
-    };
-    let mut rrd = super::rrd::Recorder::create(a.rrd.as_deref(), &model)?;
-    let height = |x: f64, y: f64| terrain.height(x, y);
-    let ground = if a.gap.is_some() { Ground::Heights { height: &height, floor: -0.6, tile: 0.05 } } else { Ground::Flat };
-    let mut inf = PolicyInference::new(&p.ac, 1);
-    let policy_dt = env.cfg.control_dt * env.cfg.policy_every as f64;
-    let steps = (a.seconds / policy_dt).round().max(1.0) as usize;
-    let bar = super::progress::bar(steps as u64, "playing");
-    let (mut contacts, mut com) = (Vec::new(), Vec::new());
-    let x0 = env.world().sensors().base_position.x;
-    let (mut next_frame, mut ended) = (0.0, None);
-    for _ in 0..steps {
-        let act = inf.act(&p.ac, env.obs(), 1).to_vec();
-        let out = *env.step_policy(&act);
-        bar.inc(1);
-        let t = env.world().time();
-        let s = env.world().sensors();
-        let q = env.world().q().to_vec();
-        let c = s.foot_contact.clone();
-        let v = s.base_linear_velocity_world;
-        let yaw = hilo_model::rpy::quaternion_wxyz_to_rpy(s.base_quaternion).z;
-        // the arrow is the commanded jump: `distance` ahead along the heading
-        let cmd = Vec3::new(yaw.cos(), yaw.sin(), 0.0) * a.distance;
-        rrd.log(t, &q, &c, &[], cmd, Vec3::new(v.x, v.y, v.z));
-        if t + 1e-9 >= next_frame {
-            next_frame += 1.0 / 30.0;
-            contacts.push(c.clone());
-            com.push((t, q[0], q[1], q[2]));
-            if let Some(w) = gif.as_mut() {
-                w.push(&q, &c, Some(cmd), &ground).context("writing the GIF")?;
-            }
-        }
-        if out.end.is_some() {
-            ended = out.end;
-            break;
-        }
-    }
-    bar.finish_and_clear();
-    rrd.finish()?;
-    if let (Some(w), Some(path)) = (gif, &a.gif) {
-        let n = w.finish()?;
-        eprintln!("wrote {} ({n} frames)", path.display());
-    }
-    if let Some(dir) = &a.plots {
-        super::plot::run_plots(dir, &format!("{} CAJun {}", model.name, p.info.env.gait.name()), 1.0 / 30.0, contacts, &com)?;
-    }
-    let x = env.world().sensors().base_position.x;
-    println!(
-        "cajun {} policy ({}), {:.1} s at a {:.2} m command: {} jumps, {:.2} m forward{}",
-        p.info.env.gait.name(),
-        model.name,
-        env.world().time(),
-        a.distance,
-        env.jumps(),
-        x - x0,
-        ended.map(|e| format!(", ended {e:?}")).unwrap_or_default()
-    );
     Ok(())
 }

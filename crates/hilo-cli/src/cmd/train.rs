@@ -14,8 +14,6 @@ pub enum Task {
     Pendulum,
     /// Energy-efficient gait transitions over convex MPC (thesis ch.3; A1 by default).
     GaitTransition,
-    /// CAJun continuous jumping, pronk or bound (thesis ch.5; PPO).
-    Cajun,
 }
 
 /// Hidden-layer initialisation of `hilo train gait-transition`.
@@ -41,8 +39,19 @@ pub enum AlgoArg {
 /// Arguments of `hilo train`.
 #[derive(Args, Debug)]
 pub struct TrainArgs {
-    /// Task to train.
-    task: Task,
+    /// Task to train: a registered task (`hilo list`; e.g. velocity-tracking) or pendulum,
+    /// gait-transition, cajun.
+    task: String,
+    /// Run config file (TOML; `hilo config TASK` prints the defaults) — registered tasks.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Override one config key, e.g. `--set train.num_envs=512 --set task.core.robot=a1` —
+    /// registered tasks; repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+    /// Continue the run in --out from its model_latest checkpoint — registered tasks.
+    #[arg(long)]
+    resume: bool,
     /// Iterations (PPO updates or ES generations; gait-transition default 40).
     #[arg(long)]
     iterations: Option<usize>,
@@ -52,9 +61,9 @@ pub struct TrainArgs {
     /// Random seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Output folder (metrics.jsonl, checkpoints, plots).
-    #[arg(short, long, default_value = "runs/pendulum")]
-    out: PathBuf,
+    /// Output folder (metrics.jsonl, checkpoints, plots; default runs/<task>).
+    #[arg(short, long)]
+    out: Option<PathBuf>,
     /// gait-transition: training algorithm.
     #[arg(long, value_enum, default_value = "cmaes")]
     algo: AlgoArg,
@@ -78,48 +87,38 @@ pub struct TrainArgs {
     /// default for ars).
     #[arg(long, value_enum)]
     hidden_init: Option<HiddenInitArg>,
-    /// cajun: gait (pronk, bound).
-    #[arg(long, default_value = "pronk")]
-    gait: String,
-    /// cajun: preset (cpu, thesis).
-    #[arg(long, default_value = "cpu")]
-    preset: String,
-    /// cajun: exact GRF QP in the loop (CAJun-QP ablation).
-    #[arg(long)]
-    qp: bool,
-    /// cajun: fixed stepping frequency in Hz (no-gait ablation; thesis 1.66).
-    #[arg(long)]
-    fixed_frequency: Option<f64>,
-    /// cajun: no swing residual (no-swing ablation).
-    #[arg(long)]
-    no_swing_residual: bool,
-    /// cajun: the end-to-end baseline (policy outputs stepping frequency and mirrored joint
-    /// targets; goal fixed at 1 m; rewards + alive and energy) instead of CAJun.
-    #[arg(long)]
-    e2e: bool,
-    /// cajun, gait-transition: scale of the robot's joint damping and dry friction (0 = the
-    /// reference simulators' URDF joints, the default; 1 = hilo's model as built, MuJoCo
-    /// Menagerie values).
+    /// gait-transition: scale of the robot's joint damping and dry friction (0 = the reference
+    /// simulators' URDF joints, the default; 1 = hilo's model as built, MuJoCo Menagerie values).
     #[arg(long, default_value_t = 0.0)]
     joint_dissipation: f64,
 }
 
 /// Runs the training.
 pub fn run(a: &TrainArgs) -> Result<()> {
+    if let Ok(entry) = hilo_tasks::registry::find(&a.task) {
+        if a.iterations.is_some() || a.envs.is_some() {
+            bail!("{}: set train.iterations / train.num_envs with --set (see `hilo config {}`)", a.task, a.task);
+        }
+        return super::task::train(entry, a.config.as_deref(), &a.sets, a.out.as_deref(), a.resume);
+    }
+    let task = Task::from_str(&a.task, true).map_err(|_| {
+        let mut names: Vec<String> = hilo_tasks::registry::tasks().iter().map(|t| t.name().to_string()).collect();
+        names.extend(Task::value_variants().iter().filter_map(|t| t.to_possible_value()).map(|v| v.get_name().to_string()));
+        anyhow::anyhow!("unknown task `{}` (choose one of: {})", a.task, names.join(", "))
+    })?;
+    if a.config.is_some() || !a.sets.is_empty() || a.resume {
+        bail!("--config, --set and --resume apply to registered tasks; {} has its own flags", a.task);
+    }
     if a.iterations == Some(0) || a.envs == Some(0) {
         bail!("--iterations and --envs must be positive (got {} and {})", a.iterations.unwrap_or(0), a.envs.unwrap_or(0));
     }
-    std::fs::create_dir_all(&a.out).with_context(|| format!("cannot create {}", a.out.display()))?;
-    match a.task {
-        Task::GaitTransition => return train_gait_transition(a),
-        Task::Cajun => {
-            let out = if a.out.as_path() == std::path::Path::new("runs/pendulum") { PathBuf::from(format!("runs/cajun_{}", a.gait)) } else { a.out.clone() };
-            let o = super::train_cajun::CajunTrainOptions { gait: &a.gait, preset: &a.preset, iterations: a.iterations, envs: a.envs, seed: a.seed, out: &out, qp: a.qp, fixed_frequency: a.fixed_frequency, no_swing_residual: a.no_swing_residual, joint_dissipation: a.joint_dissipation, e2e: a.e2e };
-            return super::train_cajun::run(&o);
-        }
+    let out = a.out.clone().unwrap_or_else(|| PathBuf::from(format!("runs/{}", a.task.replace('-', "_"))));
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    match task {
+        Task::GaitTransition => return train_gait_transition(a, &out),
         Task::Pendulum => {
             let (env, ac, ppo) = hilo_learn::presets::pendulum_ppo(a.envs.unwrap_or(128));
-            let cfg = RunnerConfig { seed: a.seed, save_interval: 25, log_dir: Some(a.out.clone()), progress: true };
+            let cfg = RunnerConfig { seed: a.seed, save_interval: 25, log_dir: Some(out.clone()), progress: true };
             let mut runner = OnPolicyRunner::new(env, ac, ppo, cfg)?;
             let before = runner.evaluate(200, 99);
             let t0 = std::time::Instant::now();
@@ -131,12 +130,12 @@ pub fn run(a: &TrainArgs) -> Result<()> {
             println!("deterministic return (x0.1 reward scale): before {before:.2}, after {after:.2}");
         }
     }
-    let pngs = super::plot::plot_dir(&a.out)?;
-    println!("wrote {} and {} plots in {}", a.out.join("metrics.jsonl").display(), pngs.len(), a.out.join("plots").display());
+    let pngs = super::plot::plot_dir(&out)?;
+    println!("wrote {} and {} plots in {}", out.join("metrics.jsonl").display(), pngs.len(), out.join("plots").display());
     Ok(())
 }
 
-fn train_gait_transition(a: &TrainArgs) -> Result<()> {
+fn train_gait_transition(a: &TrainArgs, out: &std::path::Path) -> Result<()> {
     use hilo_tasks::gait_transition::train::{train, Algo, TrainConfig};
     use hilo_tasks::gait_transition::GaitTransitionConfig;
     let algo = match a.algo {
@@ -150,7 +149,7 @@ fn train_gait_transition(a: &TrainArgs) -> Result<()> {
         None => algo.default_hidden_init(),
     };
     super::robot(&a.robot)?;
-    let out = if a.out.as_path() == std::path::Path::new("runs/pendulum") { PathBuf::from("runs/gait_transition") } else { a.out.clone() };
+    let out = out.to_path_buf();
     let env = GaitTransitionConfig { robot: a.robot.clone(), extended_obs: a.extended_obs, joint_dissipation: a.joint_dissipation, ..GaitTransitionConfig::default() };
     let cfg = TrainConfig { algo, env, iterations: a.iterations.unwrap_or(40), popsize: a.popsize, sigma0: a.sigma.unwrap_or(hidden_init.default_sigma()), seed: a.seed, trot_prior: !a.no_prior, hidden_init, out: out.clone(), ..TrainConfig::default() };
     let bar = super::progress::bar(cfg.iterations as u64, &format!("gait-transition {}", algo.name()));

@@ -2,24 +2,13 @@
 //! command; prints the locomotion metrics and optionally writes a GIF and plots.
 
 use anyhow::{anyhow, Context, Result};
-use clap::{Args, ValueEnum};
+use clap::Args;
 use hilo_control::stance::StanceSolver;
 use hilo_model::spatial::Vec3;
 use hilo_sim::Terrain;
 use hilo_tasks::walk::{gait_by_name, run_walk, use_tuned_in_place_gait, WalkConfig};
 use hilo_viz::animation::{Ground, RobotGif};
 use std::path::PathBuf;
-
-/// Stance force solver.
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum Solver {
-    /// CAJun closed-form clipped least squares.
-    ClosedForm,
-    /// One-step friction-pyramid QP.
-    Qp,
-    /// Convex MPC (10 × 25 ms).
-    Mpc,
-}
 
 /// Arguments of `hilo walk`.
 #[derive(Args, Debug)]
@@ -30,9 +19,10 @@ pub struct WalkArgs {
     /// Gait: walk, crawl, slow-trot, rapid-trot, fly-trot, pace, pronk, bound.
     #[arg(long, default_value = "slow-trot")]
     gait: String,
-    /// Stance solver.
-    #[arg(long, value_enum, default_value = "qp")]
-    solver: Solver,
+    /// Stance solver: closed-form (CAJun clipped least squares), qp (one-step friction-pyramid
+    /// QP) or mpc (convex MPC, 10 × 25 ms).
+    #[arg(long, default_value = "qp")]
+    solver: StanceSolver,
     /// Forward speed command (m/s).
     #[arg(long, default_value_t = 0.5)]
     speed: f64,
@@ -75,11 +65,7 @@ pub fn run(a: &WalkArgs) -> Result<()> {
         None => Terrain::Flat { height: 0.0 },
         Some(t) => Terrain::from_toml(&t.replace("\\n", "\n")).with_context(|| "in --terrain")?,
     };
-    let solver = match a.solver {
-        Solver::ClosedForm => StanceSolver::ClosedForm,
-        Solver::Qp => StanceSolver::Qp,
-        Solver::Mpc => StanceSolver::Mpc,
-    };
+    let solver = a.solver;
     let mut cfg = WalkConfig { robot: a.robot.clone(), gait, solver, speed: a.speed, lateral: a.lateral, yaw_rate: a.yaw_rate, seconds: a.seconds, terrain: terrain.clone(), use_truth: a.truth, ..WalkConfig::default() };
     if !a.preset_params && use_tuned_in_place_gait(&mut cfg) {
         eprintln!("note: {} uses the tuned in-place settings of docs/control.md (--preset-params for the raw preset)", a.gait);
