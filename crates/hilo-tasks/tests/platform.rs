@@ -237,3 +237,32 @@ fn evolution_strategies_train_a_registered_task_resume_and_evaluate() {
     assert!(rep.commands[0].speed_rmse.is_finite());
     std::fs::remove_dir_all(&base).unwrap();
 }
+
+#[test]
+fn init_from_a_narrower_observation_starts_as_the_old_policy() {
+    // a flat (48-entry) checkpoint initialises a policy that also sees the 187-entry height
+    // scan: the scan's weights start at zero, so both give the same actions
+    use hilo_learn::policy::{ActorCritic, PolicyInference};
+    use hilo_tasks::run::{init_from_checkpoint, load_policy, train, Policy, RunConfig};
+    let dir = std::env::temp_dir().join(format!("hilo-vt-widen-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut settings = hilo_tasks::velocity::train_settings();
+    (settings.num_envs, settings.iterations, settings.ppo.num_steps_per_env) = (8, 1, 4);
+    settings.policy.actor_hidden = vec![16];
+    settings.policy.critic_hidden = vec![16];
+    let cfg = RunConfig { task: VelocityConfig::default(), train: settings.clone() };
+    train::<VelocityTracking>(&cfg, &dir, false, &mut |_| {}).unwrap();
+    let Policy::Ppo(flat) = load_policy::<VelocityTracking>(&dir).unwrap().policy else { panic!("PPO checkpoint") };
+    let mut rng = hilo_learn::rng::Rng::new(4);
+    let mut wide = ActorCritic::new(&settings.policy, 48 + 187, 48 + 187, 12, &mut rng);
+    init_from_checkpoint(&mut wide, &dir).unwrap();
+    let obs: Vec<f32> = (0..48 + 187).map(|k| ((k * 37 % 19) as f32 - 9.0) * 0.1).collect();
+    let a_wide = PolicyInference::new(&wide, 1).act(&wide, &obs, 1).to_vec();
+    let a_flat = PolicyInference::new(&flat, 1).act(&flat, &obs[..48], 1).to_vec();
+    assert_eq!(a_wide, a_flat);
+    // other hidden layers are refused, naming the checkpoint
+    let mut other = ActorCritic::new(&hilo_learn::policy::ActorCriticConfig { actor_hidden: vec![8], critic_hidden: vec![8], ..settings.policy.clone() }, 48, 48, 12, &mut rng);
+    let e = init_from_checkpoint(&mut other, &dir).unwrap_err().to_string();
+    assert!(e.contains("train.init_from") && e.contains("hidden"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

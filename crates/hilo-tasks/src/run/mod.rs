@@ -8,6 +8,7 @@ mod policy;
 mod ppo;
 
 pub use es::TaskObjective;
+pub use ppo::init_from_checkpoint;
 pub use policy::{checkpoint_stem, load_policy, LoadedPolicy, Policy, PolicyRunner};
 
 use crate::error::TaskError;
@@ -67,8 +68,11 @@ pub struct TrainSettings {
     pub ppo: PpoConfig,
     /// Actor and critic networks.
     pub policy: ActorCriticConfig,
-    /// Start the networks from this checkpoint's (same shapes; optimiser and counters start
-    /// fresh), e.g. a flat-ground policy for the rough-terrain run; empty = random init.
+    /// Start the networks from this checkpoint's (same hidden layers; optimiser and counters
+    /// start fresh), e.g. a flat-ground policy for the rough-terrain run. If this run's
+    /// observation appends entries to the checkpoint's (a height scan after the proprioception),
+    /// their first-layer weights start at zero, so the policy starts as the old one; empty =
+    /// random init.
     pub init_from: String,
     /// Evolution-strategy settings (used when `algo` is cmaes or ars).
     pub es: EsSettings,
@@ -140,7 +144,7 @@ pub const TRAIN_DOCS: &[(&str, &str)] = &[
     ("train.save_interval", "checkpoint every this many iterations"),
     ("train.ppo", "PPO hyperparameters (hilo-learn PpoConfig; defaults thesis Table 5.1 / legged_gym)"),
     ("train.policy", "actor and critic MLPs (hilo-learn ActorCriticConfig)"),
-    ("train.init_from", "start the networks from this checkpoint (same shapes), e.g. the flat policy for a rough run; \"\" = random"),
+    ("train.init_from", "start the networks from this checkpoint (same hidden layers; added observation entries get zero weights), e.g. the flat policy for a rough run; \"\" = random"),
 ];
 
 /// A task's full run config: what `hilo config TASK` prints and a checkpoint records.
