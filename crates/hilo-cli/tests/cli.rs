@@ -154,7 +154,7 @@ fn registered_task_configs_train_resume_eval_and_play_through_one_set_of_flags()
     // the full default config, commented, round-trips through --config
     let (ok, out, err) = hilo(&["config", "velocity-tracking"]);
     assert!(ok, "{err}");
-    assert!(out.contains("[task.core]") && out.contains("# joint PD stiffness") && out.contains("num_envs = 1024"), "{out}");
+    assert!(out.contains("[task.core]") && out.contains("# Joint PD stiffness") && out.contains("num_envs = 1024"), "{out}");
     let file = tmp("vt.toml");
     std::fs::write(&file, &out).unwrap();
     let (ok, layered, err) = hilo(&["config", "velocity-tracking", "--config", file.to_str().unwrap(), "--set", "task.kp=25"]);

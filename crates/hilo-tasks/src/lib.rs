@@ -7,6 +7,8 @@
 
 pub mod bridge;
 pub mod config;
+#[macro_use]
+pub mod config_struct;
 pub mod core;
 pub mod error;
 pub mod cajun;

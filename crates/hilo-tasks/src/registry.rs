@@ -99,9 +99,6 @@ pub struct PpoTask<T: Task> {
     pub eval: fn(&run::LoadedPolicy<T::Config>, &RunOptions) -> Result<(serde_json::Value, String), TaskError>,
     /// Play.
     pub play: fn(&run::LoadedPolicy<T::Config>, &RunOptions) -> Result<Recording, TaskError>,
-    /// Docs of shared sub-tables as (key prefix below `[task]`, docs); `""` for docs whose keys
-    /// carry their prefix (`core.*`). The task's own keys come from [`TaskConfig::docs`].
-    pub sub_docs: &'static [(&'static str, &'static [(&'static str, &'static str)])],
 }
 
 impl<T: Task> TaskEntry for PpoTask<T> {
@@ -118,9 +115,7 @@ impl<T: Task> TaskEntry for PpoTask<T> {
         RunConfig { task: T::Config::default(), train: (self.train)() }.to_table()
     }
     fn docs(&self) -> Vec<(String, String)> {
-        let own = T::Config::docs().iter().map(|(k, d)| (format!("task.{k}"), d.to_string()));
-        let sub = self.sub_docs.iter().flat_map(|(p, docs)| docs.iter().map(move |(k, d)| (if p.is_empty() { format!("task.{k}") } else { format!("task.{p}.{k}") }, d.to_string())));
-        let task = own.chain(sub);
+        let task = T::Config::docs().into_iter().map(|(k, d)| (format!("task.{k}"), d));
         std::iter::once(("task".to_string(), format!("{}: {}", self.name, self.summary))).chain(task).chain(run::TRAIN_DOCS.iter().map(|(k, d)| (k.to_string(), d.to_string()))).collect()
     }
     fn check(&self, t: &toml::Table) -> Result<(), TaskError> {
@@ -147,7 +142,6 @@ pub fn tasks() -> &'static [&'static dyn TaskEntry] {
         train: crate::velocity::train_settings,
         eval: crate::velocity::registry_eval,
         play: crate::velocity::registry_play,
-        sub_docs: &[("", crate::core::CORE_DOCS), ("terrain", crate::core::CURRICULUM_DOCS)],
     };
     static CAJUN: PpoTask<crate::cajun::CajunTask> = PpoTask {
         name: "cajun",
@@ -156,7 +150,6 @@ pub fn tasks() -> &'static [&'static dyn TaskEntry] {
         train: crate::cajun::train::train_settings,
         eval: crate::cajun::entry::registry_eval,
         play: crate::cajun::entry::registry_play,
-        sub_docs: &[],
     };
     static TASKS: [&dyn TaskEntry; 2] = [&VELOCITY, &CAJUN];
     &TASKS

@@ -142,8 +142,9 @@ impl<'a> RewardSink<'a> {
 pub trait TaskConfig: Clone + Default + Serialize + DeserializeOwned + Send + Sync + std::fmt::Debug + 'static {
     /// Checks the values; the message names the key at fault and its allowed range.
     fn validate(&self) -> Result<(), TaskError>;
-    /// `(dotted key, doc)` for every key of the default config (printed by `hilo config`).
-    fn docs() -> &'static [(&'static str, &'static str)];
+    /// `(dotted key, doc)` for every key of the default config, sub-tables included (printed
+    /// by `hilo config`; a test fails on a key without one).
+    fn docs() -> Vec<(String, String)>;
 }
 
 /// How an episode ended.

@@ -169,7 +169,7 @@ fn config_layers_defaults_file_and_overrides_and_names_unknown_keys() {
     assert!(e.contains("kp"), "{e}");
     // the commented TOML parses back to the same table
     let text = commented(&t, &docs, "x").unwrap();
-    assert!(text.contains("# joint PD stiffness"));
+    assert!(text.contains("# Joint PD stiffness"));
     assert_eq!(toml::from_str::<toml::Table>(&text).unwrap(), t);
     assert!(find("moonwalk").err().unwrap().to_string().contains("velocity-tracking"));
 }

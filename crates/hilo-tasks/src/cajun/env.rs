@@ -158,8 +158,8 @@ impl TaskConfig for CajunConfig {
     fn validate(&self) -> Result<(), TaskError> {
         CajunConfig::validate(self)
     }
-    fn docs() -> &'static [(&'static str, &'static str)] {
-        CAJUN_DOCS
+    fn docs() -> Vec<(String, String)> {
+        crate::config_struct::prefixed("", CAJUN_DOCS)
     }
 }
 

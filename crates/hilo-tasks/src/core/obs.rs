@@ -1,40 +1,33 @@
-//! Writing observations: entries appended in order with scale, uniform noise and clipping
-//! ([`ObsWriter`]), and legged_gym's height scan around the base ([`HeightScan`]).
+//! Writing observations: scaled, clipped entries appended in order ([`ObsWriter`]), and
+//! legged_gym's height scan around the base ([`HeightScan`]). Noise is the task's business
+//! (legged_gym adds it to the scaled observation with one half-width per entry).
 
 use super::EnvCore;
-use hilo_learn::rng::Rng;
 
-/// Appends scaled, noisy, clipped entries to an observation row.
+/// Appends scaled, clipped entries to an observation row.
 #[derive(Debug)]
 pub struct ObsWriter<'a> {
     out: &'a mut [f32],
     k: usize,
-    rng: Option<&'a mut Rng>,
     clip: f64,
 }
 
 impl<'a> ObsWriter<'a> {
-    /// Writes into `out` from its start; with `rng`, every entry gets its uniform noise; values
-    /// are clipped to ±`clip`.
-    pub fn new(out: &'a mut [f32], rng: Option<&'a mut Rng>, clip: f64) -> Self {
-        ObsWriter { out, k: 0, rng, clip }
+    /// Writes into `out` from its start; values are clipped to ±`clip`.
+    pub fn new(out: &'a mut [f32], clip: f64) -> Self {
+        ObsWriter { out, k: 0, clip }
     }
 
-    /// Appends `x × scale` plus uniform noise of half-width `noise × scale` (physical units ×
-    /// the same scale, as legged_gym's noise vector).
-    pub fn push(&mut self, x: f64, scale: f64, noise: f64) {
-        let e = match self.rng.as_deref_mut() {
-            Some(r) if noise > 0.0 => r.uniform_range(-noise, noise),
-            _ => 0.0,
-        };
-        self.out[self.k] = ((x + e) * scale).clamp(-self.clip, self.clip) as f32;
+    /// Appends `x × scale`.
+    pub fn push(&mut self, x: f64, scale: f64) {
+        self.out[self.k] = (x * scale).clamp(-self.clip, self.clip) as f32;
         self.k += 1;
     }
 
-    /// Appends every value of `xs` like [`ObsWriter::push`].
-    pub fn push_all(&mut self, xs: impl IntoIterator<Item = f64>, scale: f64, noise: f64) {
+    /// Appends every value of `xs` × `scale`.
+    pub fn push_all(&mut self, xs: impl IntoIterator<Item = f64>, scale: f64) {
         for x in xs {
-            self.push(x, scale, noise);
+            self.push(x, scale);
         }
     }
 
@@ -85,14 +78,14 @@ impl HeightScan {
         self.len() == 0
     }
 
-    /// Appends the scan (rows along y) with uniform height noise of half-width `noise`, m.
-    pub fn write(&self, core: &EnvCore, w: &mut ObsWriter, noise: f64) {
+    /// Appends the scan (rows along y).
+    pub fn write(&self, core: &EnvCore, w: &mut ObsWriter) {
         let z = core.snap.position.z;
         for iy in 0..self.ny {
             for ix in 0..self.nx {
                 let dx = (ix as f64 - (self.nx / 2) as f64) * self.step;
                 let dy = (iy as f64 - (self.ny / 2) as f64) * self.step;
-                w.push((z - self.offset - core.height_at_yaw_offset(dx, dy)).clamp(-1.0, 1.0), self.scale, noise);
+                w.push((z - self.offset - core.height_at_yaw_offset(dx, dy)).clamp(-1.0, 1.0), self.scale);
             }
         }
     }

@@ -9,7 +9,7 @@ mod ppo;
 
 pub use es::TaskObjective;
 pub use ppo::init_from_checkpoint;
-pub use policy::{checkpoint_stem, load_policy, LoadedPolicy, Policy, PolicyRunner};
+pub use policy::{checkpoint_stem, load_policy, rollout, LoadedPolicy, Policy, PolicyRunner};
 
 use crate::error::TaskError;
 use crate::task::{Task, TaskConfig};

@@ -3,6 +3,8 @@
 use super::RunConfig;
 use crate::error::TaskError;
 use crate::task::Task;
+use crate::vec_env::TaskVecEnv;
+use hilo_learn::env::{StepBuffers, VecEnv};
 use hilo_learn::checkpoint::load_checkpoint;
 use hilo_learn::es::{load_es_policy, EsPolicy, PolicyScratch};
 use hilo_learn::policy::{ActorCritic, PolicyInference};
@@ -127,6 +129,24 @@ impl PolicyRunner {
                 }
                 &self.act[..rows * ad]
             }
+        }
+    }
+}
+
+/// Resets `env` with `seed` and steps it with `policy`'s mean actions for up to `steps` policy
+/// steps, calling `visit(step, env, out)` after each; stops early when `visit` returns false
+/// (evaluation and play loops).
+pub fn rollout<T: Task>(env: &mut TaskVecEnv<T>, policy: &Policy, steps: usize, seed: u64, mut visit: impl FnMut(usize, &TaskVecEnv<T>, &StepBuffers) -> bool) {
+    let n = env.spec().num_envs;
+    let mut out = StepBuffers::new(env.spec());
+    env.reset(seed, &mut out);
+    let mut runner = PolicyRunner::new(policy, n);
+    let mut act = vec![0.0; n * env.spec().act_dim];
+    for step in 0..steps {
+        act.copy_from_slice(runner.act(&out.obs, n));
+        env.step(&act, &mut out);
+        if !visit(step, env, &out) {
+            break;
         }
     }
 }

@@ -5,10 +5,9 @@
 
 use super::{VelocityConfig, VelocityTracking};
 use crate::error::TaskError;
-use crate::run::{LoadedPolicy, PolicyRunner};
+use crate::run::{rollout, LoadedPolicy};
 use crate::task::{EpisodeEnd, Task};
 use crate::vec_env::TaskVecEnv;
-use hilo_learn::env::{StepBuffers, VecEnv};
 use serde::Serialize;
 use hilo_sim::Terrain;
 use std::sync::Arc;
@@ -99,38 +98,27 @@ pub fn evaluate(policy: &LoadedPolicy<VelocityConfig>, options: &EvalOptions) ->
     cfg.terrain.enabled = false;
     let task = Arc::new(VelocityTracking::new(cfg)?);
     let dt = task.core_config().policy_dt();
-    let mut runner = PolicyRunner::new(&policy.policy, options.episodes);
+    let (steps, settle) = ((options.seconds / dt).round() as usize, (options.settle / dt).round() as usize);
     let mut commands = Vec::new();
     let cases = options.terrains.iter().flat_map(|t| options.commands.iter().map(move |c| (t, *c)));
     for (k, ((name, terrain), command)) in cases.enumerate() {
         let mut env = TaskVecEnv::new(task.clone(), options.episodes)?;
         for s in env.slots_mut() {
-            s.state.fixed_command = true;
-            s.state.command = command;
+            (s.state.fixed_command, s.state.command) = (true, command);
             s.core.set_terrain(terrain.clone())?;
         }
-        let mut out = StepBuffers::new(env.spec());
-        env.reset(options.seed + k as u64, &mut out);
         let (mut se, mut sw, mut vx, mut n) = (0.0, 0.0, 0.0, 0usize);
         let mut fell = vec![false; options.episodes];
-        let steps = (options.seconds / dt).round() as usize;
-        let settle = (options.settle / dt).round() as usize;
-        for step in 0..steps {
-            let a = runner.act(&out.obs, options.episodes).to_vec();
-            env.step(&a, &mut out);
+        rollout(&mut env, &policy.policy, steps, options.seed + k as u64, |step, env, _| {
             for (i, s) in env.slots().iter().enumerate() {
-                if matches!(s.end, Some(EpisodeEnd::Terminated(_))) {
-                    fell[i] = true;
-                }
+                fell[i] |= matches!(s.end, Some(EpisodeEnd::Terminated(_)));
                 if step >= settle && !fell[i] {
                     let (ev, ew) = VelocityTracking::tracking_error(&s.core, &s.state);
-                    se += ev * ev;
-                    sw += ew * ew;
-                    vx += s.core.snap.lin_vel.x;
-                    n += 1;
+                    (se, sw, vx, n) = (se + ev * ev, sw + ew * ew, vx + s.core.snap.lin_vel.x, n + 1);
                 }
             }
-        }
+            true
+        });
         // no scored sample (every robot fell during the settle window): NaN, not a perfect 0
         let n = if n == 0 { f64::NAN } else { n as f64 };
         commands.push(CommandReport { terrain: name.clone(), command, speed_rmse: (se / n).sqrt(), yaw_rate_rmse: (sw / n).sqrt(), mean_vx: vx / n, falls: fell.iter().filter(|f| **f).count(), episodes: options.episodes });
@@ -157,22 +145,13 @@ pub fn play(policy: &LoadedPolicy<VelocityConfig>, command: [f64; 3], seconds: f
     let task = Arc::new(VelocityTracking::new(cfg)?);
     let dt = task.core_config().policy_dt();
     let mut env = TaskVecEnv::new(task, 1)?;
-    env.slots_mut()[0].state.fixed_command = true;
-    env.slots_mut()[0].state.command = command;
-    let mut out = StepBuffers::new(env.spec());
-    env.reset(seed, &mut out);
-    let mut runner = PolicyRunner::new(&policy.policy, 1);
+    (env.slots_mut()[0].state.fixed_command, env.slots_mut()[0].state.command) = (true, command);
     let mut frames = Vec::new();
-    for _ in 0..(seconds / dt).round() as usize {
-        let a = runner.act(&out.obs, 1).to_vec();
-        env.step(&a, &mut out);
+    rollout(&mut env, &policy.policy, (seconds / dt).round() as usize, seed, |_, env, out| {
         let s = &env.slots()[0];
-        let c = s.state.command;
-        let yaw = s.core.snap.rpy.z;
-        frames.push(PlayFrame { q: s.core.world().q().to_vec(), contacts: s.core.contacts.feet_now, command_world: [c[0] * yaw.cos() - c[1] * yaw.sin(), c[0] * yaw.sin() + c[1] * yaw.cos(), 0.0] });
-        if out.done(0) {
-            break;
-        }
-    }
+        let (c, (sy, cy)) = (s.state.command, s.core.snap.rpy.z.sin_cos());
+        frames.push(PlayFrame { q: s.core.world().q().to_vec(), contacts: s.core.contacts.feet_now, command_world: [c[0] * cy - c[1] * sy, c[0] * sy + c[1] * cy, 0.0] });
+        !out.done(0)
+    });
     Ok(frames)
 }

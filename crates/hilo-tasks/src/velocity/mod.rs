@@ -32,6 +32,12 @@ const SCALE_ANG: f64 = 0.25;
 const SCALE_QD: f64 = 0.05;
 /// Largest |observation| and |action| passed on (legged_gym `clip_observations`, `clip_actions`).
 const CLIP: f64 = 100.0;
+/// legged_gym's height scan with the offset at the Go1's 0.3 m base height instead of 0.5 m, so
+/// that flat ground reads 0: a flat-ground policy widened to see the scan (`train.init_from`)
+/// then starts unchanged, and its first updates do not meet 187 inputs stuck at −1 (measured:
+/// with the 0.5 m offset the first PPO iterations of such a run dropped the episodes to 20
+/// steps).
+const SCAN: HeightScan = HeightScan { offset: 0.3, ..HeightScan::LEGGED_GYM };
 
 /// The velocity-tracking task.
 #[derive(Debug, Clone)]
@@ -41,6 +47,8 @@ pub struct VelocityTracking {
     q0: Vec<f64>,
     soft_lower: Vec<f64>,
     soft_upper: Vec<f64>,
+    /// Noise half-width of every observation entry, in observation units.
+    noise: Vec<f64>,
 }
 
 /// Per-environment state.
@@ -77,19 +85,19 @@ impl VelocityTracking {
         cmd
     }
 
-    fn write_obs(&self, core: &EnvCore, st: &VelocityState, rng: Option<&mut Rng>, out: &mut [f32]) {
-        let (s, n) = (&core.snap, &self.cfg.noise);
-        let mut w = ObsWriter::new(out, rng, CLIP);
-        w.push_all(s.lin_vel.iter().copied(), SCALE_LIN, n.lin_vel);
-        w.push_all(s.ang_vel.iter().copied(), SCALE_ANG, n.ang_vel);
-        w.push_all(s.gravity_base.iter().copied(), 1.0, n.gravity);
-        w.push_all([st.command[0], st.command[1]], SCALE_LIN, 0.0);
-        w.push(st.command[2], SCALE_ANG, 0.0);
-        w.push_all(s.joint_pos.iter().zip(&self.q0).map(|(q, q0)| q - q0), 1.0, n.joint_pos);
-        w.push_all(s.joint_vel.iter().copied(), SCALE_QD, n.joint_vel);
-        w.push_all(st.action.iter().copied(), 1.0, 0.0);
+    fn write_obs(&self, core: &EnvCore, st: &VelocityState, out: &mut [f32]) {
+        let s = &core.snap;
+        let mut w = ObsWriter::new(out, CLIP);
+        w.push_all(s.lin_vel.iter().copied(), SCALE_LIN);
+        w.push_all(s.ang_vel.iter().copied(), SCALE_ANG);
+        w.push_all(s.gravity_base.iter().copied(), 1.0);
+        w.push_all([st.command[0], st.command[1]], SCALE_LIN);
+        w.push(st.command[2], SCALE_ANG);
+        w.push_all(s.joint_pos.iter().zip(&self.q0).map(|(q, q0)| q - q0), 1.0);
+        w.push_all(s.joint_vel.iter().copied(), SCALE_QD);
+        w.push_all(st.action.iter().copied(), 1.0);
         if self.cfg.height_scan {
-            HeightScan::LEGGED_GYM.write(core, &mut w, self.cfg.height_noise);
+            SCAN.write(core, &mut w);
         }
     }
 
@@ -115,7 +123,14 @@ impl Task for VelocityTracking {
             let (m, r) = ((j.lower + j.upper) / 2.0, (j.upper - j.lower) / 2.0);
             m + side * r * cfg.soft_joint_limit
         };
+        let n = &cfg.noise;
+        let mut noise: Vec<f64> = [[n.lin_vel * SCALE_LIN; 3], [n.ang_vel * SCALE_ANG; 3], [n.gravity; 3], [0.0; 3]].concat();
+        noise.extend([n.joint_pos; 12].iter().chain(&[n.joint_vel * SCALE_QD; 12]).chain(&[0.0; 12]));
+        if cfg.height_scan {
+            noise.extend(std::iter::repeat_n(cfg.height_noise * SCAN.scale, SCAN.len()));
+        }
         Ok(VelocityTracking {
+            noise,
             q0: if cfg.default_pose.is_empty() { model.default_joint_pos.clone() } else { cfg.default_pose.clone() },
             soft_lower: model.joints.iter().map(|j| soft(j, -1.0)).collect(),
             soft_upper: model.joints.iter().map(|j| soft(j, 1.0)).collect(),
@@ -132,8 +147,8 @@ impl Task for VelocityTracking {
     fn obs_spec(&self) -> ObsSpec {
         let (mut policy, mut critic) = (vec![ObsGroup::vector("proprio", OBS_DIM)], vec![ObsGroup::vector("proprio_clean", OBS_DIM)]);
         if self.cfg.height_scan {
-            policy.push(ObsGroup { name: "height_scan", shape: HeightScan::LEGGED_GYM.shape().to_vec() });
-            critic.push(ObsGroup { name: "height_scan_clean", shape: HeightScan::LEGGED_GYM.shape().to_vec() });
+            policy.push(ObsGroup { name: "height_scan", shape: SCAN.shape().to_vec() });
+            critic.push(ObsGroup { name: "height_scan_clean", shape: SCAN.shape().to_vec() });
         }
         ObsSpec { policy, critic }
     }
@@ -206,8 +221,13 @@ impl Task for VelocityTracking {
     }
 
     fn observe(&self, core: &EnvCore, st: &VelocityState, rng: &mut Rng, policy: &mut [f32], critic: &mut [f32]) {
-        self.write_obs(core, st, self.cfg.noise.enabled.then_some(rng), policy);
-        self.write_obs(core, st, None, critic);
+        // the clean observation once (the height scan is most of the cost), the policy's is it
+        // plus uniform noise of each entry's half-width
+        self.write_obs(core, st, critic);
+        for ((p, c), n) in policy.iter_mut().zip(critic.iter()).zip(&self.noise) {
+            let e = if self.cfg.noise.enabled && *n > 0.0 { rng.uniform_range(-n, *n) } else { 0.0 };
+            *p = (*c as f64 + e).clamp(-CLIP, CLIP) as f32;
+        }
     }
 
     fn rewards(&self, core: &EnvCore, st: &VelocityState, r: &mut RewardSink) {
