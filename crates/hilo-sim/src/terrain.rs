@@ -257,7 +257,7 @@ impl Terrain {
                 if x < *start_x {
                     return (0.0, 0.0, 0.0);
                 }
-                let k = (((x - start_x) / step_depth).floor() as usize + 1).min(*num_steps);
+                let k = (((x - start_x) / step_depth).floor() as usize).saturating_add(1).min(*num_steps);
                 (k as f64 * step_height, 0.0, 0.0)
             }
             Terrain::PyramidStairs { step_height, step_depth, platform, num_steps } => {
@@ -265,7 +265,8 @@ impl Terrain {
                 if r < 0.0 {
                     return (0.0, 0.0, 0.0);
                 }
-                let k = ((r / step_depth).floor() as usize + 1).min(*num_steps);
+                // saturating: `min_distance` probes faces at an infinite reach
+                let k = ((r / step_depth).floor() as usize).saturating_add(1).min(*num_steps);
                 (k as f64 * step_height, 0.0, 0.0)
             }
             Terrain::SteppingStones { stone_size, gap, start_x, length, depth } => {

@@ -266,3 +266,25 @@ fn init_from_a_narrower_observation_starts_as_the_old_policy() {
     assert!(e.contains("train.init_from") && e.contains("hidden"), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn spawning_on_every_curriculum_terrain_keeps_the_feet_above_ground() {
+    // the hardest level of each terrain type, many seeds: no foot starts inside the terrain
+    // (that is a penetration the simulator reports as divergence)
+    let mut cfg = VelocityConfig::default();
+    cfg.terrain.enabled = true;
+    let top = cfg.terrain.levels - 1;
+    let t = task(cfg.clone());
+    for column in 0..hilo_tasks::core::TERRAIN_TYPES.len() {
+        for seed in 0..20u64 {
+            let mut core = EnvCore::new(&cfg.core, cfg.terrain.terrain(column, top, seed), None).unwrap();
+            core.reset_standing(seed, [0.0; 3]).unwrap();
+            let d = core.world_mut().min_distance();
+            // (spheres on slopes: the contact distance along the normal is a little shorter than
+            // the vertical clearance the lift ensures)
+            assert!(d > -2e-3, "type {} seed {seed}: deepest point {d} m below the ground", hilo_tasks::core::TERRAIN_TYPES[column]);
+            core.step_policy().unwrap();
+        }
+    }
+    let _ = t;
+}

@@ -229,6 +229,13 @@ impl EnvCore {
         q[1] += offset[1];
         let ground = self.world.terrain().height(q[0], q[1]);
         q[2] = self.model.standing_height + ground + offset[2];
+        // on uneven ground (rough, slopes, stair edges) lift the robot until no foot is below
+        // the terrain under it (a foot spawned inside a bump is a penetration the simulator
+        // reports as divergence); flat ground is unchanged
+        hilo_model::forward_kinematics(&self.model, &mut self.data, &q);
+        let terrain = self.world.terrain();
+        let lift = self.model.legs.iter().map(|l| self.data.o_m_f[l.foot_frame].trans).map(|p| terrain.height(p.x, p.y) - ground).fold(0.0, f64::max);
+        q[2] += lift;
         let v = vec![0.0; self.model.nv()];
         self.reset_to(seed, &q, &v)
     }
