@@ -107,3 +107,48 @@ fn wbc_option_standing_matches_the_stance_torques() {
         assert!((m.tau_ff[j] - m_ref.tau_ff[j]).abs() < 3.0, "joint {j}: wbc {} vs stance {}", m.tau_ff[j], m_ref.tau_ff[j]);
     }
 }
+
+/// The Go1 with two massless 3-joint arms on its trunk (18 joints, like the loco-manipulator):
+/// the same controller type runs it, its leg commands equal the 12-joint Go1's on the same
+/// readings, and the arm joints hold their standing angles with the swing gains.
+#[test]
+fn controller_is_sized_from_the_model_eighteen_joints() {
+    use hilo_model::{Body, Inertia, Joint, Se3};
+    let go1 = robots::go1();
+    let mut arm = go1.clone();
+    for side in [1.0, -1.0] {
+        for k in 0..3 {
+            let parent = if k == 0 { 0 } else { arm.bodies.len() - 1 };
+            arm.bodies.push(Body { name: format!("arm{side}_{k}"), parent, placement: Se3::from_translation(hilo_model::spatial::Vec3::new(0.1, 0.05 * side, 0.05)), inertia: Inertia { mass: 0.0, com: hilo_model::spatial::Vec3::zeros(), inertia: hilo_model::spatial::Mat3::zeros() } });
+            arm.joints.push(Joint { name: format!("arm{side}_{k}_joint"), lower: -1.0, upper: 1.0, ..go1.joints[k].clone() });
+            arm.default_joint_pos.push(0.1 * (k as f64 + 1.0) * side);
+        }
+    }
+    arm.validate().unwrap();
+    assert_eq!(arm.nj(), 18);
+    let cfg = ControllerConfig::default();
+    let (mut c12, mut c18) = (LocomotionController::new(&go1, cfg).unwrap(), LocomotionController::new(&arm, cfg).unwrap());
+    let sc = Scenario::trot(c12.robot, 0.5);
+    let cmd = Command::walk(0.5, 0.0, 0.0, go1.standing_height);
+    for k in 1..=300 {
+        let s12 = sc.sensors(k as f64 * DT);
+        let mut s18 = s12;
+        s18.joint_pos = crate::io::Joints::from_slice(&[&s12.joint_pos[..], &arm.default_joint_pos[12..]].concat());
+        s18.joint_vel = crate::io::Joints::from_slice(&[&s12.joint_vel[..], &[0.0; 6]].concat());
+        let (m12, m18) = (c12.step(&s12, &cmd, DT), c18.step(&s18, &cmd, DT));
+        assert_eq!((m12.nj(), m18.nj()), (12, 18));
+        assert_eq!(&m18.q_des[..12], &m12.q_des[..], "step {k}");
+        assert_eq!(&m18.tau_ff[..12], &m12.tau_ff[..], "step {k}");
+        for j in 12..18 {
+            assert_eq!((m18.q_des[j], m18.kp[j], m18.kd[j], m18.tau_ff[j]), (arm.default_joint_pos[j], cfg.swing.kp, cfg.swing.kd, 0.0));
+        }
+    }
+    // 25 joints exceed the inline capacity: a typed error, not a panic
+    let mut big = arm.clone();
+    for k in 0..7 {
+        big.bodies.push(Body { name: format!("extra{k}"), ..arm.bodies[13].clone() });
+        big.joints.push(arm.joints[12].clone());
+        big.default_joint_pos.push(0.0);
+    }
+    assert!(LocomotionController::new(&big, cfg).is_err());
+}
