@@ -6,9 +6,9 @@
 use super::{Ars, ArsConfig, Cmaes, CmaesConfig, EsPolicy, Objective};
 use crate::checkpoint::{load_checkpoint, save_checkpoint, take_f32, TensorMap};
 use crate::error::{Error, Result};
+use crate::runner::{save_numbered, MetricsFile};
 use crate::stats::RunningMeanStd;
 use serde::{Deserialize, Serialize};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -143,14 +143,7 @@ impl<O: Objective> EsRunner<O> {
     /// Runs `iterations` more generations; `on_iter` sees each log (also appended to
     /// `<log_dir>/metrics.jsonl`). Stops with an error if a return is not finite.
     pub fn learn_with(&mut self, iterations: usize, mut on_iter: impl FnMut(&EsIterationLog)) -> Result<Vec<EsIterationLog>> {
-        let mut jsonl = match &self.cfg.log_dir {
-            Some(d) => {
-                std::fs::create_dir_all(d).map_err(|e| Error::io(d, e))?;
-                let p = d.join("metrics.jsonl");
-                Some((std::fs::OpenOptions::new().create(true).append(true).open(&p).map_err(|e| Error::io(&p, e))?, p))
-            }
-            None => None,
-        };
+        let mut jsonl = MetricsFile::open(self.cfg.log_dir.as_deref())?;
         let mut logs = Vec::with_capacity(iterations);
         for _ in 0..iterations {
             let t0 = Instant::now();
@@ -168,10 +161,8 @@ impl<O: Objective> EsRunner<O> {
             self.total_steps += stats.steps;
             self.best_return = self.best_return.max(stats.max_return);
             let log = EsIterationLog { iteration: self.iteration, total_steps: self.total_steps, mean_return: stats.mean_return, max_return: stats.max_return, best_return: self.best_return, sigma, iter_s: t0.elapsed().as_secs_f64() };
-            if let Some((f, p)) = &mut jsonl {
-                // one write per line, so a kill cannot glue two lines together
-                let line = format!("{}\n", serde_json::to_string(&log)?);
-                f.write_all(line.as_bytes()).map_err(|e| Error::io(&*p, e))?;
+            if let Some(m) = &mut jsonl {
+                m.append(&log)?;
             }
             on_iter(&log);
             logs.push(log);
@@ -184,11 +175,7 @@ impl<O: Objective> EsRunner<O> {
     }
 
     fn save_to_log_dir(&self) -> Result<()> {
-        if let Some(d) = &self.cfg.log_dir {
-            self.save(&d.join(format!("model_{}", self.iteration)))?;
-            self.save(&d.join("model_latest"))?;
-        }
-        Ok(())
+        save_numbered(self.cfg.log_dir.as_deref(), self.iteration, |stem| self.save(stem))
     }
 
     /// Saves `<stem>.safetensors` (`es.params`, the normaliser as `es.obs_mean`/`es.obs_var`

@@ -3,8 +3,10 @@
 //! act / process_env_step / compute_returns / update.
 
 mod episodes;
+mod log_dir;
 
 pub use episodes::EpisodeTracker;
+pub use log_dir::{save_numbered, MetricsFile};
 
 use crate::checkpoint::{load_checkpoint, save_checkpoint, TensorMap};
 use crate::env::{StepBuffers, VecEnv};
@@ -14,7 +16,7 @@ use crate::ppo::{Ppo, PpoConfig, PpoStats};
 use crate::rng::Rng;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::{Deserialize, Serialize};
-use std::io::{IsTerminal, Write};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -145,14 +147,7 @@ impl<E: VecEnv> OnPolicyRunner<E> {
             self.env.reset(self.cfg.seed.wrapping_add(self.iteration as u64), &mut self.bufs);
             self.needs_reset = false;
         }
-        let mut jsonl = match &self.cfg.log_dir {
-            Some(d) => {
-                std::fs::create_dir_all(d).map_err(|e| Error::io(d, e))?;
-                let p = d.join("metrics.jsonl");
-                Some((std::fs::OpenOptions::new().create(true).append(true).open(&p).map_err(|e| Error::io(&p, e))?, p))
-            }
-            None => None,
-        };
+        let mut jsonl = MetricsFile::open(self.cfg.log_dir.as_deref())?;
         let bar = if self.cfg.progress && std::io::stderr().is_terminal() {
             ProgressBar::new(iterations as u64)
         } else {
@@ -201,9 +196,8 @@ impl<E: VecEnv> OnPolicyRunner<E> {
                 ppo: stats,
                 reward_terms: terms,
             };
-            if let Some((f, p)) = &mut jsonl {
-                let line = serde_json::to_string(&log)?;
-                writeln!(f, "{line}").map_err(|e| Error::io(&*p, e))?;
+            if let Some(m) = &mut jsonl {
+                m.append(&log)?;
             }
             bar.set_message(format!("return {:.2}", log.mean_return));
             bar.inc(1);
@@ -219,11 +213,7 @@ impl<E: VecEnv> OnPolicyRunner<E> {
     }
 
     fn save_to_log_dir(&self) -> Result<()> {
-        if let Some(d) = &self.cfg.log_dir {
-            self.save(&d.join(format!("model_{}", self.iteration)))?;
-            self.save(&d.join("model_latest"))?;
-        }
-        Ok(())
+        save_numbered(self.cfg.log_dir.as_deref(), self.iteration, |stem| self.save(stem))
     }
 
     /// Saves `<stem>.safetensors` (networks, optimiser, env state) and `<stem>.toml` atomically.
