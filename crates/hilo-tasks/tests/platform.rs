@@ -288,3 +288,20 @@ fn spawning_on_every_curriculum_terrain_keeps_the_feet_above_ground() {
     }
     let _ = t;
 }
+
+#[test]
+fn heading_commands_steer_the_yaw_rate_towards_the_heading() {
+    let mut cfg = VelocityConfig::default();
+    cfg.commands.heading_command = true;
+    let mut env = TaskVecEnv::new(task(cfg), 4).unwrap();
+    let mut out = StepBuffers::new(env.spec());
+    env.reset(2, &mut out);
+    env.step(&[0.0f32; 48], &mut out);
+    for s in env.slots() {
+        let yaw = s.core.snap.rpy.z;
+        let err = (s.state.heading - yaw + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+        assert!((s.state.command[2] - (0.5 * err).clamp(-1.0, 1.0)).abs() < 1e-12, "heading {} yaw {yaw} command {}", s.state.heading, s.state.command[2]);
+    }
+    // the headings differ between environments (sampled), so do the commands
+    assert!(env.slots().windows(2).any(|w| w[0].state.heading != w[1].state.heading));
+}

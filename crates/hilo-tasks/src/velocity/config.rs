@@ -16,8 +16,12 @@ crate::config_struct! {
         pub lin_vel_x: [f64; 2] = [-1.0, 1.5];
         /// Lateral velocity range, m/s (legged_gym ±1; halved for the smaller Go1).
         pub lin_vel_y: [f64; 2] = [-0.5, 0.5];
-        /// Yaw rate range, rad/s.
+        /// Yaw rate range, rad/s (also the clip of the heading controller's output).
         pub yaw_rate: [f64; 2] = [-1.0, 1.0];
+        /// Command a heading instead of a yaw rate: the yaw-rate command is then 0.5 × the
+        /// heading error each step, clipped to `yaw_rate` (legged_gym `heading_command`), so
+        /// the robot walks straight lines and the curriculum's distance rule measures it.
+        pub heading_command: bool = false;
         /// Seconds between command resamples (legged_gym 10).
         pub resample_s: f64 = 10.0, range 0.02..=3600.0;
         /// Planar commands with a smaller norm become 0 (standing), m/s (legged_gym 0.2).

@@ -67,6 +67,8 @@ pub struct VelocityState {
     pub start: [f64; 2],
     /// Whether `command` is fixed by the caller (evaluation): no resampling.
     pub fixed_command: bool,
+    /// Commanded heading (world yaw), rad, with `commands.heading_command`.
+    pub heading: f64,
     /// Terrain type (curriculum column).
     pub column: usize,
     /// Curriculum level of the episode.
@@ -75,14 +77,27 @@ pub struct VelocityState {
 
 impl VelocityTracking {
     /// Samples a command from the configured ranges; small planar commands become 0.
-    fn sample_command(&self, rng: &mut Rng) -> [f64; 3] {
+    /// Samples a command (and a heading) from the configured ranges; small planar commands
+    /// become 0.
+    fn sample_command(&self, st: &mut VelocityState, rng: &mut Rng) {
         let c = &self.cfg.commands;
-        let mut cmd = [rng.uniform_range(c.lin_vel_x[0], c.lin_vel_x[1]), rng.uniform_range(c.lin_vel_y[0], c.lin_vel_y[1]), rng.uniform_range(c.yaw_rate[0], c.yaw_rate[1])];
-        if cmd[0].hypot(cmd[1]) < c.zero_below {
-            cmd[0] = 0.0;
-            cmd[1] = 0.0;
+        st.command = [rng.uniform_range(c.lin_vel_x[0], c.lin_vel_x[1]), rng.uniform_range(c.lin_vel_y[0], c.lin_vel_y[1]), rng.uniform_range(c.yaw_rate[0], c.yaw_rate[1])];
+        if c.heading_command {
+            st.heading = rng.uniform_range(-std::f64::consts::PI, std::f64::consts::PI);
         }
-        cmd
+        if st.command[0].hypot(st.command[1]) < c.zero_below {
+            st.command[0] = 0.0;
+            st.command[1] = 0.0;
+        }
+    }
+
+    /// With heading commands, the yaw-rate command steering towards the heading.
+    fn steer(&self, core: &EnvCore, st: &mut VelocityState) {
+        let c = &self.cfg.commands;
+        if c.heading_command && !st.fixed_command {
+            let err = (st.heading - core.snap.rpy.z + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+            st.command[2] = (0.5 * err).clamp(c.yaw_rate[0], c.yaw_rate[1]);
+        }
     }
 
     fn write_obs(&self, core: &EnvCore, st: &VelocityState, out: &mut [f32]) {
@@ -174,7 +189,7 @@ impl Task for VelocityTracking {
 
     fn new_state(&self, index: usize) -> VelocityState {
         let z = vec![0.0; self.nj];
-        VelocityState { command: [0.0; 3], until_resample: 0, action: z.clone(), prev_action: z, prev_joint_vel: vec![0.0; self.nj], air: AirTime::default(), start: [0.0; 2], fixed_command: false, column: self.cfg.terrain.column(index), level: 0 }
+        VelocityState { command: [0.0; 3], until_resample: 0, action: z.clone(), prev_action: z, prev_joint_vel: vec![0.0; self.nj], air: AirTime::default(), start: [0.0; 2], fixed_command: false, heading: 0.0, column: self.cfg.terrain.column(index), level: 0 }
     }
 
     fn reset(&self, core: &mut EnvCore, st: &mut VelocityState, rng: &mut Rng, level: usize) -> Result<(), TaskError> {
@@ -184,7 +199,7 @@ impl Task for VelocityTracking {
         st.level = level;
         core.reset_standing(rng.next_u64(), [0.0; 3])?;
         if !st.fixed_command {
-            st.command = self.sample_command(rng);
+            self.sample_command(st, rng);
         }
         st.until_resample = (self.cfg.commands.resample_s / self.cfg.core.policy_dt()).round() as usize;
         st.action.fill(0.0);
@@ -192,6 +207,7 @@ impl Task for VelocityTracking {
         st.prev_joint_vel.fill(0.0);
         st.air = AirTime::default();
         st.start = [core.snap.position.x, core.snap.position.y];
+        self.steer(core, st);
         Ok(())
     }
 
@@ -214,9 +230,10 @@ impl Task for VelocityTracking {
         st.air.update(&core.contacts.feet_now, dt);
         st.until_resample = st.until_resample.saturating_sub(1);
         if st.until_resample == 0 && !st.fixed_command {
-            st.command = self.sample_command(rng);
+            self.sample_command(st, rng);
             st.until_resample = (self.cfg.commands.resample_s / dt).round() as usize;
         }
+        self.steer(core, st);
         Ok(())
     }
 
