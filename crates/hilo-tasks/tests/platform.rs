@@ -136,10 +136,11 @@ fn config_layers_defaults_file_and_overrides_and_names_unknown_keys() {
         for (k, v) in t {
             let p = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
             out.push(p.clone());
-            if let toml::Value::Table(t) = v {
-                if !p.starts_with("train.ppo") && !p.starts_with("train.policy") {
-                    walk(t, &p, out);
-                }
+            if let toml::Value::Table(t) = v
+                && !p.starts_with("train.ppo")
+                && !p.starts_with("train.policy")
+            {
+                walk(t, &p, out);
             }
         }
     }

@@ -26,7 +26,7 @@ pub enum EsAlgo {
 #[derive(Debug, Clone)]
 pub enum EsState {
     /// CMA-ES.
-    Cmaes(Cmaes),
+    Cmaes(Box<Cmaes>),
     /// ARS.
     Ars(Ars),
 }
@@ -112,7 +112,7 @@ impl<O: Objective> EsRunner<O> {
                 if !(c.sigma0 > 0.0 && c.sigma0.is_finite()) {
                     return Err(Error::Config { field: "sigma0", msg: format!("{} must be positive and finite", c.sigma0) });
                 }
-                EsState::Cmaes(Cmaes::new(c.clone(), &x0.iter().map(|&v| v as f64).collect::<Vec<_>>()))
+                EsState::Cmaes(Box::new(Cmaes::new(c.clone(), &x0.iter().map(|&v| v as f64).collect::<Vec<_>>())))
             }
             EsAlgo::Ars(a) => {
                 if !(a.noise > 0.0 && a.noise.is_finite() && a.step_size.is_finite()) || a.top_directions == 0 || a.top_directions > a.num_directions {

@@ -283,7 +283,7 @@ impl CajunConfig {
         if !(self.control_dt > 0.0 && self.control_dt <= 0.005) {
             return Err(format!("control_dt {} is outside (0, 0.005] s", self.control_dt).into());
         }
-        if self.policy_every == 0 || self.max_jumps == 0 || !(self.episode_seconds > 0.0) {
+        if self.policy_every == 0 || self.max_jumps == 0 || self.episode_seconds.is_nan() || self.episode_seconds <= 0.0 {
             return Err("policy_every, max_jumps and episode_seconds must be positive".into());
         }
         let [d0, d1] = self.distance_range;

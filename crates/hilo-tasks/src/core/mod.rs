@@ -113,7 +113,7 @@ impl CoreConfig {
         if !(0.0..=1.0).contains(&self.joint_dissipation) {
             return bad("joint_dissipation", format!("{} is outside [0, 1]", self.joint_dissipation));
         }
-        if !(self.push.interval_s >= 0.0 && self.push.interval_s.is_finite()) || !(0.0..=5.0).contains(&self.push.max_velocity) {
+        if !(self.push.interval_s >= 0.0 && self.push.interval_s.is_finite() && (0.0..=5.0).contains(&self.push.max_velocity)) {
             return bad("push", format!("interval_s {} must be >= 0 and max_velocity {} in [0, 5] m/s", self.push.interval_s, self.push.max_velocity));
         }
         let r = &self.randomization;

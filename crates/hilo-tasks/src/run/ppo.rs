@@ -68,7 +68,7 @@ fn widened_inputs(t: &TensorMap, name: &str, in_new: usize, h0: usize, len: usiz
     let old = t.get(name).ok_or_else(|| format!("missing tensor {name}"))?.to_f32();
     // everything after W_0 (b_0, W_1, …) has the same length in both networks
     let tail = len - in_new * h0;
-    if old.len() > len || old.len() < tail || (old.len() - tail) % h0 != 0 {
+    if old.len() > len || old.len() < tail || !(old.len() - tail).is_multiple_of(h0) {
         return Err(format!("{name} has {} parameters: no widening of the inputs of this network ({len}) explains them", old.len()));
     }
     let w0_old = old.len() - tail;

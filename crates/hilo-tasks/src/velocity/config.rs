@@ -149,7 +149,7 @@ impl TaskConfig for VelocityConfig {
                 return Err(TaskError::Invalid(format!("{k} {r:?} must be [lo, hi] with lo <= hi within ±5")));
             }
         }
-        if !(self.default_pose.is_empty() || self.default_pose.len() == 12) || self.default_pose.iter().any(|x| !(x.abs() <= 4.0)) {
+        if !(self.default_pose.is_empty() || self.default_pose.len() == 12) || self.default_pose.iter().any(|x| x.is_nan() || x.abs() > 4.0) {
             return Err(TaskError::Invalid(format!("default_pose has {} entries: give 12 joint angles within ±4 rad, or none for the model's pose", self.default_pose.len())));
         }
         Ok(())
