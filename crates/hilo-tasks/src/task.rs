@@ -89,9 +89,9 @@ pub struct RewardSink<'a> {
 
 impl<'a> RewardSink<'a> {
     /// A sink that records the term names into `names` (values are discarded).
-    pub fn recording(names: &'a mut Vec<&'static str>, scratch: &'a mut [f32]) -> Self {
+    pub fn recording(names: &'a mut Vec<&'static str>) -> Self {
         names.clear();
-        RewardSink { names, values: scratch, scale: 0.0, k: 0, recording: true }
+        RewardSink { names, values: &mut [], scale: 0.0, k: 0, recording: true }
     }
 
     /// A sink writing `weight × value × scale` per term into `values` (one per recorded name);

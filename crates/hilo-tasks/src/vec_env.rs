@@ -64,8 +64,7 @@ impl<T: Task> Slot<T> {
             metrics: vec![0.0; task.metric_names().len()],
         };
         s.reset(task)?;
-        let mut scratch = vec![0.0; 256];
-        task.rewards(&s.core, &s.state, &mut RewardSink::recording(&mut s.names, &mut scratch));
+        task.rewards(&s.core, &s.state, &mut RewardSink::recording(&mut s.names));
         s.terms = vec![0.0; s.names.len()];
         Ok(s)
     }

@@ -304,9 +304,6 @@ impl Task for CajunTask {
         }
     }
 
-    fn next_level(&self, _core: &EnvCore, _st: &CajunState, level: usize, _end: EpisodeEnd, _rng: &mut Rng) -> usize {
-        level
-    }
 }
 
 /// Keys of `[task]` for `hilo config cajun`.

@@ -75,6 +75,16 @@ impl ContactSummary {
         }
     }
 
+    /// Adds a later step's summary: flags accumulate, `feet_now` becomes the later step's.
+    pub fn merge(&mut self, later: &ContactSummary) {
+        for l in 0..MAX_LEGS {
+            self.feet[l] |= later.feet[l];
+            self.limbs[l] |= later.limbs[l];
+        }
+        self.feet_now = later.feet_now;
+        self.trunk |= later.trunk;
+    }
+
     /// Any limb or trunk contact.
     pub fn any_body(&self) -> bool {
         self.trunk || self.limbs.iter().any(|x| *x)

@@ -139,6 +139,8 @@ pub struct EnvCore {
     next_push: f64,
     /// Contacts seen during the last [`EnvCore::step_policy`] (any sub-step).
     pub contacts: ContactSummary,
+    /// Contacts of the last physics step alone.
+    last_contacts: ContactSummary,
     /// Robot state after the last reset or policy step.
     pub snap: Snapshot,
 }
@@ -164,7 +166,7 @@ impl EnvCore {
         hold_pose(&model, &mut cmd);
         let data = Data::new(&model);
         let snap = Snapshot::new(model.legs.len(), nj);
-        let mut core = EnvCore { model, world, ctrl, cfg: cfg.clone(), classes, data, cmd, sm: SplitMix64::new(0), next_push: f64::INFINITY, contacts: ContactSummary::default(), snap };
+        let mut core = EnvCore { model, world, ctrl, cfg: cfg.clone(), classes, data, cmd, sm: SplitMix64::new(0), next_push: f64::INFINITY, contacts: ContactSummary::default(), last_contacts: ContactSummary::default(), snap };
         core.reset_standing(0, [0.0; 3])?;
         Ok(core)
     }
@@ -257,6 +259,7 @@ impl EnvCore {
         }
         self.next_push = if self.cfg.push.interval_s > 0.0 { self.cfg.push.interval_s } else { f64::INFINITY };
         self.contacts = ContactSummary::default();
+        self.last_contacts = ContactSummary::default();
         self.snap.update(&self.model, &mut self.data, &self.world);
         Ok(())
     }
@@ -264,12 +267,11 @@ impl EnvCore {
     /// One policy step holding the motor command of [`EnvCore::command_mut`]:
     /// `policy_every × control_every` physics steps. Updates contacts and the snapshot.
     pub fn step_policy(&mut self) -> Result<(), TaskError> {
-        self.contacts = ContactSummary::default();
-        self.world.set_command(&self.cmd)?;
-        for _ in 0..self.cfg.policy_every * self.cfg.control_every {
-            self.physics_step()?;
+        self.begin_policy_step();
+        for _ in 0..self.cfg.policy_every {
+            self.command_tick()?;
         }
-        self.snap.update(&self.model, &mut self.data, &self.world);
+        self.end_policy_step();
         Ok(())
     }
 
@@ -302,9 +304,7 @@ impl EnvCore {
 
     /// Limb contacts per leg and trunk contact of the last physics step alone.
     pub fn last_step_contacts(&self) -> ContactSummary {
-        let mut c = ContactSummary::default();
-        c.record(&self.classes, self.world.contacts(), &self.world.sensors().foot_contact);
-        c
+        self.last_contacts
     }
 
     /// Clears the contact summary before the ticks of a policy step.
@@ -325,7 +325,9 @@ impl EnvCore {
             self.next_push += self.cfg.push.interval_s;
         }
         self.world.step()?;
-        self.contacts.record(&self.classes, self.world.contacts(), &self.world.sensors().foot_contact);
+        self.last_contacts = ContactSummary::default();
+        self.last_contacts.record(&self.classes, self.world.contacts(), &self.world.sensors().foot_contact);
+        self.contacts.merge(&self.last_contacts);
         Ok(())
     }
 }
