@@ -39,7 +39,7 @@ enum Command {
     #[command(after_help = "Example:\n  hilo train pendulum --iterations 100 --out runs/pendulum")]
     Train(cmd::train::TrainArgs),
     /// Evaluate a trained policy (metrics, plots).
-    #[command(after_help = "Example:\n  hilo eval gait-transition --checkpoint checkpoints/gait_transition --json")]
+    #[command(after_help = "Examples:\n  hilo eval gait-transition --set plots=out/\n  hilo eval velocity-tracking --checkpoint checkpoints/velocity_tracking/rough --set terrain=rough")]
     Eval(cmd::eval::EvalArgs),
     /// Print a task's full run config as commented TOML (defaults, or layered with --config/--set).
     #[command(after_help = "Examples:\n  hilo config velocity-tracking > vt.toml\n  hilo train velocity-tracking --config vt.toml --set train.num_envs=512")]

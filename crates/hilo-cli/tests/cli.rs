@@ -20,7 +20,7 @@ fn list_shows_robots_with_mass_joints_and_height() {
     assert!(out.contains("go1") && out.contains("12.031") && out.contains("0.2848"), "{out}");
     assert!(out.contains("a1") && out.contains("16.223"), "{out}");
     assert!(out.contains("fly-trot") && out.contains("mpc") && out.contains("gait-transition"), "{out}");
-    assert!(out.contains("gait_transition/policy"), "pretrained checkpoint listed: {out}");
+    assert!(out.contains("gait_transition/model_latest  (gait-transition)"), "pretrained checkpoint listed with its task: {out}");
 }
 
 #[test]
@@ -102,10 +102,11 @@ fn play_renders_the_pretrained_gait_policy_and_names_missing_checkpoints() {
     let ckpt = concat!(env!("CARGO_MANIFEST_DIR"), "/../../checkpoints/gait_transition");
     let (ok, out, err) = hilo(&["play", "--task", "gait-transition", "--checkpoint", ckpt, "--seconds", "1", "--gif", gif.to_str().unwrap()]);
     assert!(ok, "{err}");
-    assert!(out.contains("no fall"), "{out}");
-    assert!(err.contains("30 frames") || err.contains("31 frames"), "{err}");
+    assert!(out.contains("\"fell\":false"), "{out}");
+    // 1 s at 25 fps
+    assert!(err.contains("25 frames") || err.contains("26 frames"), "{err}");
     let (ok, _, err) = hilo(&["play", "--task", "gait-transition", "--checkpoint", "/nonexistent/ckpt"]);
-    assert!(!ok && err.contains("/nonexistent/ckpt") && err.contains("policy.toml"), "{err}");
+    assert!(!ok && err.contains("/nonexistent/ckpt") && err.contains("model_latest.toml"), "{err}");
     let (ok, _, err) = hilo(&["play", "--task", "moonwalk"]);
     assert!(!ok && err.contains("gait-transition"), "unknown task should list the tasks: {err}");
 }

@@ -6,8 +6,8 @@
 //!
 //! `cargo run --release -p hilo-tasks --example gait_probe -- checkpoints/gait_transition`
 use hilo_learn::rng::Rng;
-use hilo_tasks::gait_transition::train::load_policy;
-use hilo_tasks::gait_transition::{run_episode, GaitAction, GaitTransitionEnv};
+use hilo_tasks::gait_transition::{run_episode, GaitAction, GaitTransitionEnv, GaitTransitionTask};
+use hilo_tasks::run::{load_policy, Policy};
 use std::f64::consts::PI;
 
 /// Segments of 0.2 m/s of v̄ on the ramp, then the hold.
@@ -19,37 +19,39 @@ fn schedule(v: f64) -> GaitAction {
 }
 
 fn segment(e: &GaitTransitionEnv) -> usize {
-    if e.time() > e.cfg.profile.ramp_seconds + 1e-9 { SEGMENTS - 1 } else { ((e.last.v_des / 0.2) as usize).min(SEGMENTS - 2) }
+    if e.time() > e.cfg.profile.ramp_seconds + 1e-9 { SEGMENTS - 1 } else { ((e.last().v_des / 0.2) as usize).min(SEGMENTS - 2) }
 }
 
 fn main() {
     let dir = std::env::args().nth(1).unwrap_or("checkpoints/gait_transition".into());
-    let p = load_policy(std::path::Path::new(&dir)).unwrap_or_else(|e| panic!("{e}"));
-    let mut env = GaitTransitionEnv::new(p.meta.env.clone()).expect("checkpoint env");
+    let p = load_policy::<GaitTransitionTask>(std::path::Path::new(&dir)).unwrap_or_else(|e| panic!("{e}"));
+    let Policy::Es { shape, params, norm } = &p.policy else { panic!("{dir}: not an ES checkpoint") };
+    let mut env = GaitTransitionEnv::new(p.config.task.clone()).expect("checkpoint env");
     let mut seg_l = [0.0f64; SEGMENTS];
-    let (s, _) = run_episode(&mut env, &p.meta.policy, &p.params, p.norm.as_ref(), 7, |e, _, _| {
-        seg_l[segment(e)] += e.last.terms.iter().sum::<f64>();
-    });
+    let s = run_episode(&mut env, &p.policy, 7, |e, _| {
+        seg_l[segment(e)] += e.last().terms.iter().sum::<f64>();
+    })
+    .expect("episode");
     println!("checkpoint ramp return {:.1} (alive {:.1}, speed {:.1}, energy {:.1})", s.ret, s.terms[0], s.terms[1], s.terms[2]);
     let mut rng = Rng::new(3);
     for sigma in [0.001f32, 0.003, 0.01] {
         let r: Vec<f64> = (0..8)
             .map(|_| {
-                let q: Vec<f32> = p.params.iter().map(|x| x + sigma * rng.normal() as f32).collect();
-                run_episode(&mut env, &p.meta.policy, &q, p.norm.as_ref(), 7, |_, _, _| {}).0.ret
+                let q: Vec<f32> = params.iter().map(|x| x + sigma * rng.normal() as f32).collect();
+                let perturbed = Policy::Es { shape: shape.clone(), params: q, norm: norm.clone() };
+                run_episode(&mut env, &perturbed, 7, |_, _| {}).expect("episode").ret
             })
             .collect();
         let m = r.iter().sum::<f64>() / 8.0;
         let sd = (r.iter().map(|x| (x - m).powi(2)).sum::<f64>() / 7.0).sqrt();
         println!("perturbation σ {sigma}: return mean {m:.1} sd {sd:.1}");
     }
-    let mut obs = vec![0.0f32; env.cfg.obs_dim()];
-    env.reset_episode(7, &mut obs);
+    env.reset_episode(7).expect("reset");
     let (mut seg_s, mut total, mut fell) = ([0.0f64; SEGMENTS], 0.0, false);
     for _ in 0..env.cfg.episode_steps {
-        let g = schedule(env.desired_speed(env.time()));
+        let g = schedule(env.state().desired_speed(&env.cfg, env.time()));
         fell = env.step_gait(&g);
-        let r: f64 = env.last.terms.iter().sum();
+        let r: f64 = env.last().terms.iter().sum();
         seg_s[segment(&env)] += r;
         total += r;
         if fell {

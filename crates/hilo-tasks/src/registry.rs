@@ -151,7 +151,15 @@ pub fn tasks() -> &'static [&'static dyn TaskEntry] {
         eval: crate::cajun::entry::registry_eval,
         play: crate::cajun::entry::registry_play,
     };
-    static TASKS: [&dyn TaskEntry; 2] = [&VELOCITY, &CAJUN];
+    static GAIT: PpoTask<crate::gait_transition::GaitTransitionTask> = PpoTask {
+        name: "gait-transition",
+        summary: "energy-efficient gait transitions (thesis ch. 3): CMA-ES gait policy (20 Hz) over convex MPC, A1 on a 0-2.5 m/s ramp",
+        pretrained: &["checkpoints/gait_transition"],
+        train: crate::gait_transition::train::train_settings,
+        eval: crate::gait_transition::entry::registry_eval,
+        play: crate::gait_transition::entry::registry_play,
+    };
+    static TASKS: [&dyn TaskEntry; 3] = [&VELOCITY, &CAJUN, &GAIT];
     &TASKS
 }
 

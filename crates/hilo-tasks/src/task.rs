@@ -192,6 +192,12 @@ pub trait Task: Send + Sync + Sized + 'static {
     fn reward_scale(&self) -> f64 {
         1.0
     }
+    /// The action an ES policy starts from (its output bias; through atanh for a tanh output),
+    /// e.g. a gait that walks, so that a small budget starts from a policy that does not fall.
+    /// `None`: the zero action.
+    fn action_prior(&self) -> Option<Vec<f32>> {
+        None
+    }
     /// Curriculum levels (1 = no curriculum).
     fn num_levels(&self) -> usize {
         1

@@ -10,25 +10,27 @@ fn probe_trot_ramp_timing() {
         for (name, g) in [("slow-trot", trot_prior()), ("fly-trot", GaitAction { frequency_hz: 4.0, swing_ratio: 0.6, offsets: [std::f64::consts::PI, std::f64::consts::PI, 0.0] })] {
             let cfg = GaitTransitionConfig { sim_dt, ..GaitTransitionConfig::default() };
             let mut env = GaitTransitionEnv::new(cfg).unwrap();
-            let mut obs = vec![0.0; 4];
-            env.reset_episode(1, &mut obs);
+            env.reset_episode(1).unwrap();
             let t0 = std::time::Instant::now();
             let mut ret = 0.0;
             let mut n = 0;
             for _ in 0..400 {
                 let fell = env.step_gait(&g);
-                ret += env.last.terms.iter().sum::<f64>();
+                ret += env.last().terms.iter().sum::<f64>();
                 n += 1;
                 if fell { break; }
             }
-            eprintln!("sim_dt {sim_dt} {name}: {n} steps, t {:.2}, ret {ret:.0}, v {:.2} vdes {:.2}, wall {:.2}s", env.time(), env.last.v, env.last.v_des, t0.elapsed().as_secs_f64());
+            eprintln!("sim_dt {sim_dt} {name}: {n} steps, t {:.2}, ret {ret:.0}, v {:.2} vdes {:.2}, wall {:.2}s", env.time(), env.last().v, env.last().v_des, t0.elapsed().as_secs_f64());
         }
     }
 }
 
 use hilo_tasks::gait_transition::eval::{classify, hand_gaits, GaitClass};
-use hilo_tasks::gait_transition::train::{evaluate_params, load_policy, save_policy, Algo, PolicyCheckpoint};
+use hilo_tasks::run::{load_policy, Policy, PolicyRunner, RunConfig, TaskObjective, TrainAlgo};
+use hilo_tasks::task::Task;
+use hilo_learn::es::Objective;
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 #[test]
 fn reward_terms_match_a_hand_computation() {
@@ -167,16 +169,16 @@ fn hand_tuned_trot_runs_a_short_ramp_without_falling() {
     let cfg = GaitTransitionConfig { episode_steps: 60, profile: SpeedProfile { max_speed: 1.0, ramp_seconds: 2.0 }, ..GaitTransitionConfig::default() };
     let mut env = GaitTransitionEnv::new(cfg).unwrap();
     let mut obs = vec![0.0f32; OBS_DIM];
-    env.reset_episode(1, &mut obs);
+    env.reset_episode(1).unwrap();
     let mut terms = [0.0; 3];
     let mut last_v = 0.0;
     for k in 0..60 {
         let fell = env.step_gait(&trot_prior());
         assert!(!fell, "fell at policy step {k}");
         for i in 0..3 {
-            terms[i] += env.last.terms[i];
+            terms[i] += env.last().terms[i];
         }
-        last_v = env.last.v;
+        last_v = env.last().v;
     }
     env.observe(&mut obs);
     eprintln!("terms {terms:?}, v {last_v:.2}, obs {obs:?}");
@@ -194,7 +196,7 @@ fn extended_observation_has_imu_joints_and_phases() {
     let cfg = GaitTransitionConfig { extended_obs: true, episode_steps: 4, ..GaitTransitionConfig::default() };
     let mut env = GaitTransitionEnv::new(cfg).unwrap();
     let mut obs = vec![0.0f32; OBS_DIM_EXTENDED];
-    env.reset_episode(1, &mut obs);
+    env.reset_episode(1).unwrap();
     env.step_gait(&trot_prior());
     env.observe(&mut obs);
     assert!(obs.iter().all(|x| x.is_finite()));
@@ -214,66 +216,84 @@ fn cmaes_improves_the_objective_on_a_tiny_budget() {
     let cfg = GaitTransitionConfig { episode_steps: 40, profile: SpeedProfile { max_speed: 1.5, ramp_seconds: 2.0 }, ..GaitTransitionConfig::default() };
     let pol = thesis_policy(OBS_DIM);
     let x0 = initial_params(&pol, None, HiddenInit::Reference, 3);
-    let start = evaluate_params(&cfg, &pol, &x0, None).unwrap();
-    let obj = GaitObjective::new(cfg.clone(), pol.clone()).unwrap();
+    let obj = TaskObjective::new(Arc::new(GaitTransitionTask::new(cfg).unwrap()), pol.clone(), 1).unwrap();
+    let start = obj.evaluate(&x0, 1, None);
     let x: Vec<f64> = x0.iter().map(|&v| v as f64).collect();
     let mut es = Cmaes::new(CmaesConfig { sigma0: 0.1, popsize: 8, seed: 5, ..CmaesConfig::default() }, &x);
     let mut best = f64::NEG_INFINITY;
     for _ in 0..4 {
-        let s = es.step_policy(&obj);
-        best = best.max(s.max_return);
-        let eps = obj.drain();
-        assert_eq!(eps.len(), 8, "one episode per candidate, every one recorded");
-        for e in &eps {
-            assert!((e.ret - e.terms.iter().sum::<f64>()).abs() < 1e-6);
-        }
+        best = best.max(es.step_policy(&obj).max_return);
     }
     let mean: Vec<f32> = es.mean.iter().map(|&v| v as f32).collect();
-    let end = evaluate_params(&cfg, &pol, &mean, None).unwrap();
+    let end = obj.evaluate(&mean, 1, None);
     eprintln!("start {:.1} ({} steps), best candidate {best:.1}, mean after {:.1} ({} steps)", start.ret, start.steps, end.ret, end.steps);
+    assert!(start.steps < 40, "the zero-output pronk falls within the episode");
     assert!(best > start.ret + 50.0, "best candidate {best} vs start {}", start.ret);
 }
 
 #[test]
-fn checkpoint_round_trip_gives_the_same_actions() {
-    let dir = std::env::temp_dir().join(format!("hilo-gt-ckpt-{}", std::process::id()));
-    let pol = thesis_policy(OBS_DIM);
-    let x = initial_params(&pol, Some(trot_prior()), HiddenInit::Reference, 9);
-    let meta = PolicyCheckpoint { algo: Algo::Cmaes, env: GaitTransitionConfig::default(), policy: pol.clone(), obs_norm: false, iterations: 3, wall_seconds: 1.5, eval_return: 123.0, hidden_init: Some(HiddenInit::FanIn) };
-    let mut norm = hilo_learn::stats::RunningMeanStd::new(OBS_DIM);
-    norm.push(&[1.0, 2.0, 3.0, 4.0]);
-    norm.push(&[0.0, 1.0, 0.0, 1.0]);
-    save_policy(&dir.join("policy"), &meta, &x, Some(&norm)).unwrap();
-    let back = load_policy(&dir).unwrap();
-    assert_eq!(back.params, x);
-    assert!(back.meta.obs_norm && back.norm.is_some());
-    assert_eq!(back.meta.env, meta.env);
-    assert_eq!(back.meta.policy, pol);
-    assert_eq!(back.meta.hidden_init, Some(HiddenInit::FanIn));
-    let (mut a, mut b) = ([0.0f32; 8], [0.0f32; 8]);
-    pol.act(&x, &[1.0, 0.9, 0.0, 0.1], &mut a, &mut pol.scratch());
-    back.meta.policy.act(&back.params, &[1.0, 0.9, 0.0, 0.1], &mut b, &mut pol.scratch());
-    assert_eq!(a, b);
-    let err = load_policy(&dir.join("missing")).unwrap_err().to_string();
-    assert!(err.contains("no checkpoint"), "{err}");
+fn training_writes_the_platform_checkpoint_with_the_prior_and_resumes() {
+    // `hilo train gait-transition` with 10-step episodes: the checkpoint holds the thesis policy,
+    // which after 1 generation of σ 0.004 still commands the slow-trot prior; resume continues
+    let dir = std::env::temp_dir().join(format!("hilo-gt-train-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut cfg = RunConfig { task: GaitTransitionConfig { episode_steps: 10, ..GaitTransitionConfig::default() }, train: hilo_tasks::gait_transition::train::train_settings() };
+    cfg.train.iterations = 1;
+    cfg.train.es.cmaes.popsize = 4;
+    hilo_tasks::run::train::<GaitTransitionTask>(&cfg, &dir, false, &mut |_| {}).unwrap();
+    let p = load_policy::<GaitTransitionTask>(&dir).unwrap();
+    assert_eq!(p.iteration, 1);
+    assert_eq!(p.config, cfg);
+    let Policy::Es { shape, .. } = &p.policy else { panic!("an ES checkpoint") };
+    assert_eq!(*shape, thesis_policy(OBS_DIM));
+    let mut runner = PolicyRunner::new(&p.policy, 1);
+    let g = GaitAction::from_action(runner.act(&[1.0, 0.9, 0.0, 0.0], 1));
+    assert!((g.frequency_hz - 2.0).abs() < 0.1 && classify(g.offsets, g.swing_ratio, 0.0) == GaitClass::Trot, "{g:?}");
+    cfg.train.iterations = 2;
+    hilo_tasks::run::train::<GaitTransitionTask>(&cfg, &dir, true, &mut |_| {}).unwrap();
+    assert_eq!(load_policy::<GaitTransitionTask>(&dir).unwrap().iteration, 2);
+    let lines = std::fs::read_to_string(dir.join("metrics.jsonl")).unwrap();
+    assert_eq!(lines.lines().count(), 2, "one metrics line per generation: {lines}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn ppo_logs_every_reward_term() {
-    // the runner keys its per-term means `reward/<term>`; the task used to look up `<term>`
-    // and logged NaN for all three
-    use hilo_tasks::gait_transition::train::{train, Algo, TrainConfig};
+    // the runner keys its per-term means `reward/<term>`; the pre-platform task looked up
+    // `<term>` and logged NaN for all three
     let dir = std::env::temp_dir().join(format!("hilo-gt-ppo-{}", std::process::id()));
-    let env = GaitTransitionConfig { episode_steps: 20, profile: SpeedProfile { max_speed: 1.0, ramp_seconds: 1.0 }, ..GaitTransitionConfig::default() };
-    let cfg = TrainConfig { algo: Algo::Ppo, env, iterations: 1, popsize: 4, eval_every: 100, out: dir.clone(), ..TrainConfig::default() };
-    std::fs::create_dir_all(&dir).unwrap();
-    let r = train(&cfg, |_| {}).unwrap();
-    let terms = &r.logs[0].terms;
-    assert_eq!(terms.len(), 3);
-    for (name, v) in terms {
-        assert!(v.as_f64().is_some_and(f64::is_finite), "{name} logged {v}");
-    }
-    assert!(terms.values().any(|v| v.as_f64() != Some(0.0)));
     let _ = std::fs::remove_dir_all(&dir);
+    let task = GaitTransitionConfig { episode_steps: 20, profile: SpeedProfile { max_speed: 1.0, ramp_seconds: 1.0 }, reward_scale: 1.0 / 75.0, ..GaitTransitionConfig::default() };
+    let mut cfg = RunConfig { task, train: hilo_tasks::gait_transition::train::train_settings() };
+    cfg.train.algo = TrainAlgo::Ppo;
+    cfg.train.iterations = 1;
+    cfg.train.num_envs = 4;
+    cfg.train.ppo.num_steps_per_env = 20;
+    hilo_tasks::run::train::<GaitTransitionTask>(&cfg, &dir, false, &mut |_| {}).unwrap();
+    let line: serde_json::Value = serde_json::from_str(std::fs::read_to_string(dir.join("metrics.jsonl")).unwrap().lines().next().unwrap()).unwrap();
+    let terms: Vec<f64> = ["reward/alive", "reward/speed", "reward/energy"].iter().map(|k| line[k].as_f64().unwrap_or(f64::NAN)).collect();
+    assert!(terms.iter().all(|v| v.is_finite()), "{line}");
+    // per-episode sums; alive: 3 per controller step × 25 steps × 1/75 = 1 per policy step of
+    // an episode that did not fall within it, so its sum is at most the episode length
+    let len = line["mean_episode_length"].as_f64().unwrap();
+    assert!(terms[0] > 0.0 && terms[0] <= len + 1e-6 && terms[0] > len - 1.0, "{terms:?} vs length {len}");
+    assert!(terms[1] <= 0.0 && terms[2] < 0.0, "{terms:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn committed_checkpoint_reproduces_its_ramp_return_and_matches_the_default_run_config() {
+    // the checkpoint migrated from the pre-platform format: the ramp episode's return is the
+    // one recorded by the evaluation before the port (eval.json), and `hilo train
+    // gait-transition` with built-in defaults is the run that made it
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../checkpoints/gait_transition");
+    let p = load_policy::<GaitTransitionTask>(std::path::Path::new(dir)).unwrap();
+    let defaults = RunConfig { task: GaitTransitionConfig::default(), train: hilo_tasks::gait_transition::train::train_settings() };
+    assert_eq!(p.config, defaults);
+    let eval: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(format!("{dir}/eval/eval.json")).unwrap()).unwrap();
+    let mut env = GaitTransitionEnv::new(p.config.task.clone()).unwrap();
+    let s = run_episode(&mut env, &p.policy, 7, |_, _| {}).unwrap();
+    let want = eval["ramp"]["ret"].as_f64().unwrap();
+    assert!(!s.fell && s.steps == 400);
+    assert!((s.ret - want).abs() < 1e-9 * want, "ramp return {} vs {want} before the port", s.ret);
 }

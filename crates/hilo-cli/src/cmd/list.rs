@@ -28,7 +28,7 @@ pub fn run() -> Result<()> {
     for t in hilo_tasks::registry::tasks() {
         println!("  {:<18} {}", t.name(), t.summary());
     }
-    println!("  tasks with their own flags (hilo train TASK --help):");
+    println!("  toy task with its own flags (hilo train TASK --help):");
     for t in super::train::Task::value_variants() {
         if let Some(pv) = t.to_possible_value() {
             println!("  {:<18} {}", pv.get_name(), pv.get_help().map(|h| h.to_string()).unwrap_or_default());

@@ -279,6 +279,12 @@ impl EnvCore {
     /// `control_every` physics steps. Contacts accumulate until [`EnvCore::begin_policy_step`];
     /// call [`EnvCore::end_policy_step`] after the last tick to refresh the snapshot.
     pub fn control_tick(&mut self, command: &Command) -> Result<(), TaskError> {
+        self.control_tick_with(command, |_| {})
+    }
+
+    /// [`EnvCore::control_tick`] calling `after_physics(world)` after each of its physics steps
+    /// (quantities integrated at the physics rate: battery energy, mechanical work).
+    pub fn control_tick_with(&mut self, command: &Command, mut after_physics: impl FnMut(&World)) -> Result<(), TaskError> {
         let Some(ctrl) = self.ctrl.as_deref_mut() else {
             return Err(TaskError::Invalid("control_tick needs core.controller = true".into()));
         };
@@ -288,6 +294,7 @@ impl EnvCore {
         self.world.set_command(&self.cmd)?;
         for _ in 0..self.cfg.control_every {
             self.physics_step()?;
+            after_physics(&self.world);
         }
         Ok(())
     }

@@ -10,10 +10,9 @@
 //! speeds and the gait diagram (thesis Fig. 3.3).
 
 use crate::error::TaskError;
-use super::train::{load_policy, LoadedPolicy};
-use super::{run_episode, GaitAction, GaitTransitionConfig, GaitTransitionEnv};
+use crate::run::{load_policy, TrainAlgo};
+use super::{run_episode, GaitAction, GaitTransitionConfig, GaitTransitionEnv, GaitTransitionTask, HiddenInit};
 use hilo_control::gait::GaitPreset;
-use hilo_learn::es::EsPolicy;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::f64::consts::TAU;
@@ -158,6 +157,18 @@ pub struct RunResult {
     pub flight: f64,
 }
 
+/// A trained gait policy with the run config that made it.
+pub type LoadedPolicy = crate::run::LoadedPolicy<GaitTransitionConfig>;
+
+/// The CLI name of a training algorithm.
+pub fn algo_name(a: TrainAlgo) -> &'static str {
+    match a {
+        TrainAlgo::Cmaes => "cmaes",
+        TrainAlgo::Ars => "ars",
+        TrainAlgo::Ppo => "ppo",
+    }
+}
+
 /// What drives the gait in a run.
 #[derive(Clone, Copy)]
 pub enum Driver<'a> {
@@ -175,8 +186,8 @@ pub fn run_bin(env_cfg: &GaitTransitionConfig, ecfg: &EvalConfig, driver: Driver
     let measure_from = steps.saturating_sub((ecfg.measure_seconds / dt_pol).round() as usize);
     let cfg = GaitTransitionConfig { episode_steps: steps, ..env_cfg.clone() };
     let mut env = GaitTransitionEnv::new(cfg)?;
-    env.hold_speed = Some(speed);
-    env.log_contacts = true;
+    env.state_mut().hold_speed = Some(speed);
+    env.state_mut().log_contacts = true;
     let (mut energy, mut dist, mut s2, mut abs, mut v, mut rew, mut nsteps, mut n) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0usize, 0usize);
     let mut acc = GaitAccum::default();
     let mut k = 0usize;
@@ -184,24 +195,24 @@ pub fn run_bin(env_cfg: &GaitTransitionConfig, ecfg: &EvalConfig, driver: Driver
     let per = env_cfg.policy_every as f64;
     let mut measure = |env: &GaitTransitionEnv, g: &GaitAction| {
         if k >= measure_from {
-            let m = &env.last;
+            let m = env.last();
+            let log = &env.state().contact_log;
             energy += m.energy;
             dist += m.distance;
             s2 += -m.terms[1] / env_cfg.w_speed.max(1e-12);
             abs += (m.v - m.v_des).abs() * per;
             v += m.v * per;
             rew += m.terms.iter().sum::<f64>();
-            nsteps += env.contact_log.len();
+            nsteps += log.len();
             n += 1;
-            acc.push(g, &env.contact_log);
+            acc.push(g, log);
         }
         k += 1;
     };
     let fell = match driver {
-        Driver::Policy(p) => run_episode(&mut env, &p.meta.policy, &p.params, p.norm.as_ref(), 7, |e, g, _| measure(e, g)).0.fell,
+        Driver::Policy(p) => run_episode(&mut env, &p.policy, 7, |e, g| measure(e, g))?.fell,
         Driver::Fixed(g) => {
-            let mut obs = vec![0.0; env.cfg.obs_dim()];
-            env.reset_episode(7, &mut obs);
+            env.reset_episode(7)?;
             let mut fell = false;
             for _ in 0..steps {
                 fell = env.step_gait(&g);
@@ -327,25 +338,26 @@ pub fn hand_gaits() -> Vec<(&'static str, GaitAction)> {
 
 /// Runs the learned policy over the training ramp.
 pub fn run_ramp(p: &LoadedPolicy) -> Result<RampReport, TaskError> {
-    let mut env = GaitTransitionEnv::new(p.meta.env.clone())?;
-    env.log_contacts = true;
+    let mut env = GaitTransitionEnv::new(p.config.task.clone())?;
+    env.state_mut().log_contacts = true;
     let mut windows = Vec::new();
     let mut contacts = Vec::new();
     let mut acc = GaitAccum::default();
     let per_window = 10;
     let mut k = 0;
-    let (s, _) = run_episode(&mut env, &p.meta.policy, &p.params, p.norm.as_ref(), 7, |e, g, _| {
-        acc.push(g, &e.contact_log);
-        for c in e.contact_log.iter().step_by(5) {
+    let s = run_episode(&mut env, &p.policy, 7, |e, g| {
+        let log = &e.state().contact_log;
+        acc.push(g, log);
+        for c in log.iter().step_by(5) {
             contacts.push(c.to_vec());
         }
         k += 1;
         if k % per_window == 0 {
             let (m, flight) = acc.mean();
-            windows.push((e.time(), e.last.v_des, classify(m.offsets, m.swing_ratio, flight), m.frequency_hz, m.swing_ratio));
+            windows.push((e.time(), e.last().v_des, classify(m.offsets, m.swing_ratio, flight), m.frequency_hz, m.swing_ratio));
             acc = GaitAccum::default();
         }
-    });
+    })?;
     // A switch is a change to a class that then holds for ≥ 2 windows (1 s).
     let mut switches = Vec::new();
     let mut cur: Option<GaitClass> = None;
@@ -364,11 +376,10 @@ pub fn run_ramp(p: &LoadedPolicy) -> Result<RampReport, TaskError> {
     Ok(RampReport { ret: s.ret, terms: s.terms, fell: s.fell, steps: s.steps, windows, switches, contacts })
 }
 
-/// Evaluates a checkpoint (folder with `policy.*`).
-pub fn evaluate(checkpoint: &Path, ecfg: &EvalConfig, mut progress: impl FnMut(usize, usize) + Send) -> Result<EvalReport, TaskError> {
+/// Evaluates a loaded policy.
+pub fn evaluate(p: &LoadedPolicy, ecfg: &EvalConfig, mut progress: impl FnMut(usize, usize) + Send) -> Result<EvalReport, TaskError> {
     let t0 = std::time::Instant::now();
-    let p = load_policy(checkpoint)?;
-    let env_cfg = p.meta.env.clone();
+    let env_cfg = p.config.task.clone();
     let gaits = hand_gaits();
     // Jobs: (bin index, None = learned | Some((gait index, freq))).
     let mut jobs: Vec<(usize, Option<(usize, f64)>)> = Vec::new();
@@ -392,7 +403,7 @@ pub fn evaluate(checkpoint: &Path, ecfg: &EvalConfig, mut progress: impl FnMut(u
         .par_iter()
         .map(|&(b, j)| {
             let driver = match j {
-                None => Driver::Policy(&p),
+                None => Driver::Policy(p),
                 Some((gi, f)) => Driver::Fixed(GaitAction { frequency_hz: f, ..gaits[gi].1 }),
             };
             let r = run_bin(&env_cfg, ecfg, driver, ecfg.bins[b]);
@@ -434,14 +445,14 @@ pub fn evaluate(checkpoint: &Path, ecfg: &EvalConfig, mut progress: impl FnMut(u
         let learned_at_most_best = !learned.fell && learned.cot.is_finite() && (!best_hand_cot.is_finite() || learned.cot <= best_hand_cot);
         bins.push(BinReport { speed, learned, hand, best_hand_cot, best_hand_gait, learned_at_most_best });
     }
-    let ramp = run_ramp(&p)?;
+    let ramp = run_ramp(p)?;
     if let Ok(mut pr) = progress.lock() {
         (*pr)(total, total);
     }
     let nb = bins.len().max(1) as f64;
     let ok: Vec<&BinReport> = bins.iter().filter(|b| !b.learned.fell && b.learned.cot.is_finite()).collect();
     Ok(EvalReport {
-        algo: p.meta.algo.name().into(),
+        algo: algo_name(p.config.train.algo).into(),
         robot: env_cfg.robot.clone(),
         config: ecfg.clone(),
         fraction_at_most_best: bins.iter().filter(|b| b.learned_at_most_best).count() as f64 / nb,
@@ -475,11 +486,6 @@ pub fn write_plots(r: &EvalReport, dir: &Path) -> Result<Vec<std::path::PathBuf>
     Ok(vec![p1, p2])
 }
 
-/// Policy shape check for callers that build their own.
-pub fn policy_obs_dim(p: &EsPolicy) -> usize {
-    p.obs_dim()
-}
-
 /// One row of the algorithm table (thesis Table 3.2).
 #[derive(Debug, Clone, Serialize)]
 pub struct AlgoRow {
@@ -506,7 +512,7 @@ pub struct AlgoRow {
     /// Bins fallen in.
     pub falls: usize,
     /// Hidden-layer initialisation of an ES policy.
-    pub hidden_init: Option<super::HiddenInit>,
+    pub hidden_init: Option<HiddenInit>,
 }
 
 /// Evaluates each checkpoint (learned policy only) and returns the table rows.
@@ -514,8 +520,8 @@ pub fn algorithm_table(checkpoints: &[std::path::PathBuf], ecfg: &EvalConfig) ->
     let ecfg = EvalConfig { hand: false, ..ecfg.clone() };
     let mut rows = Vec::new();
     for c in checkpoints {
-        let p = load_policy(c)?;
-        let r = evaluate(c, &ecfg, |_, _| {})?;
+        let p = load_policy::<GaitTransitionTask>(c)?;
+        let r = evaluate(&p, &ecfg, |_, _| {})?;
         let ms = |xs: &[f64]| {
             if xs.is_empty() {
                 return (f64::NAN, f64::NAN);
@@ -528,12 +534,12 @@ pub fn algorithm_table(checkpoints: &[std::path::PathBuf], ecfg: &EvalConfig) ->
         let s2: Vec<f64> = r.bins.iter().map(|b| b.learned.speed_error).filter(|x| x.is_finite()).collect();
         let (cot, cot_std) = ms(&cots);
         let (se, se_std) = ms(&s2);
-        let label = format!("{}{}", p.meta.algo.name().to_uppercase().replace("CMAES", "CMA-ES"), if p.meta.env.extended_obs { " (extended obs)" } else { "" });
+        let label = format!("{}{}", algo_name(p.config.train.algo).to_uppercase().replace("CMAES", "CMA-ES"), if p.config.task.extended_obs { " (extended obs)" } else { "" });
         rows.push(AlgoRow {
             label,
             checkpoint: c.display().to_string(),
-            iterations: p.meta.iterations,
-            train_seconds: p.meta.wall_seconds,
+            iterations: p.iteration,
+            train_seconds: training_seconds(&p.source, p.iteration),
             success: !r.ramp.fell && r.learned_falls == 0 && se < 0.05,
             cot,
             cot_std,
@@ -541,11 +547,22 @@ pub fn algorithm_table(checkpoints: &[std::path::PathBuf], ecfg: &EvalConfig) ->
             speed_error_std: se_std,
             ramp_return: r.ramp.ret,
             falls: r.learned_falls,
-            // ES checkpoints written before the field existed all started from the reference init.
-            hidden_init: p.meta.hidden_init.or((p.meta.algo != super::train::Algo::Ppo).then_some(super::HiddenInit::Reference)),
+            hidden_init: (p.config.train.algo != TrainAlgo::Ppo).then_some(p.config.train.es.hidden_init),
         });
     }
     Ok(rows)
+}
+
+/// Training wall clock up to `iteration`, s: the sum of the per-iteration seconds in the
+/// `metrics.jsonl` beside checkpoint `stem` (ES `iter_s`, PPO `collection_s + learn_s`); NaN
+/// without one.
+fn training_seconds(stem: &Path, iteration: usize) -> f64 {
+    let Some(text) = stem.parent().and_then(|d| std::fs::read_to_string(d.join("metrics.jsonl")).ok()) else { return f64::NAN };
+    text.lines()
+        .filter_map(|l| serde_json::from_str::<serde_json::Value>(l).ok())
+        .filter(|v| v["iteration"].as_u64().is_some_and(|i| i as usize <= iteration))
+        .map(|v| v["iter_s"].as_f64().unwrap_or_else(|| v["collection_s"].as_f64().unwrap_or(0.0) + v["learn_s"].as_f64().unwrap_or(0.0)))
+        .sum()
 }
 
 /// The rows as a Markdown table.
@@ -565,8 +582,8 @@ pub fn table_markdown(rows: &[AlgoRow]) -> String {
             r.iterations,
             r.train_seconds,
             match r.hidden_init {
-                Some(super::HiddenInit::FanIn) => ", fan-in init",
-                Some(super::HiddenInit::Reference) => ", reference init",
+                Some(HiddenInit::FanIn) => ", fan-in init",
+                Some(HiddenInit::Reference) => ", reference init",
                 None => "",
             }
         );

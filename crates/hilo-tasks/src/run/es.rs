@@ -2,11 +2,12 @@
 //! environment of the task (its own [`Slot`], so candidates evaluate in parallel), scored by
 //! the summed reward terms.
 
-use super::{truncate_metrics, Progress, RunConfig, TrainAlgo, TrainReport};
+use super::{truncate_metrics, EsSettings, HiddenInit, Progress, RunConfig, TrainAlgo, TrainReport};
 use crate::error::TaskError;
 use crate::task::Task;
 use crate::vec_env::Slot;
 use hilo_learn::es::{EsAlgo, EsPolicy, EsRunner, EsRunnerConfig, Evaluation, Objective};
+use hilo_learn::nn::Activation;
 use hilo_learn::stats::RunningMeanStd;
 use std::path::Path;
 use std::sync::Arc;
@@ -65,28 +66,67 @@ impl<T: Task> Objective for TaskObjective<T> {
     }
 }
 
-/// Trains with CMA-ES or ARS from a zero-output policy (see [`super::train`]).
+/// The ES policy of `es` for an `od → ad` task: linear without hidden layers, else a tanh MLP
+/// with the configured output activation.
+pub fn es_policy(es: &EsSettings, od: usize, ad: usize) -> EsPolicy {
+    if es.hidden.is_empty() {
+        return EsPolicy::Linear { obs_dim: od, act_dim: ad };
+    }
+    let mut spec = hilo_learn::nn::MlpSpec::new(od, &es.hidden, ad, Activation::Tanh);
+    spec.output = es.output;
+    EsPolicy::Mlp(spec)
+}
+
+/// Initial parameters of `policy`: hidden layers per `init` (drawn from `seed`), output weights
+/// zero and output bias such that the policy commands `prior` (`None`: the zero action) at
+/// every observation. With a tanh output the bias is atanh of the prior, so the prior must lie
+/// inside (−1, 1) (clamped to ±0.999).
+pub fn es_initial_params(policy: &EsPolicy, init: HiddenInit, prior: Option<&[f32]>, seed: u64) -> Result<Vec<f32>, TaskError> {
+    let mut x0 = vec![0.0f32; policy.num_params()];
+    if let Some(p) = prior.filter(|p| p.len() != policy.act_dim()) {
+        return Err(TaskError::Invalid(format!("action prior has {} entries, the policy {} outputs", p.len(), policy.act_dim())));
+    }
+    let EsPolicy::Mlp(spec) = policy else {
+        if let Some(p) = prior {
+            let n = x0.len();
+            x0[n - p.len()..].copy_from_slice(p);
+        }
+        return Ok(x0);
+    };
+    let mut rng = hilo_learn::rng::Rng::new(seed);
+    for l in 0..spec.num_layers() - 1 {
+        let (w, b) = spec.offsets(l);
+        let fan_in = spec.sizes[l] as f64;
+        match init {
+            HiddenInit::FanIn => {
+                let bound = 1.0 / fan_in.sqrt();
+                for x in &mut x0[w..b + spec.sizes[l + 1]] {
+                    *x = (bound * (2.0 * rng.uniform() - 1.0)) as f32;
+                }
+            }
+            HiddenInit::Reference => {
+                for x in &mut x0[w..b] {
+                    *x = 0.01 * rng.normal() as f32;
+                }
+            }
+        }
+    }
+    if let Some(p) = prior {
+        let (_, b) = spec.offsets(spec.num_layers() - 1);
+        for (x, &a) in x0[b..].iter_mut().zip(p) {
+            *x = if spec.output == Activation::Tanh { a.clamp(-0.999, 0.999).atanh() } else { a };
+        }
+    }
+    Ok(x0)
+}
+
+/// Trains with CMA-ES or ARS from [`es_initial_params`] (see [`super::train`]).
 pub(crate) fn train_es<T: Task>(cfg: &RunConfig<T::Config>, out: &Path, resume: bool, on_iter: &mut dyn FnMut(&Progress)) -> Result<TrainReport, TaskError> {
     let task = Arc::new(T::new(cfg.task.clone())?);
     let (od, ad) = (task.obs_spec().policy_dim(), task.action_spec().dim());
     let es = &cfg.train.es;
-    let policy = if es.hidden.is_empty() { EsPolicy::Linear { obs_dim: od, act_dim: ad } } else { EsPolicy::mlp(od, &es.hidden, ad) };
-    // hidden weights U(±1/√fan_in) (PyTorch's default), output layer zero: the search starts
-    // from the zero action with nonlinear features of the observation
-    let mut x0 = vec![0.0f32; policy.num_params()];
-    if let EsPolicy::Mlp(spec) = &policy {
-        let mut rng = hilo_learn::rng::Rng::new(cfg.train.seed);
-        let n_hidden = spec.num_params() - (spec.sizes[spec.sizes.len() - 2] + 1) * ad;
-        let mut off = 0;
-        for w in spec.sizes.windows(2).take(spec.sizes.len() - 2) {
-            let bound = 1.0 / (w[0] as f64).sqrt();
-            for x in &mut x0[off..off + (w[0] + 1) * w[1]] {
-                *x = rng.uniform_range(-bound, bound) as f32;
-            }
-            off += (w[0] + 1) * w[1];
-        }
-        debug_assert_eq!(off, n_hidden);
-    }
+    let policy = es_policy(es, od, ad);
+    let x0 = es_initial_params(&policy, es.hidden_init, task.action_prior().as_deref(), cfg.train.seed)?;
     let algo = match cfg.train.algo {
         TrainAlgo::Ars => EsAlgo::Ars(hilo_learn::es::ArsConfig { seed: cfg.train.seed, ..es.ars.clone() }),
         _ => EsAlgo::Cmaes(hilo_learn::es::CmaesConfig { seed: cfg.train.seed, ..es.cmaes.clone() }),

@@ -7,7 +7,7 @@ mod es;
 mod policy;
 mod ppo;
 
-pub use es::TaskObjective;
+pub use es::{es_initial_params, es_policy, TaskObjective};
 pub use ppo::init_from_checkpoint;
 pub use policy::{checkpoint_stem, load_policy, rollout, LoadedPolicy, Policy, PolicyRunner};
 
@@ -36,6 +36,10 @@ pub enum TrainAlgo {
 pub struct EsSettings {
     /// Hidden widths of the tanh MLP policy (empty: linear).
     pub hidden: Vec<usize>,
+    /// Output activation of the MLP policy (`identity`, or `tanh` for actions in [−1, 1]).
+    pub output: hilo_learn::nn::Activation,
+    /// Initialisation of the hidden layers.
+    pub hidden_init: HiddenInit,
     /// Episodes per candidate evaluation.
     pub episodes: usize,
     /// CMA-ES settings (`popsize` 0: 4 + 3 ln n).
@@ -46,8 +50,22 @@ pub struct EsSettings {
 
 impl Default for EsSettings {
     fn default() -> Self {
-        EsSettings { hidden: vec![32], episodes: 1, cmaes: hilo_learn::es::CmaesConfig { popsize: 16, ..Default::default() }, ars: hilo_learn::es::ArsConfig::default() }
+        EsSettings { hidden: vec![32], output: hilo_learn::nn::Activation::Identity, hidden_init: HiddenInit::FanIn, episodes: 1, cmaes: hilo_learn::es::CmaesConfig { popsize: 16, ..Default::default() }, ars: hilo_learn::es::ArsConfig::default() }
     }
+}
+
+/// How the hidden layers of an ES policy are initialised (the output layer starts at zero
+/// weights, its bias at the task's [`Task::action_prior`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum HiddenInit {
+    /// Weights and biases U(±1/√fan_in) (PyTorch's `nn.Linear` default): the hidden units are
+    /// nonlinear features of the observation from the start.
+    #[default]
+    FanIn,
+    /// N(0, 0.01²) weights and zero biases (the fast_and_efficient `train_cmaes.py` start,
+    /// written for ReLU units: with tanh units the policy starts almost affine).
+    Reference,
 }
 
 /// How a task is trained (`[train]` of a run config).
@@ -125,6 +143,8 @@ pub const TRAIN_DOCS: &[(&str, &str)] = &[
     ("train.num_envs", "parallel environments (PPO)"),
     ("train.es", "evolution strategies (algo = cmaes | ars): tanh MLP policy over the task's observation"),
     ("train.es.hidden", "hidden widths of the ES policy ([] = linear)"),
+    ("train.es.output", "output activation of the ES policy: identity or tanh"),
+    ("train.es.hidden_init", "hidden-layer init: fan-in (U(+-1/sqrt(fan_in))) or reference (N(0, 0.01^2), zero biases); the output layer starts at the task's action prior"),
     ("train.es.episodes", "episodes per candidate"),
     ("train.es.cmaes", "CMA-ES settings (hilo-learn CmaesConfig)"),
     ("train.es.cmaes.sigma0", "initial step size"),

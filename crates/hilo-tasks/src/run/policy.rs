@@ -67,6 +67,9 @@ fn decode_config<T: Task>(table: Option<toml::Table>, stem: &Path) -> Result<Run
 pub fn load_policy<T: Task>(path: &Path) -> Result<LoadedPolicy<T::Config>, TaskError> {
     let stem = checkpoint_stem(path);
     let toml_path = stem.with_extension("toml");
+    if !path.exists() && !toml_path.exists() {
+        return Err(TaskError::Invalid(format!("no checkpoint at {} (looked for {} and {})", path.display(), path.join("model_latest.toml").display(), toml_path.display())));
+    }
     let text = std::fs::read_to_string(&toml_path).map_err(|e| TaskError::Invalid(format!("cannot read checkpoint {}: {e}", toml_path.display())))?;
     let raw: toml::Table = toml::from_str(&text).map_err(|e| TaskError::Invalid(format!("{}: {e}", toml_path.display())))?;
     if raw.contains_key("actor_critic") {

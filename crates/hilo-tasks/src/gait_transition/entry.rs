@@ -1,0 +1,96 @@
+//! Gait transitions in the registry: eval (`measure_seconds=4`, `hand=false`, `plots=DIR`,
+//! `table=[DIR, ...]`, `table_out=FILE`) and play (`hold_speed=v`) from `RunOptions`.
+
+use super::eval::{algorithm_table, evaluate, table_markdown, write_plots, EvalConfig, LoadedPolicy};
+use super::{run_episode, GaitTransitionEnv};
+use crate::error::TaskError;
+use crate::registry::{as_number, Recording, RunOptions};
+use std::path::PathBuf;
+
+/// `hilo eval gait-transition`: the learned policy against the hand-tuned gaits per speed bin
+/// and on the training ramp; with `table=[...]`, the algorithm table (thesis Table 3.2) of
+/// those checkpoints instead.
+pub fn registry_eval(p: &LoadedPolicy, o: &RunOptions) -> Result<(serde_json::Value, String), TaskError> {
+    let mut ecfg = EvalConfig::default();
+    let (mut plots, mut table, mut table_out) = (None, Vec::new(), None);
+    for (k, v) in o.values("gait-transition", &["measure_seconds", "hand", "plots", "table", "table_out"])? {
+        let text = || v.as_str().map(PathBuf::from).ok_or_else(|| TaskError::Invalid(format!("{k} must be a path, got {v}")));
+        match k.as_str() {
+            "measure_seconds" => ecfg.measure_seconds = as_number(&k, &v)?,
+            "hand" => ecfg.hand = v.as_bool().ok_or_else(|| TaskError::Invalid(format!("hand must be true or false, got {v}")))?,
+            "plots" => plots = Some(text()?),
+            "table_out" => table_out = Some(text()?),
+            _ => {
+                let dirs = v.as_array().map(|a| a.iter().filter_map(|x| x.as_str().map(PathBuf::from)).collect::<Vec<_>>()).unwrap_or_default();
+                if dirs.is_empty() {
+                    return Err(TaskError::Invalid(format!("table must be a non-empty array of checkpoint folders, got {v}")));
+                }
+                table = dirs;
+            }
+        }
+    }
+    if !(ecfg.measure_seconds > 0.0 && ecfg.measure_seconds <= 60.0) {
+        return Err(TaskError::Invalid(format!("measure_seconds {} is outside (0, 60]", ecfg.measure_seconds)));
+    }
+    if !table.is_empty() {
+        let rows = algorithm_table(&table, &ecfg)?;
+        let md = table_markdown(&rows);
+        let mut text = md.clone();
+        if let Some(path) = table_out {
+            let names: Vec<String> = table.iter().map(|p| p.display().to_string()).collect();
+            let doc = format!("# Gait-transition algorithm table (thesis Table 3.2)\n\nWritten by `hilo eval gait-transition --set table=[{}]`; CoT and s² are means ± std over the speed bins 0.3 … 2.5 m/s (A1, hilo-sim).\n\n{md}", names.join(", "));
+            hilo_learn::checkpoint::write_atomic(&path, doc.as_bytes())?;
+            text += &format!("wrote {}\n", path.display());
+        }
+        let json = serde_json::to_value(&rows).map_err(|e| TaskError::Invalid(e.to_string()))?;
+        return Ok((json, text));
+    }
+    let r = evaluate(p, &ecfg, |_, _| {})?;
+    let mut text = format!("{} policy ({}), {} bins, {:.1} s\n", r.algo, r.robot, r.bins.len(), r.wall_seconds);
+    text += &format!("{:>5} | {:>7} {:>7} {:>6} {:>9} {:>5} | {:>7} {:<10} | hand CoT (f Hz): walk slow-trot rapid-trot fly-trot\n", "v", "CoT", "s^2", "|dv|", "pattern", "fell", "bestCoT", "best gait");
+    for b in &r.bins {
+        let l = &b.learned;
+        let hand: Vec<String> = b.hand.iter().map(|h| if h.run.fell { "fell".into() } else { format!("{:.2}({})", h.run.cot, h.frequency_hz) }).collect();
+        text += &format!("{:>5.1} | {:>7.3} {:>7.4} {:>6.3} {:>9} {:>5} | {:>7.3} {:<10} | {}\n", b.speed, l.cot, l.speed_error, l.speed_abs_error, l.pattern.name(), l.fell, b.best_hand_cot, b.best_hand_gait, hand.join(" "));
+    }
+    text += &format!("learned CoT <= best hand-tuned in {:.0} % of bins; falls in {} bins; mean CoT {:.4}, mean s^2 {:.4}\n", 100.0 * r.fraction_at_most_best, r.learned_falls, r.learned_mean_cot, r.learned_mean_speed_error);
+    let sw: Vec<String> = r.ramp.switches.iter().map(|s| format!("{} -> {} at {:.2} m/s", s.from.name(), s.to.name(), s.speed)).collect();
+    text += &format!("ramp: return {:.0} ({} steps{}), switches: {}\n", r.ramp.ret, r.ramp.steps, if r.ramp.fell { ", FELL" } else { "" }, if sw.is_empty() { "none".into() } else { sw.join(", ") });
+    if let Some(dir) = plots {
+        let pngs = write_plots(&r, &dir)?;
+        text += &format!("wrote {}\n", pngs.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "));
+    }
+    let json = serde_json::to_value(&r).map_err(|e| TaskError::Invalid(e.to_string()))?;
+    Ok((json, text))
+}
+
+/// `hilo play --task gait-transition`: the training ramp (or a held speed, `hold_speed=v`),
+/// frames at 25 fps (the GIF rate).
+pub fn registry_play(p: &LoadedPolicy, o: &RunOptions) -> Result<Recording, TaskError> {
+    let mut cfg = p.config.task.clone();
+    let mut hold = None;
+    for (k, v) in o.values("gait-transition", &["hold_speed"])? {
+        let x = as_number(&k, &v)?;
+        if !(0.0..=5.0).contains(&x) {
+            return Err(TaskError::Invalid(format!("hold_speed {x} is outside [0, 5] m/s")));
+        }
+        hold = Some(x);
+    }
+    let policy_dt = cfg.control_dt * cfg.policy_every as f64;
+    cfg.episode_steps = cfg.episode_steps.min((o.seconds.unwrap_or(20.0) / policy_dt).round().max(1.0) as usize);
+    let fps = 25.0;
+    let mut env = GaitTransitionEnv::new(cfg)?;
+    env.state_mut().hold_speed = hold;
+    env.state_mut().frame_every = Some(1.0 / fps);
+    let mut frames = Vec::new();
+    let mut last = (0.0, 0.0);
+    let summary = run_episode(&mut env, &p.policy, o.seed, |e, g| {
+        last = (e.last().v, g.frequency_hz);
+        for f in &e.state().frames {
+            let yaw = hilo_model::rpy::quaternion_wxyz_to_rpy([f.q[3], f.q[4], f.q[5], f.q[6]]).z;
+            frames.push((f.q.clone(), f.contacts, [yaw.cos() * f.v_des, yaw.sin() * f.v_des, 0.0]));
+        }
+    })?;
+    let json = serde_json::json!({ "seconds": env.time(), "return": summary.ret, "fell": summary.fell, "final_speed": last.0, "final_frequency_hz": last.1, "energy_j": summary.energy, "distance_m": summary.distance });
+    Ok(Recording { model: env.model().clone(), fps, frames, summary: json, terrain: None })
+}
