@@ -1,14 +1,16 @@
-//! Controller-only runs: a [`LocomotionController`] drives a robot in a [`World`] along a
+//! Controller-only runs: a [`hilo_control::controller::LocomotionController`] drives a robot on
+//! the [`EnvCore`] (one [`hilo_sim::World`], the same set-up and inner loop as every task) along a
 //! velocity command, and the run is measured the way locomotion papers do (speed tracking RMSE,
 //! falls, cost of transport).
 
-use crate::bridge::{robot_state, sim_command};
-use hilo_control::controller::{Command, ControllerConfig, LocomotionController};
+use crate::core::{CoreConfig, EnvCore};
+use crate::error::TaskError;
+use hilo_control::controller::{Command, ControllerConfig};
 use hilo_control::gait::{GaitParams, GaitPreset};
 use hilo_control::stance::StanceSolver;
 use hilo_model::spatial::Vec3;
 use hilo_model::rpy::quaternion_wxyz_to_rpy;
-use hilo_sim::{MotorCommand as SimCommand, SensorNoise, SimConfig, SimError, Terrain, World};
+use hilo_sim::{SensorNoise, SimError, Terrain};
 use serde::Serialize;
 use thiserror::Error;
 
@@ -183,6 +185,14 @@ pub struct Frame {
     pub foot_forces: [Vec3; 4],
 }
 
+/// A simulator failure at `time` as [`WalkError::Sim`], anything else as a set-up error.
+fn task_error(e: TaskError, time: f64) -> WalkError {
+    match e {
+        TaskError::Sim(source) => WalkError::Sim { time, source },
+        e => WalkError::Setup(e.to_string()),
+    }
+}
+
 /// Switches `cfg` to the settings under which hilo's controller pronks and bounds in place (the
 /// presets' 1 Hz is for a policy that modulates it; alone it falls): pronk 3 Hz with the hop
 /// feed-forward, bound 3.5 Hz with the MPC and no stance velocity servo (docs/control.md).
@@ -257,27 +267,21 @@ pub fn run_walk(cfg: &WalkConfig, frame_dt: Option<f64>, mut on_frame: impl FnMu
             return bad(field, format!("{v} is outside [-5, 5]"));
         }
     }
-    let model = hilo_model::robots::by_name(&cfg.robot).map_err(|e| WalkError::Setup(e.to_string()))?;
     let mut ccfg = ControllerConfig { gait: cfg.gait_params.unwrap_or_else(|| cfg.gait.params()), use_truth: cfg.use_truth, ..cfg.controller.unwrap_or_default() };
     ccfg.stance.solver = cfg.solver;
-    let mut ctrl = LocomotionController::new(&model, ccfg).map_err(|e| WalkError::Setup(e.to_string()))?;
+    // MIT simulator IMU noise (facts §1.4): 0.005 acc, 0.005 gyro, 0.003 quat; no joint noise
+    let sensor_noise = if cfg.noise { SensorNoise { gyro: 0.005, accel: 0.005, orientation: 0.003, ..SensorNoise::default() } } else { SensorNoise::default() };
+    // the model as built (joint damping and friction: hilo walk measures the robot, not a reference sim)
+    let core_cfg = CoreConfig { robot: cfg.robot.clone(), joint_dissipation: 1.0, sim_dt: cfg.sim_dt, control_every: substeps, policy_every: 1, sensor_noise, controller: true, ..CoreConfig::default() };
+    let mut core = EnvCore::new(&core_cfg, cfg.terrain.clone(), Some(ccfg)).map_err(|e| task_error(e, 0.0))?;
+    // the noise stream is seeded with `seed` itself (as before the env core), so runs keep their numbers
+    core.set_noise_seed(Some(cfg.seed));
+    core.reset_standing(cfg.seed, [0.0; 3]).map_err(|e| task_error(e, 0.0))?;
+    let model = core.model().clone();
     let height = cfg.height.unwrap_or(model.standing_height - 0.02);
-    let sim_cfg = SimConfig { dt: cfg.sim_dt, ..SimConfig::default() };
-    let mut world = World::new(model.clone(), cfg.terrain.clone(), sim_cfg).map_err(|e| WalkError::Setup(e.to_string()))?;
-    world.seed(cfg.seed);
-    if cfg.noise {
-        // MIT simulator IMU noise (facts §1.4): 0.005 acc, 0.005 gyro, 0.003 quat; no joint noise
-        // (`SensorNoise::default()` is all zeros).
-        world.set_sensor_noise(SensorNoise { gyro: 0.005, accel: 0.005, orientation: 0.003, ..SensorNoise::default() });
-    }
-    let ground0 = cfg.terrain.height(0.0, 0.0);
-    world.reset_standing(model.standing_height + ground0).map_err(|e| WalkError::Sim { time: 0.0, source: e })?;
-    let p0 = world.sensors().base_position;
-    ctrl.reset(nalgebra::Vector3::new(p0.x, p0.y, p0.z), nalgebra::Vector3::zeros());
+    let p0 = core.world().sensors().base_position;
     let mass = model.total_mass();
     let g = -model.gravity.z;
-    let nj = model.nj();
-    let mut sim_cmd = SimCommand::zeros(nj);
     let steps = (cfg.seconds / cfg.control_dt).round() as usize;
     let t0 = std::time::Instant::now();
     let (mut n, mut se_v, mut se_w, mut sum_vx, mut sum_w, mut energy) = (0usize, 0.0, 0.0, 0.0, 0.0, 0.0);
@@ -290,37 +294,33 @@ pub fn run_walk(cfg: &WalkConfig, frame_dt: Option<f64>, mut on_frame: impl FnMu
         let t = k as f64 * cfg.control_dt;
         let ramp = if cfg.ramp > 0.0 { (t / cfg.ramp).min(1.0) } else { 1.0 };
         let (vx, vy, wz) = (cfg.speed * ramp, cfg.lateral * ramp, cfg.yaw_rate * ramp);
-        let sensors = world.sensors();
+        let sensors = core.world().sensors();
         let yaw = quaternion_wxyz_to_rpy(sensors.base_quaternion).z;
         if let Some(dt) = frame_dt.filter(|_| t + 1e-9 >= next_frame) {
             let (s, c) = yaw.sin_cos();
             let cw = Vec3::new(c * vx - s * vy, s * vx + c * vy, 0.0);
             let contacts = [0, 1, 2, 3].map(|l| sensors.foot_contact.get(l).copied().unwrap_or(false));
             let foot_forces = [0, 1, 2, 3].map(|l| sensors.foot_force.get(l).copied().unwrap_or_else(Vec3::zeros));
-            on_frame(&Frame { time: t, q: world.q().to_vec(), contacts, command_world: cw, base_velocity_world: sensors.base_linear_velocity_world, foot_forces });
+            on_frame(&Frame { time: t, q: core.world().q().to_vec(), contacts, command_world: cw, base_velocity_world: sensors.base_linear_velocity_world, foot_forces });
             next_frame += dt;
         }
-        let state = robot_state(sensors);
         let mut command = Command::walk(vx, vy, wz, height);
-        if cfg.hop_feedforward != 0.0 {
-            let stance = (0..4).filter(|&l| ctrl.gait().leg_phase(l).contact).count();
-            if stance >= 2 {
-                command.accel_ff[2] = cfg.hop_feedforward * g;
-            }
+        let ctrl = core.controller().expect("walk runs the controller");
+        if cfg.hop_feedforward != 0.0 && (0..4).filter(|&l| ctrl.gait().leg_phase(l).contact).count() >= 2 {
+            command.accel_ff[2] = cfg.hop_feedforward * g;
         }
-        let cmd = ctrl.step(&state, &command, cfg.control_dt);
-        sim_command(&cmd, &mut sim_cmd);
-        world.set_command(&sim_cmd).map_err(|e| WalkError::Sim { time: t, source: e })?;
         let pushing = cfg.push.filter(|p| t >= p.time && t < p.time + p.duration);
         let force = pushing.map(|p| Vec3::new(p.force[0], p.force[1], p.force[2])).unwrap_or_else(Vec3::zeros);
-        world.set_external_wrench(force, Vec3::zeros());
-        for _ in 0..substeps {
-            world.step().map_err(|e| WalkError::Sim { time: world.time(), source: e })?;
-            let s = world.sensors();
-            if t >= cfg.settle {
+        core.world_mut().set_external_wrench(force, Vec3::zeros());
+        let scored = t >= cfg.settle;
+        core.control_tick_with(&command, |w| {
+            if scored {
+                let s = w.sensors();
                 energy += s.joint_torque.iter().zip(&s.joint_vel).map(|(tau, qd)| (tau * qd).max(0.0)).sum::<f64>() * cfg.sim_dt;
             }
-        }
+        })
+        .map_err(|e| task_error(e, core.world().time()))?;
+        let world = core.world();
         let s = world.sensors();
         let r = hilo_model::config::base_rotation(&world.q()[..7]);
         let ground = cfg.terrain.height(s.base_position.x, s.base_position.y);
@@ -328,7 +328,7 @@ pub fn run_walk(cfg: &WalkConfig, frame_dt: Option<f64>, mut on_frame: impl FnMu
             fall_time = Some(world.time());
             break;
         }
-        if t >= cfg.settle {
+        if scored {
             let (sy, cy) = yaw.sin_cos();
             let vw = s.base_linear_velocity_world;
             let (fwd, lat) = (cy * vw.x + sy * vw.y, -sy * vw.x + cy * vw.y);
@@ -338,7 +338,7 @@ pub fn run_walk(cfg: &WalkConfig, frame_dt: Option<f64>, mut on_frame: impl FnMu
             sum_vx += fwd;
             sum_w += w_world.z;
             sum_h += s.base_position.z - ground;
-            let planned = ctrl.info().contacts;
+            let planned = core.controller().expect("controller").info().contacts;
             for (l, &c) in planned.iter().enumerate() {
                 let touch = s.foot_contact.get(l).copied().unwrap_or(false);
                 if c {
@@ -361,7 +361,7 @@ pub fn run_walk(cfg: &WalkConfig, frame_dt: Option<f64>, mut on_frame: impl FnMu
         gait: gait_name(cfg.gait).into(),
         solver: solver_name(cfg.solver).into(),
         command: [cfg.speed, cfg.lateral, cfg.yaw_rate],
-        duration: world.time(),
+        duration: core.world().time(),
         fell: fall_time.is_some(),
         fall_time,
         mean_speed: sum_vx / nf,

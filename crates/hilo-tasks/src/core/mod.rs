@@ -136,6 +136,7 @@ pub struct EnvCore {
     data: Data,
     cmd: SimCommand,
     sm: SplitMix64,
+    noise_seed: Option<u64>,
     next_push: f64,
     /// Contacts seen during the last [`EnvCore::step_policy`] (any sub-step).
     pub contacts: ContactSummary,
@@ -166,7 +167,7 @@ impl EnvCore {
         hold_pose(&model, &mut cmd);
         let data = Data::new(&model);
         let snap = Snapshot::new(model.legs.len(), nj);
-        let mut core = EnvCore { model, world, ctrl, cfg: cfg.clone(), classes, data, cmd, sm: SplitMix64::new(0), next_push: f64::INFINITY, contacts: ContactSummary::default(), last_contacts: ContactSummary::default(), snap };
+        let mut core = EnvCore { model, world, ctrl, cfg: cfg.clone(), classes, data, cmd, sm: SplitMix64::new(0), noise_seed: None, next_push: f64::INFINITY, contacts: ContactSummary::default(), last_contacts: ContactSummary::default(), snap };
         core.reset_standing(0, [0.0; 3])?;
         Ok(core)
     }
@@ -210,6 +211,13 @@ impl EnvCore {
         (&mut self.cmd, self.world.sensors())
     }
 
+    /// Seeds the sensor-noise stream of every later reset with `seed` itself instead of a value
+    /// drawn from the reset seed (`None`, the default): a controller run keyed by its noise seed
+    /// (`hilo walk --seed`) sees the same noise as on a bare [`World`] seeded with it.
+    pub fn set_noise_seed(&mut self, seed: Option<u64>) {
+        self.noise_seed = seed;
+    }
+
     /// Replaces the terrain (curriculum level changes); call before a reset.
     pub fn set_terrain(&mut self, terrain: Terrain) -> Result<(), TaskError> {
         Ok(self.world.set_terrain(terrain)?)
@@ -248,7 +256,8 @@ impl EnvCore {
         self.sm = SplitMix64::new(seed);
         let rnd = self.cfg.randomization.sample(self.model.nj(), &mut self.sm);
         self.world.set_randomization(&rnd)?;
-        self.world.seed(self.sm.next_u64());
+        let drawn = self.sm.next_u64();
+        self.world.seed(self.noise_seed.unwrap_or(drawn));
         hold_pose(&self.model, &mut self.cmd);
         self.world.set_command(&self.cmd)?;
         self.world.reset(q, v)?;
