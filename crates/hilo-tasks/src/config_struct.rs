@@ -69,3 +69,12 @@ macro_rules! config_struct {
 pub fn prefixed(prefix: &str, docs: &[(&str, &str)]) -> Vec<(String, String)> {
     docs.iter().map(|(k, d)| (if prefix.is_empty() { k.to_string() } else { format!("{prefix}.{k}") }, d.trim().to_string())).collect()
 }
+
+/// Checks that `r` is an interval `[lo, hi]` with lo ≤ hi inside ±`bound`; the error names `key`.
+pub fn check_interval(key: &str, r: [f64; 2], bound: f64) -> Result<(), crate::TaskError> {
+    if r[0] <= r[1] && r[0].abs() <= bound && r[1].abs() <= bound {
+        Ok(())
+    } else {
+        Err(crate::TaskError::Invalid(format!("{key} {r:?} must be [lo, hi] with lo <= hi within ±{bound}")))
+    }
+}

@@ -228,6 +228,10 @@ fn evolution_strategies_train_a_registered_task_resume_and_evaluate() {
     run(&resumed, 2, false);
     let r2 = run(&resumed, 4, true);
     assert_eq!((r2.iterations, r2.run_steps), (4, 2 * 6 * 10));
+    // resuming with another config names the keys that differ
+    let other = RunConfig { task: task.clone(), train: hilo_tasks::run::TrainSettings { iterations: 6, seed: 9, ..train_cfg.clone() } };
+    let err = train::<VelocityTracking>(&other, &resumed, true, &mut |_| {}).unwrap_err().to_string();
+    assert!(err.contains("differs in train.seed (1 vs 9)") && !err.contains("iterations"), "{err}");
     let (a, b) = (load_policy::<VelocityTracking>(&straight).unwrap(), load_policy::<VelocityTracking>(&resumed).unwrap());
     match (&a.policy, &b.policy) {
         (Policy::Es { params: pa, .. }, Policy::Es { params: pb, .. }) => assert_eq!(pa, pb, "resumed ES run differs"),
@@ -300,9 +304,58 @@ fn heading_commands_steer_the_yaw_rate_towards_the_heading() {
     env.step(&[0.0f32; 48], &mut out);
     for s in env.slots() {
         let yaw = s.core.snap.rpy.z;
-        let err = (s.state.heading - yaw + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
-        assert!((s.state.command[2] - (0.5 * err).clamp(-1.0, 1.0)).abs() < 1e-12, "heading {} yaw {yaw} command {}", s.state.heading, s.state.command[2]);
+        let c = s.state.cmd;
+        let err = (c.heading - yaw + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+        assert!((c.command[2] - (0.5 * err).clamp(-1.0, 1.0)).abs() < 1e-12, "heading {} yaw {yaw} command {}", c.heading, c.command[2]);
     }
     // the headings differ between environments (sampled), so do the commands
-    assert!(env.slots().windows(2).any(|w| w[0].state.heading != w[1].state.heading));
+    assert!(env.slots().windows(2).any(|w| w[0].state.cmd.heading != w[1].state.cmd.heading));
+}
+
+#[test]
+fn platform_pieces_match_hand_computed_cases() {
+    use hilo_tasks::core::terms::soft_limits;
+    use hilo_tasks::core::{add_uniform_noise, CommandRanges, TerrainCurriculum, VelocityCommand};
+    let mut rng = hilo_learn::rng::Rng::new(4);
+    // curriculum rule: up above 4 m, down below the threshold, random past the top, 0 when off
+    let c = TerrainCurriculum { enabled: true, levels: 5, ..TerrainCurriculum::default() };
+    assert_eq!(c.next_level_by_distance(2, 4.5, 4.0, 1.0, &mut rng), 3);
+    assert_eq!(c.next_level_by_distance(2, 0.5, 4.0, 1.0, &mut rng), 1);
+    assert_eq!(c.next_level_by_distance(0, 0.5, 4.0, 1.0, &mut rng), 0);
+    assert_eq!(c.next_level_by_distance(2, 2.0, 4.0, 1.0, &mut rng), 2);
+    let tops: Vec<usize> = (0..50).map(|_| c.next_level_by_distance(4, 9.0, 4.0, 1.0, &mut rng)).collect();
+    assert!(tops.iter().all(|&l| l < 5) && tops.iter().any(|&l| l != tops[0]), "random level past the top: {tops:?}");
+    assert_eq!(TerrainCurriculum::default().next_level_by_distance(3, 9.0, 4.0, 1.0, &mut rng), 0);
+    // soft limits: middle ± 0.9 half range
+    let m = hilo_model::robots::go1();
+    let (lo, hi) = soft_limits(&m, 0.9);
+    let j = &m.joints[1];
+    assert!((lo[1] - (j.lower + 0.05 * (j.upper - j.lower))).abs() < 1e-12 && (hi[1] - (j.upper - 0.05 * (j.upper - j.lower))).abs() < 1e-12);
+    // noise stays within its half-width, none where the width is 0 or noise is off; clipped
+    let clean = [1.0f32, 2.0, 50.0];
+    let mut out = [0.0f32; 3];
+    add_uniform_noise(&clean, &[0.1, 0.0, 0.0], true, 10.0, &mut rng, &mut out);
+    assert!((out[0] - 1.0).abs() <= 0.1 && out[0] != 1.0 && out[1] == 2.0 && out[2] == 10.0, "{out:?}");
+    add_uniform_noise(&clean, &[0.1, 0.0, 0.0], false, 100.0, &mut rng, &mut out);
+    assert_eq!(out, clean);
+    // commands: resampled every resample_s / dt steps, small planar commands zeroed, fixed kept
+    let r = CommandRanges { resample_s: 0.1, zero_below: 0.3, ..CommandRanges::default() };
+    let mut cmd = VelocityCommand::default();
+    cmd.reset(&r, 0.02, 0.0, &mut rng);
+    assert_eq!(cmd.until_resample, 5);
+    let first = cmd.command;
+    for _ in 0..4 {
+        cmd.step(&r, 0.02, 0.0, &mut rng);
+        assert_eq!(cmd.command, first);
+    }
+    cmd.step(&r, 0.02, 0.0, &mut rng);
+    assert!(cmd.command != first && cmd.until_resample == 5);
+    for _ in 0..200 {
+        cmd.reset(&r, 0.02, 0.0, &mut rng);
+        let p = cmd.command[0].hypot(cmd.command[1]);
+        assert!(p == 0.0 || p >= 0.3, "planar command {p} below zero_below survived");
+    }
+    let mut fixed = VelocityCommand { command: [0.7, 0.0, 0.2], fixed: true, ..VelocityCommand::default() };
+    fixed.reset(&CommandRanges { heading_command: true, ..r.clone() }, 0.02, 1.0, &mut rng);
+    assert_eq!(fixed.command, [0.7, 0.0, 0.2]);
 }

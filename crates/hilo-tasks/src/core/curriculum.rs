@@ -86,6 +86,21 @@ impl TerrainCurriculum {
         TERRAIN_TYPES.len() - 1
     }
 
+    /// The level after an episode at `level` in which the robot walked `walked` m: one up
+    /// above `promote_above`, one down below `demote_below`, a random level once past the top
+    /// (legged_gym's and the thesis's terrain rule); 0 when the curriculum is off.
+    pub fn next_level_by_distance(&self, level: usize, walked: f64, promote_above: f64, demote_below: f64, rng: &mut hilo_learn::rng::Rng) -> usize {
+        if !self.enabled {
+            0
+        } else if walked > promote_above {
+            if level + 1 >= self.levels { rng.below(self.levels) } else { level + 1 }
+        } else if walked < demote_below {
+            level.saturating_sub(1)
+        } else {
+            level
+        }
+    }
+
     /// The terrain of type `column` at `level` (`seed` varies the rough ground).
     pub fn terrain(&self, column: usize, level: usize, seed: u64) -> Terrain {
         if !self.enabled {

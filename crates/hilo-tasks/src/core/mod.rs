@@ -8,15 +8,17 @@
 //! reset_standing`) and the inner loop (`robot_state → ctrl.step → sim_command → set_command →
 //! world.step`) live here and nowhere else in hilo-tasks.
 
+mod commands;
 mod contacts;
 mod curriculum;
 mod obs;
 mod snapshot;
 pub mod terms;
 
+pub use commands::{CommandRanges, VelocityCommand};
 pub use contacts::{ContactClass, ContactSummary};
 pub use curriculum::{TerrainCurriculum, CURRICULUM_DOCS, TERRAIN_TYPES};
-pub use obs::{HeightScan, ObsWriter};
+pub use obs::{add_uniform_noise, HeightScan, ObsWriter};
 pub use snapshot::Snapshot;
 
 use crate::bridge::{robot_state, sim_command};
@@ -205,6 +207,17 @@ impl EnvCore {
         &mut self.cmd
     }
 
+    /// End-to-end actions: joint PD targets `q0 + scale × a` with gains `kp`, `kd` and no
+    /// feed-forward, held during the next [`EnvCore::step_policy`]; each action is clipped to
+    /// ±`clip` (NaN read as 0) and the clipped values are written to `applied`.
+    pub fn set_joint_targets(&mut self, q0: &[f64], scale: f64, action: &[f32], (kp, kd): (f64, f64), clip: f64, applied: &mut [f64]) {
+        for j in 0..self.model.nj() {
+            let a = if action[j].is_finite() { (action[j] as f64).clamp(-clip, clip) } else { 0.0 };
+            applied[j] = a;
+            (self.cmd.q_des[j], self.cmd.qd_des[j], self.cmd.kp[j], self.cmd.kd[j], self.cmd.tau_ff[j]) = (q0[j] + scale * a, 0.0, kp, kd, 0.0);
+        }
+    }
+
     /// The motor command and the latest sensor readings together (a joint-space policy writes
     /// targets relative to the measured angles).
     pub fn command_with_sensors(&mut self) -> (&mut SimCommand, &hilo_sim::Sensors) {
@@ -316,6 +329,23 @@ impl EnvCore {
             self.physics_step()?;
         }
         Ok(())
+    }
+
+    /// The common ends of a legged episode after a policy step, in this order: a non-finite
+    /// state, a trunk contact, a limb (thigh/calf/knee) contact when `limb_contact` ends one,
+    /// and a tipped base (the z of its up axis below `min_upright`).
+    pub fn fallen(&self, limb_contact: bool, min_upright: f64) -> Option<&'static str> {
+        if !self.snap.is_finite() {
+            Some("non_finite")
+        } else if self.contacts.trunk {
+            Some("trunk_contact")
+        } else if limb_contact && self.contacts.limbs.iter().any(|c| *c) {
+            Some("limb_contact")
+        } else if self.snap.upright() < min_upright {
+            Some("tipped")
+        } else {
+            None
+        }
     }
 
     /// Limb contacts per leg and trunk contact of the last physics step alone.

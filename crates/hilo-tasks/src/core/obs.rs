@@ -1,8 +1,20 @@
 //! Writing observations: scaled, clipped entries appended in order ([`ObsWriter`]), and
-//! legged_gym's height scan around the base ([`HeightScan`]). Noise is the task's business
-//! (legged_gym adds it to the scaled observation with one half-width per entry).
+//! legged_gym's height scan around the base ([`HeightScan`]), and the noisy policy copy of a
+//! clean observation ([`add_uniform_noise`]: legged_gym adds noise to the scaled observation with
+//! one half-width per entry).
 
 use super::EnvCore;
+use hilo_learn::rng::Rng;
+
+/// Writes `clean` plus uniform noise of half-width `half_width[k]` on entry k (none where it is
+/// 0 or when `enabled` is false), clipped to ±`clip`, into `out` (the policy's observation
+/// beside the critic's clean one).
+pub fn add_uniform_noise(clean: &[f32], half_width: &[f64], enabled: bool, clip: f64, rng: &mut Rng, out: &mut [f32]) {
+    for ((p, c), n) in out.iter_mut().zip(clean).zip(half_width) {
+        let e = if enabled && *n > 0.0 { rng.uniform_range(-n, *n) } else { 0.0 };
+        *p = (*c as f64 + e).clamp(-clip, clip) as f32;
+    }
+}
 
 /// Appends scaled, clipped entries to an observation row.
 #[derive(Debug)]

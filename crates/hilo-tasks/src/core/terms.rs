@@ -1,8 +1,9 @@
 //! Reward-term building blocks shared by the locomotion tasks (legged_gym's definitions): the
-//! exponential tracking kernel, sums of squares, soft-limit violations and the feet air-time
-//! tracker.
+//! exponential tracking kernel, sums of squares, soft limits and their violations, and the
+//! feet air-time tracker.
 
 use super::contacts::MAX_LEGS;
+use hilo_model::Model;
 
 /// `exp(−err² / σ)`.
 pub fn exp_kernel(err_sq: f64, sigma: f64) -> f64 {
@@ -17,6 +18,12 @@ pub fn sum_sq(xs: &[f64]) -> f64 {
 /// Σ (a − b)².
 pub fn diff_sq(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum()
+}
+
+/// Soft joint limits (lower, upper), rad: the middle of each joint's range ± `fraction` × its
+/// half range (legged_gym `soft_dof_pos_limit`).
+pub fn soft_limits(model: &Model, fraction: f64) -> (Vec<f64>, Vec<f64>) {
+    model.joints.iter().map(|j| ((j.lower + j.upper) / 2.0, (j.upper - j.lower) / 2.0)).map(|(m, r)| (m + -r * fraction, m + r * fraction)).unzip()
 }
 
 /// Σ of the distances of `q` below `lo` and above `hi`.

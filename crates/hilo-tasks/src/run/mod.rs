@@ -9,7 +9,7 @@ mod ppo;
 
 pub use es::{es_initial_params, es_policy, TaskObjective};
 pub use ppo::init_from_checkpoint;
-pub use policy::{checkpoint_stem, load_policy, rollout, LoadedPolicy, Policy, PolicyRunner};
+pub use policy::{checkpoint_stem, load_policy, record, rollout, LoadedPolicy, Policy, PolicyRunner};
 
 use crate::error::TaskError;
 use crate::task::{Task, TaskConfig};
@@ -233,18 +233,16 @@ pub fn train<T: Task>(cfg: &RunConfig<T::Config>, out: &Path, resume: bool, on_i
     cfg.validate()?;
     let latest = out.join("model_latest");
     if resume {
-        let text = std::fs::read_to_string(latest.with_extension("toml")).map_err(|e| TaskError::Invalid(format!("--resume: cannot read {}: {e}", latest.with_extension("toml").display())))?;
-        let meta: toml::Table = toml::from_str(&text).map_err(|e| TaskError::Invalid(format!("{}: {e}", latest.with_extension("toml").display())))?;
-        let mine = cfg.to_table()?;
-        let strip = |t: Option<&toml::Value>| {
-            let mut t = t.and_then(|v| v.as_table()).cloned();
-            if let Some(tr) = t.as_mut().and_then(|t| t.get_mut("train")).and_then(|x| x.as_table_mut()) {
-                tr.remove("iterations");
-            }
-            t
-        };
-        if strip(meta.get("env_config")) != strip(Some(&toml::Value::Table(mine))) {
-            return Err(TaskError::Invalid(format!("--resume: {} was made with another config (compare its [env_config] with this one)", latest.with_extension("toml").display())));
+        let path = latest.with_extension("toml");
+        let text = std::fs::read_to_string(&path).map_err(|e| TaskError::Invalid(format!("--resume: cannot read {}: {e}", path.display())))?;
+        let meta: toml::Table = toml::from_str(&text).map_err(|e| TaskError::Invalid(format!("{}: {e}", path.display())))?;
+        // compared as decoded configs, so a key added since (with its default) does not block a
+        // resume; train.iterations may differ (it is the new total)
+        let mut theirs = policy::decode_config::<T>(meta.get("env_config").and_then(|v| v.as_table()).cloned(), &latest)?;
+        theirs.train.iterations = cfg.train.iterations;
+        let keys = differing_keys(&theirs.to_table()?, &cfg.to_table()?, "");
+        if !keys.is_empty() {
+            return Err(TaskError::Invalid(format!("--resume: {} was made with another config (differs in {})", path.display(), keys.join(", "))));
         }
     } else if latest.with_extension("safetensors").exists() {
         return Err(TaskError::Invalid(format!("{} already holds a run: pass --resume to continue it or choose another --out", out.display())));
@@ -253,6 +251,23 @@ pub fn train<T: Task>(cfg: &RunConfig<T::Config>, out: &Path, resume: bool, on_i
         TrainAlgo::Ppo => ppo::train_ppo::<T>(cfg, out, resume, on_iter),
         TrainAlgo::Cmaes | TrainAlgo::Ars => es::train_es::<T>(cfg, out, resume, on_iter),
     }
+}
+
+/// Dotted keys whose values differ between two config tables.
+fn differing_keys(a: &toml::Table, b: &toml::Table, prefix: &str) -> Vec<String> {
+    let mut keys: Vec<&String> = a.keys().chain(b.keys()).collect();
+    keys.sort();
+    keys.dedup();
+    let mut out = Vec::new();
+    for k in keys {
+        let path = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+        match (a.get(k), b.get(k)) {
+            (Some(toml::Value::Table(x)), Some(toml::Value::Table(y))) => out.extend(differing_keys(x, y, &path)),
+            (x, y) if x != y => out.push(format!("{path} ({} vs {})", x.map_or("unset".into(), |v| v.to_string()), y.map_or("unset".into(), |v| v.to_string()))),
+            _ => {}
+        }
+    }
+    out
 }
 
 /// Drops the lines of `metrics.jsonl` past `iteration` (written after the checkpoint that a

@@ -54,7 +54,7 @@ pub fn checkpoint_stem(path: &Path) -> PathBuf {
     }
 }
 
-fn decode_config<T: Task>(table: Option<toml::Table>, stem: &Path) -> Result<RunConfig<T::Config>, TaskError> {
+pub(crate) fn decode_config<T: Task>(table: Option<toml::Table>, stem: &Path) -> Result<RunConfig<T::Config>, TaskError> {
     let toml_path = stem.with_extension("toml");
     let table = table.ok_or_else(|| TaskError::Invalid(format!("{}: no [env_config] (not a task checkpoint)", toml_path.display())))?;
     let config: RunConfig<T::Config> = table.try_into().map_err(|e| TaskError::Invalid(format!("{}: [env_config]: {e}", toml_path.display())))?;
@@ -152,4 +152,21 @@ pub fn rollout<T: Task>(env: &mut TaskVecEnv<T>, policy: &Policy, steps: usize, 
             break;
         }
     }
+}
+
+/// Runs `policy` in one environment of `task` for up to `steps` policy steps from a reset with
+/// `seed`, after `setup` adjusts the environment (e.g. fixes its command); one frame per policy
+/// step — configuration, foot contacts (first four legs), and `arrow(slot)` (world axes, e.g.
+/// the commanded velocity) — until the episode ends (`hilo play`).
+pub fn record<T: Task>(task: std::sync::Arc<T>, policy: &Policy, steps: usize, seed: u64, setup: impl FnOnce(&mut crate::vec_env::Slot<T>), arrow: impl Fn(&crate::vec_env::Slot<T>) -> [f64; 3]) -> Result<Vec<(Vec<f64>, [bool; 4], [f64; 3])>, TaskError> {
+    let mut env = TaskVecEnv::new(task, 1)?;
+    setup(&mut env.slots_mut()[0]);
+    let mut frames = Vec::with_capacity(steps);
+    rollout(&mut env, policy, steps, seed, |_, env, out| {
+        let s = &env.slots()[0];
+        let feet = std::array::from_fn(|l| s.core.contacts.feet_now.get(l).copied().unwrap_or(false));
+        frames.push((s.core.world().q().to_vec(), feet, arrow(s)));
+        !out.done(0)
+    });
+    Ok(frames)
 }

@@ -3,31 +3,10 @@
 //! ([`crate::config_struct!`]); `hilo config velocity-tracking` prints them.
 
 use crate::config_struct::prefixed;
-use crate::core::{CoreConfig, PushConfig, TerrainCurriculum, CORE_DOCS, CURRICULUM_DOCS};
+use crate::core::{CommandRanges, CoreConfig, PushConfig, TerrainCurriculum, CORE_DOCS, CURRICULUM_DOCS};
 use crate::error::TaskError;
 use crate::task::TaskConfig;
 use hilo_sim::RandomizationRanges;
-
-crate::config_struct! {
-    /// Command ranges (uniform), resampled every `resample_s`.
-    pub struct CommandRanges {
-        /// Forward velocity range, m/s (legged_gym ±1; extended to 1.5 so that the 1 m/s
-        /// evaluation command is inside it).
-        pub lin_vel_x: [f64; 2] = [-1.0, 1.5];
-        /// Lateral velocity range, m/s (legged_gym ±1; halved for the smaller Go1).
-        pub lin_vel_y: [f64; 2] = [-0.5, 0.5];
-        /// Yaw rate range, rad/s (also the clip of the heading controller's output).
-        pub yaw_rate: [f64; 2] = [-1.0, 1.0];
-        /// Command a heading instead of a yaw rate: the yaw-rate command is then 0.5 × the
-        /// heading error each step, clipped to `yaw_rate` (legged_gym `heading_command`), so
-        /// the robot walks straight lines and the curriculum's distance rule measures it.
-        pub heading_command: bool = false;
-        /// Seconds between command resamples (legged_gym 10).
-        pub resample_s: f64 = 10.0, range 0.02..=3600.0;
-        /// Planar commands with a smaller norm become 0 (standing), m/s (legged_gym 0.2).
-        pub zero_below: f64 = 0.2, range 0.0..=5.0;
-    }
-}
 
 crate::config_struct! {
     /// Uniform observation noise half-widths in physical units (legged_gym `noise_scales`,
@@ -140,15 +119,9 @@ impl TaskConfig for VelocityConfig {
         self.core.validate()?;
         self.terrain.validate("terrain")?;
         self.check_ranges("")?;
-        self.commands.check_ranges("commands")?;
+        self.commands.validate("commands")?;
         self.noise.check_ranges("noise")?;
         self.rewards.check_ranges("rewards")?;
-        let c = &self.commands;
-        for (k, r) in [("commands.lin_vel_x", c.lin_vel_x), ("commands.lin_vel_y", c.lin_vel_y), ("commands.yaw_rate", c.yaw_rate)] {
-            if !(r[0] <= r[1] && r[0].abs() <= 5.0 && r[1].abs() <= 5.0) {
-                return Err(TaskError::Invalid(format!("{k} {r:?} must be [lo, hi] with lo <= hi within ±5")));
-            }
-        }
         if !(self.default_pose.is_empty() || self.default_pose.len() == 12) || self.default_pose.iter().any(|x| x.is_nan() || x.abs() > 4.0) {
             return Err(TaskError::Invalid(format!("default_pose has {} entries: give 12 joint angles within ±4 rad, or none for the model's pose", self.default_pose.len())));
         }

@@ -5,7 +5,7 @@
 
 use super::{VelocityConfig, VelocityTracking};
 use crate::error::TaskError;
-use crate::run::{rollout, LoadedPolicy};
+use crate::run::{record, rollout, LoadedPolicy};
 use crate::task::{EpisodeEnd, Task};
 use crate::vec_env::TaskVecEnv;
 use serde::Serialize;
@@ -104,7 +104,7 @@ pub fn evaluate(policy: &LoadedPolicy<VelocityConfig>, options: &EvalOptions) ->
     for (k, ((name, terrain), command)) in cases.enumerate() {
         let mut env = TaskVecEnv::new(task.clone(), options.episodes)?;
         for s in env.slots_mut() {
-            (s.state.fixed_command, s.state.command) = (true, command);
+            (s.state.cmd.fixed, s.state.cmd.command) = (true, command);
             s.core.set_terrain(terrain.clone())?;
         }
         let (mut se, mut sw, mut vx, mut n) = (0.0, 0.0, 0.0, 0usize);
@@ -126,32 +126,16 @@ pub fn evaluate(policy: &LoadedPolicy<VelocityConfig>, options: &EvalOptions) ->
     Ok(EvalReport { robot: task.core_config().robot.clone(), iterations: policy.iteration, total_steps: policy.total_steps, options: options.clone(), commands })
 }
 
-/// One rendered frame of [`play`].
-#[derive(Debug, Clone)]
-pub struct PlayFrame {
-    /// Configuration (model convention).
-    pub q: Vec<f64>,
-    /// Foot contacts.
-    pub contacts: [bool; 4],
-    /// Commanded velocity in the world, m/s.
-    pub command_world: [f64; 3],
-}
-
-/// Walks one robot for `seconds` under `command` (no resampling), one frame per policy step.
-pub fn play(policy: &LoadedPolicy<VelocityConfig>, command: [f64; 3], seconds: f64, seed: u64) -> Result<Vec<PlayFrame>, TaskError> {
+/// Walks one robot for `seconds` under `command` (no resampling, no pushes), one frame per
+/// policy step with the commanded velocity in the world as the arrow.
+pub fn play(policy: &LoadedPolicy<VelocityConfig>, command: [f64; 3], seconds: f64, seed: u64) -> Result<Vec<(Vec<f64>, [bool; 4], [f64; 3])>, TaskError> {
     let mut cfg = policy.config.task.clone();
     cfg.episode_s = cfg.episode_s.max(seconds + 1.0);
     cfg.core.push.interval_s = 0.0;
-    let task = Arc::new(VelocityTracking::new(cfg)?);
-    let dt = task.core_config().policy_dt();
-    let mut env = TaskVecEnv::new(task, 1)?;
-    (env.slots_mut()[0].state.fixed_command, env.slots_mut()[0].state.command) = (true, command);
-    let mut frames = Vec::new();
-    rollout(&mut env, &policy.policy, (seconds / dt).round() as usize, seed, |_, env, out| {
-        let s = &env.slots()[0];
-        let (c, (sy, cy)) = (s.state.command, s.core.snap.rpy.z.sin_cos());
-        frames.push(PlayFrame { q: s.core.world().q().to_vec(), contacts: s.core.contacts.feet_now, command_world: [c[0] * cy - c[1] * sy, c[0] * sy + c[1] * cy, 0.0] });
-        !out.done(0)
-    });
-    Ok(frames)
+    let steps = (seconds / cfg.core.policy_dt()).round() as usize;
+    let fix = |s: &mut crate::vec_env::Slot<VelocityTracking>| (s.state.cmd.fixed, s.state.cmd.command) = (true, command);
+    record(Arc::new(VelocityTracking::new(cfg)?), &policy.policy, steps, seed, fix, |s| {
+        let (c, (sy, cy)) = (s.state.cmd.command, s.core.snap.rpy.z.sin_cos());
+        [c[0] * cy - c[1] * sy, c[0] * sy + c[1] * cy, 0.0]
+    })
 }

@@ -15,10 +15,11 @@ mod entry;
 
 pub use entry::{registry_eval, registry_play, train_settings};
 
-pub use config::{CommandRanges, ObsNoise, RewardWeights, VelocityConfig};
+pub use crate::core::{CommandRanges, VelocityCommand};
+pub use config::{ObsNoise, RewardWeights, VelocityConfig};
 
-use crate::core::terms::{diff_sq, exp_kernel, limit_violation, sum_sq, AirTime};
-use crate::core::{CoreConfig, EnvCore, HeightScan, ObsWriter};
+use crate::core::terms::{diff_sq, exp_kernel, limit_violation, soft_limits, sum_sq, AirTime};
+use crate::core::{add_uniform_noise, CoreConfig, EnvCore, HeightScan, ObsWriter};
 use crate::error::TaskError;
 use crate::task::{ActionSpec, EpisodeEnd, ObsGroup, ObsSpec, RewardSink, Task, TaskConfig};
 use hilo_learn::rng::Rng;
@@ -54,10 +55,8 @@ pub struct VelocityTracking {
 /// Per-environment state.
 #[derive(Debug, Clone)]
 pub struct VelocityState {
-    /// Command (v_x, v_y in the base's yaw frame, m/s; yaw rate, rad/s).
-    pub command: [f64; 3],
-    /// Policy steps until the next command resample.
-    pub until_resample: usize,
+    /// The commanded velocity (fixed by evaluation and play).
+    pub cmd: VelocityCommand,
     /// Action of this step and of the previous one (clipped, unscaled).
     pub action: Vec<f64>,
     prev_action: Vec<f64>,
@@ -65,10 +64,6 @@ pub struct VelocityState {
     air: AirTime,
     /// Base (x, y) at the episode start, m (curriculum distance).
     pub start: [f64; 2],
-    /// Whether `command` is fixed by the caller (evaluation): no resampling.
-    pub fixed_command: bool,
-    /// Commanded heading (world yaw), rad, with `commands.heading_command`.
-    pub heading: f64,
     /// Terrain type (curriculum column).
     pub column: usize,
     /// Curriculum level of the episode.
@@ -76,38 +71,14 @@ pub struct VelocityState {
 }
 
 impl VelocityTracking {
-    /// Samples a command from the configured ranges; small planar commands become 0.
-    /// Samples a command (and a heading) from the configured ranges; small planar commands
-    /// become 0.
-    fn sample_command(&self, st: &mut VelocityState, rng: &mut Rng) {
-        let c = &self.cfg.commands;
-        st.command = [rng.uniform_range(c.lin_vel_x[0], c.lin_vel_x[1]), rng.uniform_range(c.lin_vel_y[0], c.lin_vel_y[1]), rng.uniform_range(c.yaw_rate[0], c.yaw_rate[1])];
-        if c.heading_command {
-            st.heading = rng.uniform_range(-std::f64::consts::PI, std::f64::consts::PI);
-        }
-        if st.command[0].hypot(st.command[1]) < c.zero_below {
-            st.command[0] = 0.0;
-            st.command[1] = 0.0;
-        }
-    }
-
-    /// With heading commands, the yaw-rate command steering towards the heading.
-    fn steer(&self, core: &EnvCore, st: &mut VelocityState) {
-        let c = &self.cfg.commands;
-        if c.heading_command && !st.fixed_command {
-            let err = (st.heading - core.snap.rpy.z + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
-            st.command[2] = (0.5 * err).clamp(c.yaw_rate[0], c.yaw_rate[1]);
-        }
-    }
-
     fn write_obs(&self, core: &EnvCore, st: &VelocityState, out: &mut [f32]) {
         let s = &core.snap;
         let mut w = ObsWriter::new(out, CLIP);
         w.push_all(s.lin_vel.iter().copied(), SCALE_LIN);
         w.push_all(s.ang_vel.iter().copied(), SCALE_ANG);
         w.push_all(s.gravity_base.iter().copied(), 1.0);
-        w.push_all([st.command[0], st.command[1]], SCALE_LIN);
-        w.push(st.command[2], SCALE_ANG);
+        w.push_all([st.cmd.command[0], st.cmd.command[1]], SCALE_LIN);
+        w.push(st.cmd.command[2], SCALE_ANG);
         w.push_all(s.joint_pos.iter().zip(&self.q0).map(|(q, q0)| q - q0), 1.0);
         w.push_all(s.joint_vel.iter().copied(), SCALE_QD);
         w.push_all(st.action.iter().copied(), 1.0);
@@ -118,8 +89,8 @@ impl VelocityTracking {
 
     /// Planar velocity error |v_cmd − v| (base axes, m/s) and yaw-rate error (rad/s) now.
     pub fn tracking_error(core: &EnvCore, st: &VelocityState) -> (f64, f64) {
-        let v = core.snap.lin_vel;
-        ((st.command[0] - v.x).hypot(st.command[1] - v.y), st.command[2] - core.snap.ang_vel.z)
+        let (v, c) = (core.snap.lin_vel, st.cmd.command);
+        ((c[0] - v.x).hypot(c[1] - v.y), c[2] - core.snap.ang_vel.z)
     }
 }
 
@@ -134,24 +105,15 @@ impl Task for VelocityTracking {
         if nj != 12 || model.legs.len() != 4 {
             return Err(TaskError::Invalid(format!("core.robot {}: velocity tracking needs a quadruped with 12 joints (has {nj})", cfg.core.robot)));
         }
-        let soft = |j: &hilo_model::Joint, side: f64| {
-            let (m, r) = ((j.lower + j.upper) / 2.0, (j.upper - j.lower) / 2.0);
-            m + side * r * cfg.soft_joint_limit
-        };
         let n = &cfg.noise;
         let mut noise: Vec<f64> = [[n.lin_vel * SCALE_LIN; 3], [n.ang_vel * SCALE_ANG; 3], [n.gravity; 3], [0.0; 3]].concat();
         noise.extend([n.joint_pos; 12].iter().chain(&[n.joint_vel * SCALE_QD; 12]).chain(&[0.0; 12]));
         if cfg.height_scan {
             noise.extend(std::iter::repeat_n(cfg.height_noise * SCAN.scale, SCAN.len()));
         }
-        Ok(VelocityTracking {
-            noise,
-            q0: if cfg.default_pose.is_empty() { model.default_joint_pos.clone() } else { cfg.default_pose.clone() },
-            soft_lower: model.joints.iter().map(|j| soft(j, -1.0)).collect(),
-            soft_upper: model.joints.iter().map(|j| soft(j, 1.0)).collect(),
-            nj,
-            cfg,
-        })
+        let (soft_lower, soft_upper) = soft_limits(&model, cfg.soft_joint_limit);
+        let q0 = if cfg.default_pose.is_empty() { model.default_joint_pos.clone() } else { cfg.default_pose.clone() };
+        Ok(VelocityTracking { noise, q0, soft_lower, soft_upper, nj, cfg })
     }
     fn config(&self) -> &VelocityConfig {
         &self.cfg
@@ -189,7 +151,7 @@ impl Task for VelocityTracking {
 
     fn new_state(&self, index: usize) -> VelocityState {
         let z = vec![0.0; self.nj];
-        VelocityState { command: [0.0; 3], until_resample: 0, action: z.clone(), prev_action: z, prev_joint_vel: vec![0.0; self.nj], air: AirTime::default(), start: [0.0; 2], fixed_command: false, heading: 0.0, column: self.cfg.terrain.column(index), level: 0 }
+        VelocityState { cmd: VelocityCommand::default(), action: z.clone(), prev_action: z, prev_joint_vel: vec![0.0; self.nj], air: AirTime::default(), start: [0.0; 2], column: self.cfg.terrain.column(index), level: 0 }
     }
 
     fn reset(&self, core: &mut EnvCore, st: &mut VelocityState, rng: &mut Rng, level: usize) -> Result<(), TaskError> {
@@ -198,42 +160,23 @@ impl Task for VelocityTracking {
         }
         st.level = level;
         core.reset_standing(rng.next_u64(), [0.0; 3])?;
-        if !st.fixed_command {
-            self.sample_command(st, rng);
-        }
-        st.until_resample = (self.cfg.commands.resample_s / self.cfg.core.policy_dt()).round() as usize;
+        st.cmd.reset(&self.cfg.commands, self.cfg.core.policy_dt(), core.snap.rpy.z, rng);
         st.action.fill(0.0);
         st.prev_action.fill(0.0);
         st.prev_joint_vel.fill(0.0);
         st.air = AirTime::default();
         st.start = [core.snap.position.x, core.snap.position.y];
-        self.steer(core, st);
         Ok(())
     }
 
     fn step(&self, core: &mut EnvCore, st: &mut VelocityState, action: &[f32], rng: &mut Rng) -> Result<(), TaskError> {
         std::mem::swap(&mut st.prev_action, &mut st.action);
         st.prev_joint_vel.copy_from_slice(&core.snap.joint_vel);
-        let (kp, kd, scale) = (self.cfg.kp, self.cfg.kd, self.cfg.action_scale);
-        let cmd = core.command_mut();
-        for j in 0..self.nj {
-            let a = if action[j].is_finite() { (action[j] as f64).clamp(-CLIP, CLIP) } else { 0.0 };
-            st.action[j] = a;
-            cmd.q_des[j] = self.q0[j] + scale * a;
-            cmd.qd_des[j] = 0.0;
-            cmd.kp[j] = kp;
-            cmd.kd[j] = kd;
-            cmd.tau_ff[j] = 0.0;
-        }
+        core.set_joint_targets(&self.q0, self.cfg.action_scale, action, (self.cfg.kp, self.cfg.kd), CLIP, &mut st.action);
         core.step_policy()?;
         let dt = self.cfg.core.policy_dt();
         st.air.update(&core.contacts.feet_now, dt);
-        st.until_resample = st.until_resample.saturating_sub(1);
-        if st.until_resample == 0 && !st.fixed_command {
-            self.sample_command(st, rng);
-            st.until_resample = (self.cfg.commands.resample_s / dt).round() as usize;
-        }
-        self.steer(core, st);
+        st.cmd.step(&self.cfg.commands, dt, core.snap.rpy.z, rng);
         Ok(())
     }
 
@@ -241,10 +184,7 @@ impl Task for VelocityTracking {
         // the clean observation once (the height scan is most of the cost), the policy's is it
         // plus uniform noise of each entry's half-width
         self.write_obs(core, st, critic);
-        for ((p, c), n) in policy.iter_mut().zip(critic.iter()).zip(&self.noise) {
-            let e = if self.cfg.noise.enabled && *n > 0.0 { rng.uniform_range(-n, *n) } else { 0.0 };
-            *p = (*c as f64 + e).clamp(-CLIP, CLIP) as f32;
-        }
+        add_uniform_noise(critic, &self.noise, self.cfg.noise.enabled, CLIP, rng, policy);
     }
 
     fn rewards(&self, core: &EnvCore, st: &VelocityState, r: &mut RewardSink) {
@@ -252,7 +192,7 @@ impl Task for VelocityTracking {
         let (ev, ew) = Self::tracking_error(core, st);
         let dt = self.cfg.core.policy_dt();
         let acc: f64 = s.joint_vel.iter().zip(&st.prev_joint_vel).map(|(v, p)| ((v - p) / dt).powi(2)).sum();
-        let moving = st.command[0].hypot(st.command[1]) > 0.1;
+        let moving = st.cmd.command[0].hypot(st.cmd.command[1]) > 0.1;
         r.term("tracking_lin_vel", w.tracking_lin_vel, exp_kernel(ev * ev, sigma));
         r.term("tracking_ang_vel", w.tracking_ang_vel, exp_kernel(ew * ew, sigma));
         r.term("lin_vel_z", w.lin_vel_z, s.lin_vel.z * s.lin_vel.z);
@@ -270,17 +210,7 @@ impl Task for VelocityTracking {
     }
 
     fn terminated(&self, core: &EnvCore, _st: &VelocityState) -> Option<&'static str> {
-        if !core.snap.is_finite() {
-            Some("non_finite")
-        } else if core.contacts.trunk {
-            Some("trunk_contact")
-        } else if self.cfg.terminate_on_limb_contact && core.contacts.limbs.iter().any(|c| *c) {
-            Some("limb_contact")
-        } else if core.snap.upright() < self.cfg.min_upright {
-            Some("tipped")
-        } else {
-            None
-        }
+        core.fallen(self.cfg.terminate_on_limb_contact, self.cfg.min_upright)
     }
 
     fn metrics(&self, core: &EnvCore, st: &VelocityState, out: &mut [f32]) {
@@ -295,18 +225,8 @@ impl Task for VelocityTracking {
     /// legged_gym's rule: up a level after walking more than 4 m, down one after less than
     /// half the commanded distance; past the top, a random level.
     fn next_level(&self, core: &EnvCore, st: &VelocityState, level: usize, _end: EpisodeEnd, rng: &mut Rng) -> usize {
-        if !self.cfg.terrain.enabled {
-            return 0;
-        }
-        let d = distance_walked(core, st);
-        let commanded = st.command[0].hypot(st.command[1]) * self.cfg.episode_s * 0.5;
-        if d > 4.0 {
-            if level + 1 >= self.cfg.terrain.levels { rng.below(self.cfg.terrain.levels) } else { level + 1 }
-        } else if d < commanded {
-            level.saturating_sub(1)
-        } else {
-            level
-        }
+        let commanded = st.cmd.command[0].hypot(st.cmd.command[1]) * self.cfg.episode_s * 0.5;
+        self.cfg.terrain.next_level_by_distance(level, distance_walked(core, st), 4.0, commanded, rng)
     }
 }
 
