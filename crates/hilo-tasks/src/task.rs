@@ -198,6 +198,11 @@ pub trait Task: Send + Sync + Sized + 'static {
     fn action_prior(&self) -> Option<Vec<f32>> {
         None
     }
+    /// Whether the task reads [`EnvCore::snap`] (true by default); tasks that read only the
+    /// world and the controller return false and skip its per-step update.
+    fn uses_snapshot(&self) -> bool {
+        true
+    }
     /// Curriculum levels (1 = no curriculum).
     fn num_levels(&self) -> usize {
         1

@@ -30,6 +30,8 @@ pub struct Slot<T: Task> {
     pub steps: usize,
     /// Episodes ended by a divergence.
     pub diverged: u64,
+    /// The last divergence: curriculum level, policy step of its episode, and the error.
+    pub last_divergence: Option<(usize, usize, String)>,
     /// How the last step ended the episode, if it did.
     pub end: Option<EpisodeEnd>,
     rng: Rng,
@@ -44,7 +46,8 @@ pub struct Slot<T: Task> {
 impl<T: Task> Slot<T> {
     /// Environment `index` of `task` with RNG stream `seed`, reset at its initial level.
     pub fn new(task: &T, index: usize, seed: u64) -> Result<Self, TaskError> {
-        let core = EnvCore::new(task.core_config(), task.terrain(index)?, task.controller_config())?;
+        let mut core = EnvCore::new(task.core_config(), task.terrain(index)?, task.controller_config())?;
+        core.set_snapshot(task.uses_snapshot());
         let os = task.obs_spec();
         let mut rng = Rng::new(seed);
         let level = task.initial_level(index, &mut rng).min(task.num_levels().saturating_sub(1));
@@ -54,6 +57,7 @@ impl<T: Task> Slot<T> {
             level,
             steps: 0,
             diverged: 0,
+            last_divergence: None,
             end: None,
             rng,
             names: Vec::new(),
@@ -102,8 +106,9 @@ impl<T: Task> Slot<T> {
     pub fn step(&mut self, task: &T, action: &[f32]) {
         self.steps += 1;
         self.end = match task.step(&mut self.core, &mut self.state, action, &mut self.rng) {
-            Err(_) => {
+            Err(e) => {
                 self.diverged += 1;
+                self.last_divergence = Some((self.level, self.steps, e.to_string()));
                 self.terms.fill(0.0);
                 self.metrics.fill(0.0);
                 Some(EpisodeEnd::Terminated("diverged"))
@@ -186,6 +191,12 @@ impl<T: Task> TaskVecEnv<T> {
     /// Episodes ended by a divergence, over all environments.
     pub fn diverged(&self) -> u64 {
         self.slots.iter().map(|s| s.diverged).sum()
+    }
+
+    /// The last divergence of each environment that had one: (curriculum level, policy step of
+    /// its episode, error) — what a run's divergence count is made of.
+    pub fn divergences(&self) -> Vec<(usize, usize, String)> {
+        self.slots.iter().filter_map(|s| s.last_divergence.clone()).collect()
     }
 
     /// Mean curriculum level of the running episodes.

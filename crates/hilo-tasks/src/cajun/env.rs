@@ -192,6 +192,9 @@ impl Task for CajunTask {
     fn metric_names(&self) -> Vec<&'static str> {
         METRICS.to_vec()
     }
+    fn uses_snapshot(&self) -> bool {
+        false
+    }
     fn max_episode_steps(&self) -> usize {
         self.cfg.max_policy_steps()
     }

@@ -139,6 +139,7 @@ pub struct EnvCore {
     cmd: SimCommand,
     sm: SplitMix64,
     noise_seed: Option<u64>,
+    snapshot_on: bool,
     next_push: f64,
     /// Contacts seen during the last [`EnvCore::step_policy`] (any sub-step).
     pub contacts: ContactSummary,
@@ -169,7 +170,7 @@ impl EnvCore {
         hold_pose(&model, &mut cmd);
         let data = Data::new(&model);
         let snap = Snapshot::new(model.legs.len(), nj);
-        let mut core = EnvCore { model, world, ctrl, cfg: cfg.clone(), classes, data, cmd, sm: SplitMix64::new(0), noise_seed: None, next_push: f64::INFINITY, contacts: ContactSummary::default(), last_contacts: ContactSummary::default(), snap };
+        let mut core = EnvCore { model, world, ctrl, cfg: cfg.clone(), classes, data, cmd, sm: SplitMix64::new(0), noise_seed: None, snapshot_on: true, next_push: f64::INFINITY, contacts: ContactSummary::default(), last_contacts: ContactSummary::default(), snap };
         core.reset_standing(0, [0.0; 3])?;
         Ok(core)
     }
@@ -222,6 +223,13 @@ impl EnvCore {
     /// targets relative to the measured angles).
     pub fn command_with_sensors(&mut self) -> (&mut SimCommand, &hilo_sim::Sensors) {
         (&mut self.cmd, self.world.sensors())
+    }
+
+    /// Whether resets and policy steps refresh [`EnvCore::snap`] (on by default); a task that
+    /// reads only the world and the controller turns it off ([`crate::task::Task::uses_snapshot`])
+    /// and saves its forward kinematics and terrain queries.
+    pub fn set_snapshot(&mut self, on: bool) {
+        self.snapshot_on = on;
     }
 
     /// Seeds the sensor-noise stream of every later reset with `seed` itself instead of a value
@@ -282,7 +290,7 @@ impl EnvCore {
         self.next_push = if self.cfg.push.interval_s > 0.0 { self.cfg.push.interval_s } else { f64::INFINITY };
         self.contacts = ContactSummary::default();
         self.last_contacts = ContactSummary::default();
-        self.snap.update(&self.model, &mut self.data, &self.world);
+        self.end_policy_step();
         Ok(())
     }
 
@@ -360,7 +368,9 @@ impl EnvCore {
 
     /// Refreshes the snapshot after the ticks of a policy step.
     pub fn end_policy_step(&mut self) {
-        self.snap.update(&self.model, &mut self.data, &self.world);
+        if self.snapshot_on {
+            self.snap.update(&self.model, &mut self.data, &self.world);
+        }
     }
 
     fn physics_step(&mut self) -> Result<(), TaskError> {

@@ -212,6 +212,9 @@ impl Task for GaitTransitionTask {
     fn metric_names(&self) -> Vec<&'static str> {
         vec!["v_des", "v", "energy"]
     }
+    fn uses_snapshot(&self) -> bool {
+        false
+    }
     fn max_episode_steps(&self) -> usize {
         self.cfg.episode_steps
     }
