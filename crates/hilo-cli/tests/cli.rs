@@ -195,3 +195,110 @@ fn registered_task_configs_train_resume_eval_and_play_through_one_set_of_flags()
     let (ok, _, err) = hilo(&["eval", "velocity-tracking", "--checkpoint", "/nonexistent/vt"]);
     assert!(!ok && err.contains("/nonexistent/vt"), "{err}");
 }
+
+/// Kills `hilo train ARGS --out DIR --resume` with SIGKILL at `kills` random moments (up to
+/// `max_ms` after its start), resuming each time, then lets it finish; checks after every kill
+/// that `metrics.jsonl` is whole lines of consecutive iterations and that no resume failed, at
+/// the end that it holds exactly one line per iteration, and that finishing from the checkpoint
+/// of the last kill twice gives bit-identical networks. Returns the number of clean resumes.
+fn kill_and_resume(name: &str, args: &[&str], total: usize, kills: usize, max_ms: u64) -> usize {
+    let dir = tmp(&format!("kill-{name}"));
+    let _ = std::fs::remove_dir_all(&dir);
+    let run = |d: &std::path::Path| {
+        let mut a: Vec<&str> = vec!["train"];
+        a.extend_from_slice(args);
+        a.extend(["--resume", "--out", d.to_str().unwrap()]);
+        Command::new(env!("CARGO_BIN_EXE_hilo")).args(&a).stdout(std::process::Stdio::null()).stderr(std::process::Stdio::piped()).spawn().expect("spawn hilo")
+    };
+    let lines = |d: &std::path::Path| -> Vec<serde_json::Value> {
+        let text = std::fs::read_to_string(d.join("metrics.jsonl")).unwrap_or_default();
+        text.lines().map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("{name}: torn metrics line {l:?}: {e}"))).collect()
+    };
+    let mut state = 0x9E37_79B9_7F4A_7C15u64;
+    let mut clean = 0;
+    for k in 0..kills {
+        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        let delay = std::time::Duration::from_millis((state >> 33) % max_ms);
+        let mut child = run(&dir);
+        std::thread::sleep(delay);
+        if let Some(status) = child.try_wait().unwrap() {
+            let mut err = String::new();
+            std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+            assert!(status.success(), "{name}: resume {k} failed: {err}");
+        } else {
+            child.kill().unwrap();
+            child.wait().unwrap();
+        }
+        let its: Vec<u64> = lines(&dir).iter().map(|v| v["iteration"].as_u64().expect("iteration")).collect();
+        assert!(its.iter().enumerate().all(|(i, &it)| it == i as u64 + 1), "{name}: after kill {k} the metrics iterations are {its:?}");
+        clean += 1;
+    }
+    let copy = tmp(&format!("kill-{name}-copy"));
+    let _ = std::fs::remove_dir_all(&copy);
+    std::fs::create_dir_all(&copy).unwrap();
+    for e in std::fs::read_dir(&dir).unwrap().flatten().filter(|e| e.path().is_file()) {
+        std::fs::copy(e.path(), copy.join(e.file_name())).unwrap();
+    }
+    for d in [&dir, &copy] {
+        let out = run(d).wait_with_output().unwrap();
+        assert!(out.status.success(), "{name}: final resume failed: {}", String::from_utf8_lossy(&out.stderr));
+    }
+    let its: Vec<u64> = lines(&dir).iter().map(|v| v["iteration"].as_u64().unwrap()).collect();
+    assert_eq!(its, (1..=total as u64).collect::<Vec<_>>(), "{name}: one metrics line per iteration");
+    let a = std::fs::read(dir.join("model_latest.safetensors")).unwrap();
+    let b = std::fs::read(copy.join("model_latest.safetensors")).unwrap();
+    assert!(a == b, "{name}: two resumes from the same checkpoint differ");
+    assert!(!dir.join(".lock").exists() && std::fs::read_dir(&dir).unwrap().flatten().all(|e| !e.file_name().to_string_lossy().contains(".tmp")), "{name}: lock or temporary files left behind");
+    let _ = std::fs::remove_dir_all(&copy);
+    let _ = std::fs::remove_dir_all(&dir);
+    clean
+}
+
+#[test]
+fn training_survives_sigkill_at_random_moments() {
+    let t0 = std::time::Instant::now();
+    let p = kill_and_resume("pendulum", &["pendulum", "--iterations", "60", "--envs", "16"], 60, 50, 900);
+    let c = kill_and_resume("cajun", &["cajun", "--set", "train.iterations=12", "--set", "train.num_envs=16", "--set", "train.ppo.num_steps_per_env=8", "--set", "train.save_interval=2"], 12, 50, 1200);
+    eprintln!("clean resumes after SIGKILL: pendulum {p}/50, cajun {c}/50 ({:.0} s)", t0.elapsed().as_secs_f64());
+    assert_eq!((p, c), (50, 50));
+}
+
+#[test]
+fn a_second_run_into_the_same_folder_fails_fast() {
+    let dir = tmp("locked");
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut first = Command::new(env!("CARGO_BIN_EXE_hilo")).args(["train", "pendulum", "--iterations", "100000", "--envs", "16", "--out", dir.to_str().unwrap()]).stdout(std::process::Stdio::null()).stderr(std::process::Stdio::null()).spawn().unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let (ok, _, err) = hilo(&["train", "pendulum", "--iterations", "10", "--out", dir.to_str().unwrap(), "--resume"]);
+    first.kill().unwrap();
+    first.wait().unwrap();
+    assert!(!ok && err.contains("in use by another run") && err.contains(".lock"), "{err}");
+    // the killed run's lock is stale: a resume takes it over
+    let (ok, _, err) = hilo(&["train", "pendulum", "--iterations", "30", "--envs", "16", "--out", dir.to_str().unwrap(), "--resume"]);
+    assert!(ok, "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_inputs_get_one_line_errors_not_panics_or_silent_output() {
+    let cases: [(&[&str], &str); 7] = [
+        (&["bench", "dynamics", "--batches", "0"], "--batches 0 is outside"),
+        (&["bench", "sim", "--threads", "100000"], "--threads 100000 must be in"),
+        (&["export", "mjcf", "--timestep", "NaN", "-o", "/tmp/hilo-nan.xml"], "timestep"),
+        (&["train", "pendulum", "--envs", "100000000", "--out", "/tmp/hilo-cli-big"], "--envs in [1, 65536]"),
+        (&["train", "velocity-tracking", "--set", "train.ppo.learning_rate=nan", "--out", "/tmp/hilo-cli-nan"], "train.ppo.learning_rate NaN"),
+        (&["walk", "--robot", "go2"], "unknown robot 'go2' (choose one of: go1, a1)"),
+        (&["walk", "--terrain", "type = \"gap\"\nwidth = nan"], "terrain.width"),
+    ];
+    for (args, want) in cases {
+        let (ok, _, err) = hilo(args);
+        assert!(!ok && err.contains(want) && !err.contains("panicked"), "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: one line: {err}");
+    }
+    assert!(!std::path::Path::new("/tmp/hilo-nan.xml").exists());
+    // a walk shorter than the default 2 s settle window is scored after a quarter of its length
+    let (ok, out, err) = hilo(&["walk", "--seconds", "1", "--json"]);
+    assert!(ok, "{err}");
+    let r: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(r["speed_rmse"].as_f64().is_some_and(|x| x > 0.0), "{r}");
+}

@@ -63,26 +63,29 @@ impl Tensor {
     }
 }
 
-/// Fetches tensor `name` as f32 with the expected length, or a checkpoint error naming it.
+/// Fetches tensor `name` as f32 with the expected length and finite values, or an error naming
+/// the tensor (missing, wrong length, or the first non-finite entry: a checkpoint with NaN
+/// parameters is not loaded).
 pub fn take_f32(t: &TensorMap, name: &str, len: usize) -> Result<Vec<f32>> {
-    let v = t
-        .get(name)
-        .ok_or_else(|| Error::Checkpoint { path: PathBuf::new(), msg: format!("missing tensor {name}") })?
-        .to_f32();
+    let v = t.get(name).ok_or_else(|| Error::Tensor { name: name.into(), msg: "missing".into() })?.to_f32();
     if v.len() != len {
         return Err(Error::Shape { what: name.to_string(), expected: len, got: v.len() });
+    }
+    if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+        return Err(Error::Tensor { name: name.into(), msg: format!("entry {i} is {} (not finite)", v[i]) });
     }
     Ok(v)
 }
 
-/// Fetches tensor `name` as f64 with the expected length, or a checkpoint error naming it.
+/// Fetches tensor `name` as f64 with the expected length and finite values, or an error naming
+/// the tensor.
 pub fn take_f64(t: &TensorMap, name: &str, len: usize) -> Result<Vec<f64>> {
-    let v = t
-        .get(name)
-        .ok_or_else(|| Error::Checkpoint { path: PathBuf::new(), msg: format!("missing tensor {name}") })?
-        .to_f64();
+    let v = t.get(name).ok_or_else(|| Error::Tensor { name: name.into(), msg: "missing".into() })?.to_f64();
     if v.len() != len {
         return Err(Error::Shape { what: name.to_string(), expected: len, got: v.len() });
+    }
+    if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+        return Err(Error::Tensor { name: name.into(), msg: format!("entry {i} is {} (not finite)", v[i]) });
     }
     Ok(v)
 }
@@ -145,29 +148,80 @@ pub fn tensors_from_bytes(bytes: &[u8], path: &Path) -> Result<TensorMap> {
     Ok(out)
 }
 
-/// Saves `<stem>.safetensors` and `<stem>.toml` (the config) atomically. The tensor file is
-/// written first, then the TOML, so a complete TOML implies complete tensors.
+/// The comment line a checkpoint's TOML ends with: the byte length and FNV-1a hash of the
+/// tensor file it was written with.
+const MARK: &str = "# hilo-checkpoint tensors";
+
+/// FNV-1a, 64 bit: the integrity mark of a checkpoint pair (not cryptographic; it tells a
+/// tensor file from another one).
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
+}
+
+fn mark(bytes: &[u8]) -> String {
+    format!("{MARK} bytes={} fnv1a64={:016x}", bytes.len(), fnv1a(bytes))
+}
+
+/// Saves `<stem>.safetensors` and `<stem>.toml` (the config) as one unit: each file is written
+/// atomically, the tensors first, and the TOML ends with a mark of the tensor bytes it belongs
+/// to, so a kill between the two renames leaves a pair that [`load_checkpoint`] rejects as
+/// incomplete (and resume passes over) instead of tensors of one iteration under the config of
+/// another.
 pub fn save_checkpoint<C: serde::Serialize>(stem: &Path, tensors: &TensorMap, config: &C) -> Result<()> {
     let bytes = tensors_to_bytes(tensors)?;
     write_atomic(&stem.with_extension("safetensors"), &bytes)?;
     let toml = toml::to_string(config).map_err(|e| Error::Toml(e.to_string()))?;
-    write_atomic(&stem.with_extension("toml"), toml.as_bytes())
+    write_atomic(&stem.with_extension("toml"), format!("{toml}\n{}\n", mark(&bytes)).as_bytes())
 }
 
-/// Loads tensors and config saved by [`save_checkpoint`].
+/// Checks a pair's mark: `Ok(())` when the TOML carries none (written before marks) or it
+/// matches the tensor bytes.
+fn check_mark(text: &str, bytes: &[u8], tp: &Path) -> Result<()> {
+    match text.lines().rev().find(|l| l.starts_with(MARK)) {
+        Some(line) if line.trim_end() != mark(bytes) => Err(Error::Checkpoint {
+            path: tp.to_path_buf(),
+            msg: "incomplete checkpoint: the tensor file is not the one its TOML was written with (a save was interrupted); resume picks the newest complete checkpoint".into(),
+        }),
+        _ => Ok(()),
+    }
+}
+
+/// Loads tensors and config saved by [`save_checkpoint`], rejecting an incomplete pair.
 pub fn load_checkpoint<C: serde::de::DeserializeOwned>(stem: &Path) -> Result<(TensorMap, C)> {
     let tp = stem.with_extension("safetensors");
     let bytes = std::fs::read(&tp).map_err(|e| Error::io(&tp, e))?;
-    let tensors = tensors_from_bytes(&bytes, &tp)?;
     let cp = stem.with_extension("toml");
     let text = std::fs::read_to_string(&cp).map_err(|e| Error::io(&cp, e))?;
+    check_mark(&text, &bytes, &tp)?;
+    let tensors = tensors_from_bytes(&bytes, &tp)?;
     let config = toml::from_str(&text).map_err(|e| Error::Toml(format!("{}: {e}", cp.display())))?;
     Ok((tensors, config))
+}
+
+/// The iteration recorded by the checkpoint pair at `stem` if the pair is complete (both files,
+/// matching mark, an `iteration` key), else `None`.
+pub fn complete_checkpoint_iteration(stem: &Path) -> Option<usize> {
+    let bytes = std::fs::read(stem.with_extension("safetensors")).ok()?;
+    let text = std::fs::read_to_string(stem.with_extension("toml")).ok()?;
+    check_mark(&text, &bytes, stem).ok()?;
+    let t: toml::Table = toml::from_str(&text).ok()?;
+    t.get("iteration")?.as_integer().and_then(|i| usize::try_from(i).ok())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn non_finite_or_missing_tensors_are_named() {
+        let mut t = TensorMap::new();
+        t.insert("w".into(), Tensor::f32(vec![3], vec![1.0, f32::NAN, 2.0]));
+        t.insert("v".into(), Tensor::f64(vec![1], vec![f64::INFINITY]));
+        assert_eq!(take_f32(&t, "w", 3).unwrap_err().to_string(), "tensor w: entry 1 is NaN (not finite)");
+        assert!(take_f64(&t, "v", 1).unwrap_err().to_string().contains("entry 0 is inf"));
+        assert_eq!(take_f32(&t, "x", 1).unwrap_err().to_string(), "tensor x: missing");
+        assert!(matches!(take_f32(&t, "w", 2), Err(Error::Shape { .. })));
+    }
 
     #[test]
     fn round_trip_bytes() {

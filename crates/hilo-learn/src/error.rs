@@ -7,12 +7,12 @@ use std::path::PathBuf;
 #[non_exhaustive]
 pub enum Error {
     /// A file could not be read or written.
-    #[error("I/O error on {path}: {source}")]
+    #[error("I/O error on {path}: {error}")]
     Io {
         /// The file concerned.
         path: PathBuf,
         /// The underlying error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// A checkpoint could not be parsed or lacks a tensor.
     #[error("checkpoint {path}: {msg}")]
@@ -21,6 +21,22 @@ pub enum Error {
         path: PathBuf,
         /// What is wrong.
         msg: String,
+    },
+    /// A tensor of a checkpoint is missing or holds a value that cannot be used.
+    #[error("tensor {name}: {msg}")]
+    Tensor {
+        /// Tensor name.
+        name: String,
+        /// What is wrong.
+        msg: String,
+    },
+    /// Another run holds the run folder.
+    #[error("{dir} is in use by another run (pid {pid}; lock file {dir}/.lock): wait for it, or remove the lock if that process is gone")]
+    Locked {
+        /// The run folder.
+        dir: PathBuf,
+        /// Process id recorded in the lock.
+        pid: u32,
     },
     /// A configuration value is invalid.
     #[error("invalid config: {field}: {msg}")]
@@ -46,11 +62,23 @@ pub enum Error {
         /// Where it appeared.
         what: &'static str,
     },
+    /// A non-finite number in a training run, with where it appeared.
+    #[error("non-finite {what} at iteration {iteration}, step {step} of the rollout, environment {env}: the run is stopped (nothing is saved from it)")]
+    NonFiniteAt {
+        /// What held it (action, observation, reward).
+        what: &'static str,
+        /// Iteration of the run (1-based, the one being collected).
+        iteration: usize,
+        /// Step of the iteration's rollout.
+        step: usize,
+        /// Environment index.
+        env: usize,
+    },
     /// TOML (de)serialisation failed.
     #[error("TOML error: {0}")]
     Toml(String),
     /// JSON serialisation failed.
-    #[error("JSON error: {0}")]
+    #[error(transparent)]
     Json(#[from] serde_json::Error),
 }
 
@@ -60,6 +88,6 @@ pub type Result<T> = std::result::Result<T, Error>;
 impl Error {
     /// An I/O error on `path`.
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        Error::Io { path: path.into(), source }
+        Error::Io { path: path.into(), error: source }
     }
 }

@@ -1,7 +1,7 @@
 //! Running mean and variance per dimension (Welford; batches merged with Chan et al. 1979).
 
 use crate::checkpoint::{Tensor, TensorMap};
-use crate::error::{Error, Result};
+use crate::error::Result;
 
 /// Running per-dimension mean and (population) variance, accumulated in f64.
 #[derive(Debug, Clone, PartialEq)]
@@ -104,17 +104,7 @@ impl RunningMeanStd {
 
     /// Reads statistics written by [`RunningMeanStd::to_tensors`].
     pub fn load_tensors(&mut self, prefix: &str, t: &TensorMap) -> Result<()> {
-        let get = |name: &str, len: usize| -> Result<Vec<f64>> {
-            let key = format!("{prefix}.{name}");
-            let v = t
-                .get(&key)
-                .ok_or_else(|| Error::Checkpoint { path: "".into(), msg: format!("missing tensor {key}") })?
-                .to_f64();
-            if v.len() != len {
-                return Err(Error::Shape { what: key, expected: len, got: v.len() });
-            }
-            Ok(v)
-        };
+        let get = |name: &str, len: usize| crate::checkpoint::take_f64(t, &format!("{prefix}.{name}"), len);
         self.mean = get("mean", self.dim())?;
         self.m2 = get("m2", self.dim())?;
         self.count = get("count", 1)?[0];

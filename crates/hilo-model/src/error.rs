@@ -7,12 +7,14 @@ use thiserror::Error;
 #[non_exhaustive]
 pub enum ModelError {
     /// A name that is not in the model.
-    #[error("unknown {what} '{name}'")]
+    #[error("unknown {what} '{name}'{}", if choices.is_empty() { String::new() } else { format!(" (choose one of: {choices})") })]
     UnknownName {
         /// Kind of thing looked up (frame, joint, body, robot).
         what: &'static str,
         /// The name asked for.
         name: String,
+        /// The names that exist, comma-separated (empty when too many to list).
+        choices: String,
     },
     /// A model field with an inadmissible value.
     #[error("invalid model field {field}: {reason}")]

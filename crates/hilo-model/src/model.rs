@@ -231,7 +231,7 @@ impl Model {
         self.frames
             .iter()
             .position(|f| f.name == name)
-            .ok_or_else(|| ModelError::UnknownName { what: "frame", name: name.to_string() })
+            .ok_or_else(|| ModelError::UnknownName { what: "frame", name: name.to_string(), choices: String::new() })
     }
 
     /// Index of the joint named `name`.
@@ -239,7 +239,7 @@ impl Model {
         self.joints
             .iter()
             .position(|j| j.name == name)
-            .ok_or_else(|| ModelError::UnknownName { what: "joint", name: name.to_string() })
+            .ok_or_else(|| ModelError::UnknownName { what: "joint", name: name.to_string(), choices: String::new() })
     }
 
     /// Index of the body named `name`.
@@ -247,7 +247,7 @@ impl Model {
         self.bodies
             .iter()
             .position(|b| b.name == name)
-            .ok_or_else(|| ModelError::UnknownName { what: "body", name: name.to_string() })
+            .ok_or_else(|| ModelError::UnknownName { what: "body", name: name.to_string(), choices: String::new() })
     }
 
     /// Foot frame indices in leg order.

@@ -125,6 +125,27 @@ fn malformed_urdf_errors_name_element_and_attribute() {
 }
 
 #[test]
+fn unphysical_inertias_and_shapes_are_rejected() {
+    // inertia lines of the thigh: ixx 0.004, iyy 0.004 (izz in the fixture); make them
+    // indefinite, then break the triangle inequality, then give a sphere no radius
+    let find = |s: &str| SMALL_URDF.contains(s);
+    assert!(find("ixx=\"0.004\" iyy=\"0.004\""));
+    for (from, to, what) in [
+        ("ixx=\"0.004\" iyy=\"0.004\"", "ixx=\"-0.004\" iyy=\"0.004\"", "not positive semi-definite"),
+        ("ixx=\"0.004\" iyy=\"0.004\"", "ixx=\"0.04\" iyy=\"0.004\"", "triangle inequality"),
+    ] {
+        let msg = urdf_error(&SMALL_URDF.replacen(from, to, 1)).to_string();
+        assert!(msg.contains("<inertia name=\"FR_thigh\">") && msg.contains(what), "{msg}");
+    }
+    let msg = urdf_error(&SMALL_URDF.replace("<mass value=\"5\"/>", "<mass value=\"1e300\"/>")).to_string();
+    assert!(msg.contains("outside [0, 1e6]"), "{msg}");
+    // MJCF options name the bad one
+    let err = MjcfOptions { timestep: f64::NAN, ..MjcfOptions::default() }.validate().unwrap_err().to_string();
+    assert!(err.contains("timestep") && err.contains("NaN"), "{err}");
+    assert!(MjcfOptions::default().validate().is_ok());
+}
+
+#[test]
 fn mjcf_export_has_every_body_joint_and_actuator() {
     for model in models() {
         let x = to_mjcf(&model, &MjcfOptions::default());

@@ -206,30 +206,74 @@ impl Terrain {
         Ok(t)
     }
 
-    /// Checks sizes and signs.
+    /// Checks every field: finite, inside a physical range (lengths of at least 1 mm, heights
+    /// and depths within 10 m, at most 100 000 steps, `start_x` within ±10 km), and a heightfield's `nx · ny` without overflow and equal
+    /// to its number of heights. The error names the field, the value and what is allowed.
     pub fn validate(&self) -> Result<(), SimError> {
-        let bad = |f: &str, r: &str| Err(SimError::Config { field: format!("terrain.{f}"), reason: r.into() });
-        match self {
-            Terrain::Heightfield(h) => {
-                if h.nx == 0 || h.ny == 0 || h.heights.len() != h.nx * h.ny {
-                    return bad("heights", "must hold nx * ny > 0 values");
-                }
-                if !(h.resolution > 0.0) {
-                    return bad("resolution", "must be > 0");
-                }
+        fn check(field: &str, v: f64, lo: f64, hi: f64) -> Result<(), SimError> {
+            if v.is_finite() && v >= lo && v <= hi {
+                Ok(())
+            } else {
+                Err(SimError::Config { field: format!("terrain.{field}"), reason: format!("{v} is outside [{lo}, {hi}]") })
             }
-            Terrain::Stairs { step_depth, .. } if !(*step_depth > 0.0) => return bad("step_depth", "must be > 0"),
-            Terrain::PyramidStairs { step_height, step_depth, platform, .. } if !(*step_depth > 0.0 && *platform >= 0.0 && step_height.abs() < 1.0) => {
-                return bad("step_depth", "step_depth must be > 0, platform >= 0 and |step_height| < 1 m");
-            }
-            Terrain::SteppingStones { stone_size, gap, .. } if !(*stone_size > 0.0 && *gap >= 0.0) => {
-                return bad("stone_size", "stone_size must be > 0 and gap >= 0");
-            }
-            Terrain::Rough { cell_size, .. } if !(*cell_size > 0.0) => return bad("cell_size", "must be > 0"),
-            Terrain::Incline { angle } if !(angle.abs() < 1.5) => return bad("angle", "must be below 1.5 rad"),
-            _ => {}
         }
-        Ok(())
+        const LEN: (f64, f64) = (1e-3, 1e4);
+        const H: f64 = 10.0;
+        let steps = |n: usize| check("num_steps", n as f64, 1.0, 1e5);
+        match self {
+            Terrain::Flat { height } => check("height", *height, -1e6, 1e6),
+            Terrain::Incline { angle } => check("angle", *angle, -1.5, 1.5),
+            Terrain::Heightfield(h) => {
+                let n = h.nx.checked_mul(h.ny).filter(|&n| n > 0 && n <= 100_000_000);
+                if n != Some(h.heights.len()) {
+                    return Err(SimError::Config { field: "terrain.heights".into(), reason: format!("has {} values; nx * ny = {} * {} must be in [1, 1e8] and equal to it", h.heights.len(), h.nx, h.ny) });
+                }
+                check("resolution", h.resolution, LEN.0, LEN.1)?;
+                check("origin[0]", h.origin[0], -1e6, 1e6)?;
+                check("origin[1]", h.origin[1], -1e6, 1e6)?;
+                match h.heights.iter().position(|z| !(z.is_finite() && z.abs() <= 1e3)) {
+                    Some(i) => Err(SimError::Config { field: format!("terrain.heights[{i}]"), reason: format!("{} is not a finite height within ±1000 m", h.heights[i]) }),
+                    None => Ok(()),
+                }
+            }
+            Terrain::Stairs { step_height, step_depth, start_x, num_steps } => {
+                check("step_height", *step_height, -1.0, 1.0)?;
+                check("step_depth", *step_depth, LEN.0, LEN.1)?;
+                check("start_x", *start_x, -1e4, 1e4)?;
+                steps(*num_steps)
+            }
+            Terrain::PyramidStairs { step_height, step_depth, platform, num_steps } => {
+                check("step_height", *step_height, -1.0, 1.0)?;
+                check("step_depth", *step_depth, LEN.0, LEN.1)?;
+                check("platform", *platform, 0.0, 1e4)?;
+                steps(*num_steps)
+            }
+            Terrain::SteppingStones { stone_size, gap, start_x, length, depth } => {
+                check("stone_size", *stone_size, LEN.0, LEN.1)?;
+                check("gap", *gap, 0.0, LEN.1)?;
+                check("start_x", *start_x, -1e4, 1e4)?;
+                check("length", *length, LEN.0, 1e5)?;
+                check("depth", *depth, 0.0, H)
+            }
+            Terrain::Gap { start_x, width, depth } => {
+                check("start_x", *start_x, -1e4, 1e4)?;
+                check("width", *width, LEN.0, LEN.1)?;
+                check("depth", *depth, 0.0, H)
+            }
+            Terrain::Pit { start_x, length, depth } => {
+                check("start_x", *start_x, -1e4, 1e4)?;
+                check("length", *length, LEN.0, LEN.1)?;
+                check("depth", *depth, 0.0, H)
+            }
+            Terrain::StepUp { start_x, height } => {
+                check("start_x", *start_x, -1e4, 1e4)?;
+                check("height", *height, -H, H)
+            }
+            Terrain::Rough { amplitude, cell_size, .. } => {
+                check("amplitude", *amplitude, 0.0, H)?;
+                check("cell_size", *cell_size, LEN.0, LEN.1)
+            }
+        }
     }
 
     /// True for piecewise-flat terrains with vertical faces (stairs, stones, gap, pit, step-up):

@@ -132,3 +132,25 @@ fn a_ball_sliding_into_a_riser_stops_at_the_face() {
     w.step_n(500).unwrap();
     assert!((w.q()[2] - (0.1 + r)).abs() < 1e-3);
 }
+
+#[test]
+fn unphysical_terrains_are_rejected_naming_the_field() {
+    let cases = [
+        ("type = \"gap\"\nwidth = -1.0", "terrain.width"),
+        ("type = \"gap\"\nwidth = nan", "terrain.width"),
+        ("type = \"stairs\"\nstep_height = 0.1\nstep_depth = 1e-300", "terrain.step_depth"),
+        ("type = \"pit\"\nlength = 1.0\ndepth = inf", "terrain.depth"),
+        ("type = \"rough\"\namplitude = -0.1", "terrain.amplitude"),
+        ("type = \"incline\"\nangle = 2.0", "terrain.angle"),
+        ("type = \"heightfield\"\nnx = 4294967296\nny = 4294967296\nresolution = 0.1\nheights = [0.0]", "terrain.heights"),
+        ("type = \"heightfield\"\nnx = 1\nny = 1\nresolution = 0.1\nheights = [nan]", "terrain.heights[0]"),
+    ];
+    for (text, field) in cases {
+        match Terrain::from_toml(text) {
+            Err(SimError::Config { field: f, reason }) => assert!(f == field, "{text}: field {f} ({reason})"),
+            other => panic!("{text}: {other:?}"),
+        }
+    }
+    // a course may start behind the robot (the env core lifts a spawn out of it)
+    assert!(Terrain::from_toml("type = \"stairs\"\nstep_height = 0.05\nstep_depth = 0.3\nstart_x = -0.5").is_ok());
+}

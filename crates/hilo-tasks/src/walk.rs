@@ -30,12 +30,12 @@ pub enum WalkError {
         reason: String,
     },
     /// The simulation diverged or rejected a command.
-    #[error("simulation failed at t = {time:.3} s: {source}")]
+    #[error("simulation failed at t = {time:.3} s: {error}")]
     Sim {
         /// Simulated time (s).
         time: f64,
         /// The simulator's error.
-        source: SimError,
+        error: SimError,
     },
 }
 
@@ -188,7 +188,7 @@ pub struct Frame {
 /// A simulator failure at `time` as [`WalkError::Sim`], anything else as a set-up error.
 fn task_error(e: TaskError, time: f64) -> WalkError {
     match e {
-        TaskError::Sim(source) => WalkError::Sim { time, source },
+        TaskError::Sim(error) => WalkError::Sim { time, error },
         e => WalkError::Setup(e.to_string()),
     }
 }
@@ -261,6 +261,12 @@ pub fn run_walk(cfg: &WalkConfig, frame_dt: Option<f64>, mut on_frame: impl FnMu
     }
     if !(cfg.seconds > 0.0 && cfg.seconds <= 3600.0) {
         return bad("seconds", format!("{} is outside (0, 3600]", cfg.seconds));
+    }
+    if !(cfg.settle >= 0.0 && cfg.settle < cfg.seconds) {
+        return bad("seconds", format!("{} s leaves nothing to measure after the {} s settle window (run longer than it)", cfg.seconds, cfg.settle));
+    }
+    if !(cfg.ramp >= 0.0 && cfg.ramp <= 3600.0) || cfg.height.is_some_and(|h| !(h > 0.05 && h < 1.0)) {
+        return bad("ramp", format!("ramp {} s must be in [0, 3600] and height {:?} in (0.05, 1) m", cfg.ramp, cfg.height));
     }
     for (field, v) in [("speed", cfg.speed), ("lateral", cfg.lateral), ("yaw_rate", cfg.yaw_rate)] {
         if !v.is_finite() || v.abs() > 5.0 {
@@ -354,7 +360,8 @@ pub fn run_walk(cfg: &WalkConfig, frame_dt: Option<f64>, mut on_frame: impl FnMu
             end_xy = (s.base_position.x, s.base_position.y);
         }
     }
-    let nf = n.max(1) as f64;
+    // no scored tick (the robot fell inside the settle window): NaN (JSON null), not a perfect 0
+    let nf = if n == 0 { f64::NAN } else { n as f64 };
     let distance = start_xy.map(|(x, y)| ((end_xy.0 - x).powi(2) + (end_xy.1 - y).powi(2)).sqrt()).unwrap_or(0.0);
     Ok(WalkReport {
         robot: model.name.clone(),
@@ -371,8 +378,8 @@ pub fn run_walk(cfg: &WalkConfig, frame_dt: Option<f64>, mut on_frame: impl FnMu
         cost_of_transport: if distance > 0.05 { energy / (mass * g * distance) } else { f64::NAN },
         distance,
         mean_height: sum_h / nf,
-        swing_contact_fraction: swing_touch as f64 / swing_ticks.max(1) as f64,
-        stance_air_fraction: stance_air as f64 / stance_ticks.max(1) as f64,
+        swing_contact_fraction: swing_touch as f64 / if swing_ticks == 0 { f64::NAN } else { swing_ticks as f64 },
+        stance_air_fraction: stance_air as f64 / if stance_ticks == 0 { f64::NAN } else { stance_ticks as f64 },
         wall_seconds: t0.elapsed().as_secs_f64(),
     })
 }

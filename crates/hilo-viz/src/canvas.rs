@@ -159,7 +159,7 @@ impl Canvas {
 
     /// Writes the canvas as an 8-bit RGB PNG.
     pub fn save_png(&self, path: &Path) -> Result<(), VizError> {
-        let file = std::fs::File::create(path).map_err(|e| VizError::Io { path: path.display().to_string(), source: e })?;
+        let file = std::fs::File::create(path).map_err(|e| VizError::Io { path: path.display().to_string(), error: e })?;
         let mut enc = png::Encoder::new(BufWriter::new(file), self.width as u32, self.height as u32);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);

@@ -7,12 +7,12 @@ use thiserror::Error;
 #[non_exhaustive]
 pub enum VizError {
     /// File could not be created or written.
-    #[error("cannot write {path}: {source}")]
+    #[error("cannot write {path}: {error}")]
     Io {
         /// File path.
         path: String,
         /// The OS error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// PNG encoder failure.
     #[error("PNG encoding failed: {0}")]

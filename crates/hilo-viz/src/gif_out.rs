@@ -60,7 +60,7 @@ impl GifWriter {
         if !(fps > 0.0 && fps <= 100.0) {
             return Err(VizError::Invalid(format!("fps {fps} is outside (0, 100]")));
         }
-        let file = File::create(path).map_err(|e| VizError::Io { path: path.display().to_string(), source: e })?;
+        let file = File::create(path).map_err(|e| VizError::Io { path: path.display().to_string(), error: e })?;
         let mut encoder = gif::Encoder::new(BufWriter::new(file), width as u16, height as u16, &palette()).map_err(|e| VizError::Gif(e.to_string()))?;
         encoder.set_repeat(gif::Repeat::Infinite).map_err(|e| VizError::Gif(e.to_string()))?;
         Ok(GifWriter { encoder, width, height, delay_cs: (100.0 / fps).round().max(1.0) as u16, frames: 0, indices: vec![0; width * height] })
@@ -89,7 +89,7 @@ impl GifWriter {
     pub fn finish(self) -> Result<usize, VizError> {
         let frames = self.frames;
         let mut w = self.encoder.into_inner().map_err(|e| VizError::Gif(e.to_string()))?;
-        std::io::Write::flush(&mut w).map_err(|e| VizError::Io { path: "gif".into(), source: e })?;
+        std::io::Write::flush(&mut w).map_err(|e| VizError::Io { path: "gif".into(), error: e })?;
         Ok(frames)
     }
 }

@@ -94,6 +94,9 @@ pub struct DynamicsBench {
 pub fn run(a: &BenchArgs) -> Result<()> {
     match &a.what {
         BenchWhat::Dynamics { robot, json, batches } => {
+            if !(1..=100_000).contains(batches) {
+                anyhow::bail!("--batches {batches} is outside [1, 100000]");
+            }
             let r = bench_dynamics(robot, *batches)?;
             if *json {
                 println!("{}", serde_json::to_string_pretty(&r)?);
@@ -107,8 +110,8 @@ pub fn run(a: &BenchArgs) -> Result<()> {
             Ok(())
         }
         BenchWhat::Sim { robot, scenario, threads, worlds, steps, dt, json } => {
-            if *threads == 0 || *steps == 0 {
-                anyhow::bail!("--threads and --steps must be positive");
+            if !(1..=1024).contains(threads) || !(1..=1_000_000_000).contains(steps) || worlds.is_some_and(|w| !(1..=1_000_000).contains(&w)) {
+                anyhow::bail!("--threads {threads} must be in [1, 1024], --steps {steps} in [1, 1e9], --worlds {} in [1, 1e6]", worlds.map_or("unset".into(), |w| w.to_string()));
             }
             let scenario: hilo_sim::Scenario = scenario.parse()?;
             let opts = hilo_sim::SimBenchOptions { robot: robot.clone(), scenario, threads: *threads, worlds: *worlds, steps: *steps, dt: *dt, ..Default::default() };
@@ -132,8 +135,8 @@ pub fn run(a: &BenchArgs) -> Result<()> {
             Ok(())
         }
         BenchWhat::Learn { json, minibatch } => {
-            if *minibatch == 0 {
-                anyhow::bail!("--minibatch must be positive");
+            if !(1..=1 << 22).contains(minibatch) {
+                anyhow::bail!("--minibatch {minibatch} is outside [1, 4194304]");
             }
             let cfg = hilo_learn::bench::LearnBenchConfig { minibatch: *minibatch, ..Default::default() };
             let r = hilo_learn::bench::bench_learn(&cfg);

@@ -35,7 +35,11 @@ pub fn run(a: &ExportArgs) -> Result<()> {
     let model = super::robot(&a.robot)?;
     let text = match a.format {
         Format::Urdf => to_urdf(&model),
-        Format::Mjcf => to_mjcf(&model, &MjcfOptions { timestep: a.timestep, ..MjcfOptions::default() }),
+        Format::Mjcf => {
+            let o = MjcfOptions { timestep: a.timestep, ..MjcfOptions::default() };
+            o.validate().context("--timestep")?;
+            to_mjcf(&model, &o)
+        }
     };
     if a.output.as_os_str() == "-" {
         print!("{text}");

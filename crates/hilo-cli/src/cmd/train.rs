@@ -28,7 +28,8 @@ pub struct TrainArgs {
     /// registered tasks; repeatable.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     sets: Vec<String>,
-    /// Continue the run in --out from its model_latest checkpoint — registered tasks.
+    /// Continue the run in --out from its newest complete checkpoint, up to the iterations asked
+    /// for in total.
     #[arg(long)]
     resume: bool,
     /// Pendulum: PPO iterations (registered tasks: `--set train.iterations=N`).
@@ -58,11 +59,11 @@ pub fn run(a: &TrainArgs) -> Result<()> {
         names.extend(Task::value_variants().iter().filter_map(|t| t.to_possible_value()).map(|v| v.get_name().to_string()));
         anyhow::anyhow!("unknown task `{}` (choose one of: {})", a.task, names.join(", "))
     })?;
-    if a.config.is_some() || !a.sets.is_empty() || a.resume {
-        bail!("--config, --set and --resume apply to registered tasks; {} has its own flags", a.task);
+    if a.config.is_some() || !a.sets.is_empty() {
+        bail!("--config and --set apply to registered tasks; {} has its own flags", a.task);
     }
-    if a.iterations == Some(0) || a.envs == Some(0) {
-        bail!("--iterations and --envs must be positive (got {} and {})", a.iterations.unwrap_or(0), a.envs.unwrap_or(0));
+    if a.iterations.is_some_and(|n| !(1..=1_000_000).contains(&n)) || a.envs.is_some_and(|n| !(1..=65_536).contains(&n)) {
+        bail!("--iterations must be in [1, 1000000] and --envs in [1, 65536] (got {} and {})", a.iterations.map_or("unset".into(), |n| n.to_string()), a.envs.map_or("unset".into(), |n| n.to_string()));
     }
     let out = a.out.clone().unwrap_or_else(|| PathBuf::from(format!("runs/{}", a.task.replace('-', "_"))));
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
@@ -70,14 +71,28 @@ pub fn run(a: &TrainArgs) -> Result<()> {
         Task::Pendulum => {
             let (env, ac, ppo) = hilo_learn::presets::pendulum_ppo(a.envs.unwrap_or(128));
             let cfg = RunnerConfig { seed: a.seed, save_interval: 25, log_dir: Some(out.clone()), progress: true };
+            let _lock = hilo_learn::runner::RunLock::acquire(&out)?;
             let mut runner = OnPolicyRunner::new(env, ac, ppo, cfg)?;
+            let total = a.iterations.unwrap_or(100);
+            hilo_learn::runner::remove_temp_files(&out)?;
+            match (hilo_learn::runner::newest_complete_checkpoint(&out), a.resume) {
+                (Some((stem, _)), true) => runner.load(&stem)?,
+                (Some(_), false) => bail!("{} already holds a run: pass --resume to continue it or choose another --out", out.display()),
+                (None, resume) => {
+                    if resume {
+                        eprintln!("--resume: no complete checkpoint in {} yet, starting from iteration 0", out.display());
+                    }
+                }
+            }
+            // one metrics line per iteration: drop what a killed run wrote past its checkpoint
+            hilo_learn::runner::truncate_metrics(&out.join("metrics.jsonl"), runner.iteration)?;
             let before = runner.evaluate(200, 99);
             let t0 = std::time::Instant::now();
-            let logs = runner.learn(a.iterations.unwrap_or(100))?;
+            let logs = runner.learn(total.saturating_sub(runner.iteration))?;
             let wall = t0.elapsed().as_secs_f64();
             let after = runner.evaluate(200, 99);
-            let last = logs.last().context("no iteration ran")?;
-            println!("pendulum PPO: {} iterations, {} steps in {:.1} s ({:.0} steps/s)", a.iterations.unwrap_or(100), last.total_steps, wall, last.total_steps as f64 / wall);
+            let steps = logs.last().map_or(runner.total_steps, |l| l.total_steps);
+            println!("pendulum PPO: {} iterations ({} this run), {} steps in {:.1} s ({:.0} steps/s)", runner.iteration, logs.len(), steps, wall, steps as f64 / wall.max(1e-9));
             println!("deterministic return (x0.1 reward scale): before {before:.2}, after {after:.2}");
         }
     }

@@ -66,7 +66,9 @@ pub fn run(a: &WalkArgs) -> Result<()> {
         Some(t) => Terrain::from_toml(&t.replace("\\n", "\n")).with_context(|| "in --terrain")?,
     };
     let solver = a.solver;
-    let mut cfg = WalkConfig { robot: a.robot.clone(), gait, solver, speed: a.speed, lateral: a.lateral, yaw_rate: a.yaw_rate, seconds: a.seconds, terrain: terrain.clone(), use_truth: a.truth, ..WalkConfig::default() };
+    // runs shorter than 8 s are scored after a quarter of their length (default: after 2 s)
+    let settle = WalkConfig::default().settle.min(a.seconds / 4.0);
+    let mut cfg = WalkConfig { robot: a.robot.clone(), gait, solver, speed: a.speed, lateral: a.lateral, yaw_rate: a.yaw_rate, seconds: a.seconds, settle, terrain: terrain.clone(), use_truth: a.truth, ..WalkConfig::default() };
     if !a.preset_params && use_tuned_in_place_gait(&mut cfg) {
         eprintln!("note: {} uses the tuned in-place settings of docs/control.md (--preset-params for the raw preset)", a.gait);
     }
@@ -110,6 +112,9 @@ pub fn run(a: &WalkArgs) -> Result<()> {
     }
     if let Some(dir) = &a.plots {
         super::plot::run_plots(dir, &format!("{} {} {:.2} m/s", report.robot, report.gait, a.speed), 0.01, contacts, &com)?;
+    }
+    if report.speed_rmse.is_nan() {
+        eprintln!("warning: the robot fell before the settle window ended: tracking metrics are null (NaN)");
     }
     if a.json {
         println!("{}", serde_json::to_string_pretty(&report)?);

@@ -66,3 +66,37 @@ impl Default for PpoConfig {
         }
     }
 }
+
+impl PpoConfig {
+    /// Checks every field: counts in [1, 10 000] (epochs and minibatches [1, 1000]), the
+    /// learning rate in (0, 1], target KL in (0, 10], γ and λ in [0, 1], clip in (0, 10],
+    /// loss coefficients in [0, 1000], gradient-norm bound in (0, 1e6] — all finite. The error
+    /// names the field and its value.
+    pub fn validate(&self) -> crate::Result<()> {
+        let bad = |field: &'static str, v: f64, allowed: &str| Err(crate::Error::Config { field, msg: format!("{v} is outside {allowed}") });
+        let counts = [("num_steps_per_env", self.num_steps_per_env, 10_000), ("num_learning_epochs", self.num_learning_epochs, 1000), ("num_mini_batches", self.num_mini_batches, 1000)];
+        for (f, v, hi) in counts {
+            if !(1..=hi).contains(&v) {
+                return bad(f, v as f64, &format!("[1, {hi}]"));
+            }
+        }
+        let reals = [
+            ("learning_rate", self.learning_rate, 0.0, 1.0, false),
+            ("desired_kl", self.desired_kl, 0.0, 10.0, false),
+            ("gamma", self.gamma, 0.0, 1.0, true),
+            ("lambda", self.lambda, 0.0, 1.0, true),
+            ("clip_param", self.clip_param, 0.0, 10.0, false),
+            ("entropy_coef", self.entropy_coef, 0.0, 1000.0, true),
+            ("value_loss_coef", self.value_loss_coef, 0.0, 1000.0, true),
+            ("max_grad_norm", self.max_grad_norm, 0.0, 1e6, false),
+        ];
+        for (f, v, lo, hi, closed) in reals {
+            let v = v as f64;
+            let ok = v.is_finite() && v <= hi && if closed { v >= lo } else { v > lo };
+            if !ok {
+                return bad(f, v, &format!("{}{lo}, {hi}]", if closed { "[" } else { "(" }));
+            }
+        }
+        Ok(())
+    }
+}

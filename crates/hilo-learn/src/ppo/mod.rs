@@ -93,9 +93,7 @@ pub struct Ppo {
 impl Ppo {
     /// PPO for environments of `spec`, networks from `ac_cfg`, seeded by `seed`.
     pub fn new(spec: &EnvSpec, ac_cfg: &ActorCriticConfig, cfg: PpoConfig, seed: u64) -> Result<Self> {
-        if cfg.num_steps_per_env == 0 || cfg.num_mini_batches == 0 || cfg.num_learning_epochs == 0 {
-            return Err(Error::Config { field: "ppo", msg: "steps, minibatches and epochs must be > 0".into() });
-        }
+        cfg.validate()?;
         let batch = cfg.num_steps_per_env * spec.num_envs;
         if batch < cfg.num_mini_batches {
             return Err(Error::Config { field: "num_mini_batches", msg: format!("more minibatches than samples ({batch})") });

@@ -6,7 +6,7 @@ mod episodes;
 mod log_dir;
 
 pub use episodes::EpisodeTracker;
-pub use log_dir::{save_numbered, MetricsFile};
+pub use log_dir::{newest_complete_checkpoint, remove_temp_files, save_numbered, truncate_metrics, MetricsFile, RunLock};
 
 use crate::checkpoint::{load_checkpoint, save_checkpoint, TensorMap};
 use crate::env::{StepBuffers, VecEnv};
@@ -158,14 +158,20 @@ impl<E: VecEnv> OnPolicyRunner<E> {
         for _ in 0..iterations {
             let t0 = Instant::now();
             self.tracker.clear();
-            for _ in 0..self.ppo.cfg.num_steps_per_env {
+            for step in 0..self.ppo.cfg.num_steps_per_env {
+                let at = |what, i: Option<usize>, width: usize| i.map(|i| Error::NonFiniteAt { what, iteration: self.iteration + 1, step, env: i / width.max(1) });
                 self.ppo.act(&self.bufs.obs, &self.bufs.critic_obs, &mut self.actions);
-                self.env.step(&self.actions, &mut self.bufs);
-                if !self.bufs.reward.iter().all(|r| r.is_finite()) {
-                    return Err(Error::NonFinite { what: "reward" });
+                let ad = self.env.spec().act_dim;
+                if let Some(e) = at("action", self.actions.iter().position(|a| !a.is_finite()), ad) {
+                    return Err(e);
                 }
-                if !self.bufs.obs.iter().all(|r| r.is_finite()) {
-                    return Err(Error::NonFinite { what: "observation" });
+                self.env.step(&self.actions, &mut self.bufs);
+                if let Some(e) = at("reward", self.bufs.reward.iter().position(|r| !r.is_finite()), 1) {
+                    return Err(e);
+                }
+                let od = self.env.spec().obs_dim;
+                if let Some(e) = at("observation", self.bufs.obs.iter().position(|r| !r.is_finite()), od) {
+                    return Err(e);
                 }
                 self.ppo.process_env_step(&self.bufs);
                 self.tracker.record(&self.bufs);

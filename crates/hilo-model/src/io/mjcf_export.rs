@@ -25,6 +25,24 @@ impl Default for MjcfOptions {
     }
 }
 
+impl MjcfOptions {
+    /// Checks the options: time step in (0, 0.1] s, friction in [0, 10], spawn height (if set)
+    /// in (0, 10] m; the error names the option and its value.
+    pub fn validate(&self) -> Result<(), crate::ModelError> {
+        let bad = |field: &str, v: f64, allowed: &str| Err(crate::ModelError::Invalid { field: field.into(), reason: format!("{v} is outside {allowed}") });
+        if !(self.timestep > 0.0 && self.timestep <= 0.1) {
+            return bad("timestep", self.timestep, "(0, 0.1] s");
+        }
+        if !(0.0..=10.0).contains(&self.friction) {
+            return bad("friction", self.friction, "[0, 10]");
+        }
+        if let Some(h) = self.spawn_height.filter(|h| !(*h > 0.0 && *h <= 10.0)) {
+            return bad("spawn_height", h, "(0, 10] m");
+        }
+        Ok(())
+    }
+}
+
 fn quat(m: &Se3) -> String {
     let q = m.quaternion();
     let q = q.quaternion();

@@ -77,6 +77,23 @@ struct LinkData {
     collisions: Vec<(String, Se3, Shape)>,
 }
 
+/// A rotational inertia must be physical: symmetric positive semi-definite, with principal
+/// moments satisfying the triangle inequality (each at most the sum of the other two), to a
+/// relative tolerance of 1e-9 of the largest moment.
+fn check_inertia(i: &crate::spatial::Mat3) -> Result<(), String> {
+    let ev = i.symmetric_eigen().eigenvalues;
+    let (mut m, scale) = ([ev[0], ev[1], ev[2]], ev.iter().fold(0.0f64, |a, x| a.max(x.abs())));
+    m.sort_by(f64::total_cmp);
+    let tol = 1e-9 * scale.max(1e-300);
+    if m[0] < -tol {
+        return Err(format!("the inertia tensor is not positive semi-definite (principal moments {:.3e}, {:.3e}, {:.3e} kg·m²)", m[0], m[1], m[2]));
+    }
+    if m[2] > m[0] + m[1] + tol {
+        return Err(format!("the principal moments {:.3e}, {:.3e}, {:.3e} kg·m² break the triangle inequality (largest > sum of the others): no rigid body has them", m[0], m[1], m[2]));
+    }
+    Ok(())
+}
+
 fn parse_link(node: Node, name: &str) -> Result<LinkData, ModelError> {
     let ctx = Ctx { element: "link", name: Some(name.to_string()) };
     let mut inertia = Inertia::zero();
@@ -85,13 +102,14 @@ fn parse_link(node: Node, name: &str) -> Result<LinkData, ModelError> {
         let o = origin(inl, &c)?;
         let mass_node = child(inl, "mass").ok_or_else(|| err(&c, "mass", "missing <mass>"))?;
         let mass = num_attr(mass_node, &Ctx { element: "mass", name: ctx.name.clone() }, "value", None)?;
-        if mass < 0.0 {
-            return Err(err(&Ctx { element: "mass", name: ctx.name.clone() }, "value", "negative mass"));
+        if !(0.0..=1e6).contains(&mass) {
+            return Err(err(&Ctx { element: "mass", name: ctx.name.clone() }, "value", format!("{mass} kg is outside [0, 1e6]")));
         }
         let ic = Ctx { element: "inertia", name: ctx.name.clone() };
         let inode = child(inl, "inertia").ok_or_else(|| err(&c, "inertia", "missing <inertia>"))?;
         let g = |k: &str| num_attr(inode, &ic, k, if k.len() == 3 && k.as_bytes()[1] != k.as_bytes()[2] { Some(0.0) } else { None });
         let local = Inertia::from_urdf(mass, Vec3::zeros(), g("ixx")?, g("ixy")?, g("ixz")?, g("iyy")?, g("iyz")?, g("izz")?);
+        check_inertia(&local.inertia).map_err(|why| err(&ic, "-", why))?;
         // inertial frame may be rotated: express the tensor in link axes
         inertia = Inertia { mass, com: o.trans, inertia: o.rot * local.inertia * o.rot.transpose() };
     }
@@ -103,10 +121,14 @@ fn parse_link(node: Node, name: &str) -> Result<LinkData, ModelError> {
         let geo = child(col, "geometry").ok_or_else(|| err(&c, "geometry", "missing <geometry>"))?;
         let shape_node = geo.children().find(|n| n.is_element()).ok_or_else(|| err(&c, "geometry", "empty <geometry>"))?;
         let sc = Ctx { element: shape_node.tag_name().name(), name: Some(cname.clone()) };
+        let positive = |v: f64, what: &str| if v.is_finite() && v > 0.0 && v < 100.0 { Ok(v) } else { Err(err(&sc, what, format!("{v} must be in (0, 100) m"))) };
         let shape = match shape_node.tag_name().name() {
-            "sphere" => Shape::Sphere { radius: num_attr(shape_node, &sc, "radius", None)? },
-            "box" => Shape::Box { size: vec3_attr(shape_node, &sc, "size", Vec3::zeros())? },
-            "cylinder" => Shape::Cylinder { radius: num_attr(shape_node, &sc, "radius", None)?, length: num_attr(shape_node, &sc, "length", None)? },
+            "sphere" => Shape::Sphere { radius: positive(num_attr(shape_node, &sc, "radius", None)?, "radius")? },
+            "box" => {
+                let size = vec3_attr(shape_node, &sc, "size", Vec3::zeros())?;
+                Shape::Box { size: Vec3::new(positive(size.x, "size")?, positive(size.y, "size")?, positive(size.z, "size")?) }
+            }
+            "cylinder" => Shape::Cylinder { radius: positive(num_attr(shape_node, &sc, "radius", None)?, "radius")?, length: positive(num_attr(shape_node, &sc, "length", None)?, "length")? },
             // meshes carry no collision data hilo can use; they are skipped
             "mesh" => continue,
             other => return Err(err(&sc, "-", format!("unsupported geometry <{other}>"))),

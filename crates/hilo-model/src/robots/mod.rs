@@ -21,6 +21,6 @@ pub fn by_name(name: &str) -> Result<Model, ModelError> {
     match name.to_ascii_lowercase().as_str() {
         "go1" => Ok(go1()),
         "a1" => Ok(a1()),
-        _ => Err(ModelError::UnknownName { what: "robot", name: format!("{name} (built-in robots: {})", ROBOTS.join(", ")) }),
+        _ => Err(ModelError::UnknownName { what: "robot", name: name.to_string(), choices: ROBOTS.join(", ") }),
     }
 }

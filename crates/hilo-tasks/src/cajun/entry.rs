@@ -72,6 +72,9 @@ pub fn registry_play(p: &crate::run::LoadedPolicy<CajunConfig>, o: &RunOptions) 
     let (mut frames, mut ended, mut last): (Vec<_>, _, Option<JumpCommand>) = (Vec::new(), None, None);
     for _ in 0..(seconds / policy_dt).round().max(1.0) as usize {
         let act = inf.act(&p.ac, env.obs(), 1).to_vec();
+        if act.iter().chain(env.obs()).any(|x| !x.is_finite()) {
+            return Err(TaskError::Invalid(format!("non-finite action or observation at frame {}", frames.len())));
+        }
         let out = *env.step_policy(&act);
         last = env.last_command();
         let s = env.world().sensors();

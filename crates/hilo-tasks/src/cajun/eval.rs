@@ -90,6 +90,9 @@ pub fn run_jumps(policy: &ActorCritic, cfg: &CajunConfig, terrain: Terrain, sche
     while per_jump.len() < jumps {
         let cmd = env.goal().1;
         let a = inf.act(policy, env.obs(), 1).to_vec();
+        if let Some(k) = a.iter().chain(env.obs()).position(|x| !x.is_finite()) {
+            return Err(TaskError::Invalid(format!("non-finite {} at policy step {n} of the jump run", if k < a.len() { "action" } else { "observation" })));
+        }
         let before = env.jumps();
         let out = *env.step_policy(&a);
         let s = env.world().sensors();

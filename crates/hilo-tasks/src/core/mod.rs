@@ -268,7 +268,16 @@ impl EnvCore {
         let lift = self.model.legs.iter().map(|l| self.data.o_m_f[l.foot_frame].trans).map(|p| terrain.height(p.x, p.y) - ground).fold(0.0, f64::max);
         q[2] += lift;
         let v = vec![0.0; self.model.nv()];
-        self.reset_to(seed, &q, &v)
+        self.reset_to(seed, &q, &v)?;
+        // any other collision geometry (trunk, knees) more than 5 mm inside the terrain (a course
+        // that starts under the robot): lift by the depth, so the start is not a penetration the
+        // simulator would report as divergence at its first step
+        let depth = -self.world.min_distance();
+        if depth > 5e-3 {
+            q[2] += depth + 1e-3;
+            self.reset_to(seed, &q, &v)?;
+        }
+        Ok(())
     }
 
     /// Resets to `(q, v)` (model convention) with a fresh randomisation drawn from `seed`, the

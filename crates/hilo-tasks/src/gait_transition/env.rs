@@ -384,8 +384,8 @@ pub fn run_episode(env: &mut GaitTransitionEnv, policy: &Policy, seed: u64, mut 
     let mut runner = PolicyRunner::new(policy, 1);
     env.reset_episode(seed)?;
     let mut s = EpisodeSummary::default();
-    for _ in 0..env.cfg.episode_steps {
-        let act = runner.act(env.obs(), 1).to_vec();
+    for step in 0..env.cfg.episode_steps {
+        let act = runner.act_checked(env.obs(), 1, step)?.to_vec();
         let ended = env.step_action(&act);
         on_step(env, &GaitAction::from_action(&act));
         let last = env.last();

@@ -2,7 +2,7 @@
 //! environment of the task (its own [`Slot`], so candidates evaluate in parallel), scored by
 //! the summed reward terms.
 
-use super::{truncate_metrics, EsSettings, HiddenInit, Progress, RunConfig, TrainAlgo, TrainReport};
+use super::{EsSettings, HiddenInit, Progress, RunConfig, TrainAlgo, TrainReport};
 use crate::error::TaskError;
 use crate::task::Task;
 use crate::vec_env::Slot;
@@ -121,7 +121,7 @@ pub fn es_initial_params(policy: &EsPolicy, init: HiddenInit, prior: Option<&[f3
 }
 
 /// Trains with CMA-ES or ARS from [`es_initial_params`] (see [`super::train`]).
-pub(crate) fn train_es<T: Task>(cfg: &RunConfig<T::Config>, out: &Path, resume: bool, on_iter: &mut dyn FnMut(&Progress)) -> Result<TrainReport, TaskError> {
+pub(crate) fn train_es<T: Task>(cfg: &RunConfig<T::Config>, out: &Path, resume_from: Option<&Path>, on_iter: &mut dyn FnMut(&Progress)) -> Result<TrainReport, TaskError> {
     let task = Arc::new(T::new(cfg.task.clone())?);
     let (od, ad) = (task.obs_spec().policy_dim(), task.action_spec().dim());
     let es = &cfg.train.es;
@@ -135,9 +135,9 @@ pub(crate) fn train_es<T: Task>(cfg: &RunConfig<T::Config>, out: &Path, resume: 
     let rc = EsRunnerConfig { save_interval: cfg.train.save_interval, log_dir: Some(out.to_path_buf()) };
     let mut runner = EsRunner::new(obj, policy, &x0, algo, rc)?;
     runner.env_config = Some(cfg.to_table()?);
-    if resume {
-        runner.load(&out.join("model_latest"))?;
-        truncate_metrics(&out.join("metrics.jsonl"), runner.iteration)?;
+    if let Some(stem) = resume_from {
+        runner.load(stem)?;
+        hilo_learn::runner::truncate_metrics(&out.join("metrics.jsonl"), runner.iteration)?;
     }
     let t0 = std::time::Instant::now();
     let steps0 = runner.total_steps;

@@ -131,6 +131,13 @@ impl TrainSettings {
         if !(self.policy.init_noise_std > 0.0 && self.policy.init_noise_std.is_finite()) {
             return Err(TaskError::Invalid(format!("train.policy.init_noise_std {} must be positive", self.policy.init_noise_std)));
         }
+        if !(self.policy.actor_output_scale > 0.0 && self.policy.actor_output_scale <= 100.0) {
+            return Err(TaskError::Invalid(format!("train.policy.actor_output_scale {} is outside (0, 100]", self.policy.actor_output_scale)));
+        }
+        match self.ppo.validate() {
+            Err(hilo_learn::Error::Config { field, msg }) => return Err(TaskError::Invalid(format!("train.ppo.{field} {msg}"))),
+            r => r?,
+        }
         Ok(())
     }
 }
@@ -231,25 +238,37 @@ pub struct TrainReport {
 /// total; the resumed checkpoint's config must equal `cfg` but for `train.iterations`.
 pub fn train<T: Task>(cfg: &RunConfig<T::Config>, out: &Path, resume: bool, on_iter: &mut dyn FnMut(&Progress)) -> Result<TrainReport, TaskError> {
     cfg.validate()?;
-    let latest = out.join("model_latest");
-    if resume {
-        let path = latest.with_extension("toml");
+    let _lock = hilo_learn::runner::RunLock::acquire(out)?;
+    hilo_learn::runner::remove_temp_files(out)?;
+    // the newest complete pair: a kill during a save leaves model_latest incomplete, and the
+    // numbered checkpoint written just before it is the one to continue from
+    let newest = hilo_learn::runner::newest_complete_checkpoint(out);
+    if resume && newest.is_none() {
+        eprintln!("--resume: no complete checkpoint in {} yet, starting from iteration 0", out.display());
+    }
+    let from = if let (true, Some((stem, _))) = (resume, newest.clone()) {
+        let path = stem.with_extension("toml");
         let text = std::fs::read_to_string(&path).map_err(|e| TaskError::Invalid(format!("--resume: cannot read {}: {e}", path.display())))?;
         let meta: toml::Table = toml::from_str(&text).map_err(|e| TaskError::Invalid(format!("{}: {e}", path.display())))?;
         // compared as decoded configs, so a key added since (with its default) does not block a
         // resume; train.iterations may differ (it is the new total)
-        let mut theirs = policy::decode_config::<T>(meta.get("env_config").and_then(|v| v.as_table()).cloned(), &latest)?;
+        let mut theirs = policy::decode_config::<T>(meta.get("env_config").and_then(|v| v.as_table()).cloned(), &stem)?;
         theirs.train.iterations = cfg.train.iterations;
         let keys = differing_keys(&theirs.to_table()?, &cfg.to_table()?, "");
         if !keys.is_empty() {
             return Err(TaskError::Invalid(format!("--resume: {} was made with another config (differs in {})", path.display(), keys.join(", "))));
         }
-    } else if latest.with_extension("safetensors").exists() {
+        Some(stem)
+    } else if newest.is_some() && !resume {
         return Err(TaskError::Invalid(format!("{} already holds a run: pass --resume to continue it or choose another --out", out.display())));
-    }
+    } else {
+        // a fresh run owns the folder's metrics: drop the lines of a run killed before its first checkpoint
+        hilo_learn::runner::truncate_metrics(&out.join("metrics.jsonl"), 0)?;
+        None
+    };
     match cfg.train.algo {
-        TrainAlgo::Ppo => ppo::train_ppo::<T>(cfg, out, resume, on_iter),
-        TrainAlgo::Cmaes | TrainAlgo::Ars => es::train_es::<T>(cfg, out, resume, on_iter),
+        TrainAlgo::Ppo => ppo::train_ppo::<T>(cfg, out, from.as_deref(), on_iter),
+        TrainAlgo::Cmaes | TrainAlgo::Ars => es::train_es::<T>(cfg, out, from.as_deref(), on_iter),
     }
 }
 
@@ -269,17 +288,3 @@ fn differing_keys(a: &toml::Table, b: &toml::Table, prefix: &str) -> Vec<String>
     }
     out
 }
-
-/// Drops the lines of `metrics.jsonl` past `iteration` (written after the checkpoint that a
-/// resumed run starts from), so that the file has one line per iteration.
-pub(crate) fn truncate_metrics(path: &Path, iteration: usize) -> Result<(), TaskError> {
-    let Ok(text) = std::fs::read_to_string(path) else { return Ok(()) };
-    let keep: String = text
-        .lines()
-        .filter(|l| serde_json::from_str::<serde_json::Value>(l).ok().and_then(|v| v["iteration"].as_u64()).is_some_and(|i| i as usize <= iteration))
-        .map(|l| format!("{l}\n"))
-        .collect();
-    hilo_learn::checkpoint::write_atomic(path, keep.as_bytes())?;
-    Ok(())
-}
-

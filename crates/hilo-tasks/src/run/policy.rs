@@ -74,6 +74,9 @@ pub fn load_policy<T: Task>(path: &Path) -> Result<LoadedPolicy<T::Config>, Task
     let raw: toml::Table = toml::from_str(&text).map_err(|e| TaskError::Invalid(format!("{}: {e}", toml_path.display())))?;
     if raw.contains_key("actor_critic") {
         let (tensors, meta): (_, CheckpointMeta) = load_checkpoint(&stem)?;
+        let ac = &meta.actor_critic;
+        check_widths(&toml_path, "actor_critic.actor_hidden", &ac.actor_hidden)?;
+        check_widths(&toml_path, "actor_critic.critic_hidden", &ac.critic_hidden)?;
         let config = decode_config::<T>(meta.env_config, &stem)?;
         let task = T::new(config.task.clone())?;
         let (os, ad) = (task.obs_spec(), task.action_spec().dim());
@@ -82,6 +85,12 @@ pub fn load_policy<T: Task>(path: &Path) -> Result<LoadedPolicy<T::Config>, Task
         ac.load_tensors("ppo.", &tensors).map_err(|e| TaskError::Invalid(format!("{}: {e}", stem.with_extension("safetensors").display())))?;
         Ok(LoadedPolicy { config, policy: Policy::Ppo(ac), iteration: meta.iteration, total_steps: meta.total_steps, source: stem })
     } else {
+        // the shape is checked before its parameters are allocated
+        let shape: toml::Value = raw.get("policy").cloned().ok_or_else(|| TaskError::Invalid(format!("{}: no [policy] (not a task checkpoint)", toml_path.display())))?;
+        if let Some(sizes) = shape.get("mlp").and_then(|m| m.get("sizes")).and_then(|s| s.as_array()) {
+            let sizes: Vec<usize> = sizes.iter().map(|x| x.as_integer().and_then(|i| usize::try_from(i).ok()).unwrap_or(usize::MAX)).collect();
+            check_widths(&toml_path, "policy.mlp.sizes", &sizes)?;
+        }
         let (meta, params, norm) = load_es_policy(&stem)?;
         let config = decode_config::<T>(meta.env_config.clone(), &stem)?;
         let task = T::new(config.task.clone())?;
@@ -91,6 +100,15 @@ pub fn load_policy<T: Task>(path: &Path) -> Result<LoadedPolicy<T::Config>, Task
         let norm = norm.map(|(m, v)| (m.iter().map(|&x| x as f32).collect(), v.iter().map(|&x| (1.0 / (x + 1e-8).sqrt()) as f32).collect()));
         Ok(LoadedPolicy { config, policy: Policy::Es { shape: meta.policy, params, norm }, iteration: meta.iteration, total_steps: meta.total_steps, source: stem })
     }
+}
+
+/// Network widths read from a checkpoint must be in [1, 4096], at most 10 layers (what
+/// `train.policy` and `train.es` accept), before anything is allocated from them.
+fn check_widths(path: &Path, key: &str, widths: &[usize]) -> Result<(), TaskError> {
+    if widths.len() > 10 || widths.iter().any(|w| !(1..=4096).contains(w)) {
+        return Err(TaskError::Invalid(format!("{}: {key} {widths:?} must be at most 10 widths in [1, 4096]", path.display())));
+    }
+    Ok(())
 }
 
 /// Deterministic actions of a loaded policy for a batch of observations.
@@ -110,6 +128,28 @@ impl PolicyRunner {
         match policy {
             Policy::Ppo(ac) => PolicyRunner { inf: Some(PolicyInference::new(ac, batch)), scratch: None, obs: Vec::new(), act: Vec::new(), batch, policy: policy.clone() },
             Policy::Es { shape, .. } => PolicyRunner { inf: None, scratch: Some(shape.scratch()), obs: vec![0.0; shape.obs_dim()], act: vec![0.0; batch * shape.act_dim()], batch, policy: policy.clone() },
+        }
+    }
+
+    /// [`PolicyRunner::act`], with an error naming `step` and the row when an observation or
+    /// an action is not finite (instead of a NaN that a task would read as 0).
+    pub fn act_checked(&mut self, obs: &[f32], rows: usize, step: usize) -> Result<&[f32], TaskError> {
+        let (od, ad) = (obs.len() / rows.max(1), self.act_dim());
+        if let Some(i) = obs[..rows * od].iter().position(|x| !x.is_finite()) {
+            return Err(TaskError::Invalid(format!("non-finite observation entry {} of environment {} at policy step {step}", i % od.max(1), i / od.max(1))));
+        }
+        let a = self.act(obs, rows);
+        if let Some(i) = a.iter().position(|x| !x.is_finite()) {
+            return Err(TaskError::Invalid(format!("the policy gave a non-finite action (entry {} of environment {}) at policy step {step}", i % ad.max(1), i / ad.max(1))));
+        }
+        Ok(a)
+    }
+
+    /// Action width.
+    pub fn act_dim(&self) -> usize {
+        match &self.policy {
+            Policy::Ppo(ac) => ac.act_dim(),
+            Policy::Es { shape, .. } => shape.act_dim(),
         }
     }
 
@@ -138,20 +178,22 @@ impl PolicyRunner {
 
 /// Resets `env` with `seed` and steps it with `policy`'s mean actions for up to `steps` policy
 /// steps, calling `visit(step, env, out)` after each; stops early when `visit` returns false
-/// (evaluation and play loops).
-pub fn rollout<T: Task>(env: &mut TaskVecEnv<T>, policy: &Policy, steps: usize, seed: u64, mut visit: impl FnMut(usize, &TaskVecEnv<T>, &StepBuffers) -> bool) {
+/// (evaluation and play loops). A non-finite observation or action is an error naming the step
+/// and the environment.
+pub fn rollout<T: Task>(env: &mut TaskVecEnv<T>, policy: &Policy, steps: usize, seed: u64, mut visit: impl FnMut(usize, &TaskVecEnv<T>, &StepBuffers) -> bool) -> Result<(), TaskError> {
     let n = env.spec().num_envs;
     let mut out = StepBuffers::new(env.spec());
     env.reset(seed, &mut out);
     let mut runner = PolicyRunner::new(policy, n);
     let mut act = vec![0.0; n * env.spec().act_dim];
     for step in 0..steps {
-        act.copy_from_slice(runner.act(&out.obs, n));
+        act.copy_from_slice(runner.act_checked(&out.obs, n, step)?);
         env.step(&act, &mut out);
         if !visit(step, env, &out) {
             break;
         }
     }
+    Ok(())
 }
 
 /// Runs `policy` in one environment of `task` for up to `steps` policy steps from a reset with
@@ -167,6 +209,6 @@ pub fn record<T: Task>(task: std::sync::Arc<T>, policy: &Policy, steps: usize, s
         let feet = std::array::from_fn(|l| s.core.contacts.feet_now.get(l).copied().unwrap_or(false));
         frames.push((s.core.world().q().to_vec(), feet, arrow(s)));
         !out.done(0)
-    });
+    })?;
     Ok(frames)
 }

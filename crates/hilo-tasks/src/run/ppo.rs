@@ -1,6 +1,6 @@
 //! PPO training of a task on its parallel vector env.
 
-use super::{truncate_metrics, Progress, RunConfig, TrainReport};
+use super::{Progress, RunConfig, TrainReport};
 use crate::error::TaskError;
 use crate::run::policy::checkpoint_stem;
 use crate::task::Task;
@@ -12,18 +12,17 @@ use std::path::Path;
 use std::sync::Arc;
 
 /// Trains `cfg` with PPO into `out` (metrics.jsonl, `model_<it>` and `model_latest`
-/// checkpoints). With `resume`, continues from `out/model_latest` up to `train.iterations`
-/// in total; the resumed checkpoint's config must equal `cfg`.
-pub(crate) fn train_ppo<T: Task>(cfg: &RunConfig<T::Config>, out: &Path, resume: bool, on_iter: &mut dyn FnMut(&Progress)) -> Result<TrainReport, TaskError> {
+/// checkpoints). With `resume_from` (the newest complete checkpoint, chosen by
+/// [`super::train`]), continues from it up to `train.iterations` in total.
+pub(crate) fn train_ppo<T: Task>(cfg: &RunConfig<T::Config>, out: &Path, resume_from: Option<&Path>, on_iter: &mut dyn FnMut(&Progress)) -> Result<TrainReport, TaskError> {
     let task = Arc::new(T::new(cfg.task.clone())?);
     let env = TaskVecEnv::new(task, cfg.train.num_envs)?;
     let rc = RunnerConfig { seed: cfg.train.seed, save_interval: cfg.train.save_interval, log_dir: Some(out.to_path_buf()), progress: false };
     let mut runner = OnPolicyRunner::new(env, cfg.train.policy.clone(), cfg.train.ppo.clone(), rc)?;
     runner.env_config = Some(cfg.to_table()?);
-    let latest = out.join("model_latest");
-    if resume {
-        runner.load(&latest)?;
-        truncate_metrics(&out.join("metrics.jsonl"), runner.iteration)?;
+    if let Some(stem) = resume_from {
+        runner.load(stem)?;
+        hilo_learn::runner::truncate_metrics(&out.join("metrics.jsonl"), runner.iteration)?;
     } else if !cfg.train.init_from.is_empty() {
         init_from_checkpoint(&mut runner.ppo.ac, Path::new(&cfg.train.init_from))?;
     }

@@ -118,7 +118,7 @@ pub fn evaluate(policy: &LoadedPolicy<VelocityConfig>, options: &EvalOptions) ->
                 }
             }
             true
-        });
+        })?;
         // no scored sample (every robot fell during the settle window): NaN, not a perfect 0
         let n = if n == 0 { f64::NAN } else { n as f64 };
         commands.push(CommandReport { terrain: name.clone(), command, speed_rmse: (se / n).sqrt(), yaw_rate_rmse: (sw / n).sqrt(), mean_vx: vx / n, falls: fell.iter().filter(|f| **f).count(), episodes: options.episodes });
