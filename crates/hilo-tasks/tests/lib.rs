@@ -1,6 +1,7 @@
 //! hilo-tasks tests: controllers in closed loop with the simulator.
 
 mod cajun;
+mod fuzz;
 mod gait_transition;
 mod platform;
 mod walk;

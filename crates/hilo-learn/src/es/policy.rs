@@ -39,6 +39,17 @@ impl EsPolicy {
         }
     }
 
+    /// Checks that the shape is usable before anything is sized from it: widths in
+    /// [1, 65 536], at most 16 layers, at most 2²⁸ parameters (a shape read from a file).
+    pub fn check_size(&self) -> crate::Result<()> {
+        let widths: Vec<usize> = match self {
+            EsPolicy::Linear { obs_dim, act_dim } => vec![*obs_dim, *act_dim],
+            EsPolicy::Mlp(s) => s.sizes.clone(),
+        };
+        let ok = widths.len() >= 2 && widths.len() <= 17 && widths.iter().all(|w| (1..=65_536).contains(w)) && widths.windows(2).map(|w| w[0] * w[1] + w[1]).sum::<usize>() <= 1 << 28;
+        if ok { Ok(()) } else { Err(crate::Error::Config { field: "policy", msg: format!("widths {widths:?} must be 2 to 17 sizes in [1, 65536] with at most 2^28 parameters") }) }
+    }
+
     /// Observation width.
     pub fn obs_dim(&self) -> usize {
         match self {

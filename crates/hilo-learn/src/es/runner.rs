@@ -104,6 +104,7 @@ pub struct EsRunner<O> {
 impl<O: Objective> EsRunner<O> {
     /// A runner starting from parameters `x0` of `policy` (observation width `obs_dim`).
     pub fn new(objective: O, policy: EsPolicy, x0: &[f32], algo: EsAlgo, cfg: EsRunnerConfig) -> Result<Self> {
+        policy.check_size()?;
         if x0.len() != policy.num_params() {
             return Err(Error::Shape { what: "x0".into(), expected: policy.num_params(), got: x0.len() });
         }
@@ -219,6 +220,7 @@ impl<O: Objective> EsRunner<O> {
 /// Reads the policy parameters (and normaliser, if saved) of an ES checkpoint.
 pub fn load_es_policy(stem: &Path) -> Result<(EsCheckpointMeta, Vec<f32>, Option<(Vec<f64>, Vec<f64>)>)> {
     let (t, meta): (TensorMap, EsCheckpointMeta) = load_checkpoint(stem)?;
+    meta.policy.check_size()?;
     let params = take_f32(&t, "es.params", meta.policy.num_params()).map_err(|e| Error::Checkpoint { path: stem.into(), msg: e.to_string() })?;
     let d = meta.policy.obs_dim();
     let norm = match (t.get("es.obs_mean"), t.get("es.obs_var")) {

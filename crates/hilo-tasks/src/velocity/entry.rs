@@ -45,7 +45,8 @@ pub fn registry_eval(p: &LoadedPolicy<VelocityConfig>, o: &RunOptions) -> Result
     let mut text = format!("velocity tracking, {} ({} iterations, {} steps): {} robots x {:.0} s per command, scored after {:.0} s\n", r.robot, r.iterations, r.total_steps, opts.episodes, opts.seconds, opts.settle);
     text.push_str("  terrain            command (vx, vy, wz)   speed RMSE m/s   yaw-rate RMSE rad/s   mean vx m/s   falls\n");
     for c in &r.commands {
-        text.push_str(&format!("  {:<18} ({:>5.2}, {:>5.2}, {:>5.2})     {:>8.3}          {:>8.3}           {:>7.3}      {}/{}\n", c.terrain, c.command[0], c.command[1], c.command[2], c.speed_rmse, c.yaw_rate_rmse, c.mean_vx, c.falls, c.episodes));
+        let first = c.fall_details.first().map(|(i, t, r)| format!("  (first: robot {i}, {r} at {t:.2} s)")).unwrap_or_default();
+        text.push_str(&format!("  {:<18} ({:>5.2}, {:>5.2}, {:>5.2})     {:>8.3}          {:>8.3}           {:>7.3}      {}/{}{first}\n", c.terrain, c.command[0], c.command[1], c.command[2], c.speed_rmse, c.yaw_rate_rmse, c.mean_vx, c.falls, c.episodes));
     }
     let json = serde_json::to_value(&r).map_err(|e| TaskError::Invalid(e.to_string()))?;
     Ok((json, text))

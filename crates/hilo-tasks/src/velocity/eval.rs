@@ -69,6 +69,9 @@ pub struct CommandReport {
     pub mean_vx: f64,
     /// Robots that fell (terminated) before the end.
     pub falls: usize,
+    /// Each fall: robot index, simulated time (s) and the termination reason (`trunk_contact`,
+    /// `limb_contact`, `tipped`, `non_finite`, `diverged`).
+    pub fall_details: Vec<(usize, f64, &'static str)>,
     /// Robots.
     pub episodes: usize,
 }
@@ -109,9 +112,13 @@ pub fn evaluate(policy: &LoadedPolicy<VelocityConfig>, options: &EvalOptions) ->
         }
         let (mut se, mut sw, mut vx, mut n) = (0.0, 0.0, 0.0, 0usize);
         let mut fell = vec![false; options.episodes];
+        let mut fall_details = Vec::new();
         rollout(&mut env, &policy.policy, steps, options.seed + k as u64, |step, env, _| {
             for (i, s) in env.slots().iter().enumerate() {
-                fell[i] |= matches!(s.end, Some(EpisodeEnd::Terminated(_)));
+                if let (false, Some(EpisodeEnd::Terminated(reason))) = (fell[i], s.end) {
+                    fell[i] = true;
+                    fall_details.push((i, (step + 1) as f64 * dt, reason));
+                }
                 if step >= settle && !fell[i] {
                     let (ev, ew) = VelocityTracking::tracking_error(&s.core, &s.state);
                     (se, sw, vx, n) = (se + ev * ev, sw + ew * ew, vx + s.core.snap.lin_vel.x, n + 1);
@@ -121,7 +128,7 @@ pub fn evaluate(policy: &LoadedPolicy<VelocityConfig>, options: &EvalOptions) ->
         })?;
         // no scored sample (every robot fell during the settle window): NaN, not a perfect 0
         let n = if n == 0 { f64::NAN } else { n as f64 };
-        commands.push(CommandReport { terrain: name.clone(), command, speed_rmse: (se / n).sqrt(), yaw_rate_rmse: (sw / n).sqrt(), mean_vx: vx / n, falls: fell.iter().filter(|f| **f).count(), episodes: options.episodes });
+        commands.push(CommandReport { terrain: name.clone(), command, speed_rmse: (se / n).sqrt(), yaw_rate_rmse: (sw / n).sqrt(), mean_vx: vx / n, falls: fell.iter().filter(|f| **f).count(), fall_details, episodes: options.episodes });
     }
     Ok(EvalReport { robot: task.core_config().robot.clone(), iterations: policy.iteration, total_steps: policy.total_steps, options: options.clone(), commands })
 }
