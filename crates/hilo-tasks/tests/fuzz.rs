@@ -6,8 +6,9 @@
 //! which then goes into the corpus as a regression case.
 //!
 //! The default run is time-bounded (a few seconds per target, fixed seed, so CI is
-//! reproducible); `HILO_FUZZ_INPUTS=1000000 cargo nextest run -p hilo-tasks -E 'test(/fuzz_/)'
-//! --cargo-profile release` runs a million inputs per target.
+//! reproducible); `HILO_FUZZ_INPUTS=1000000 cargo test --release -p hilo-tasks --test lib fuzz_
+//! -- --nocapture --test-threads 5` runs a million inputs per target (cargo test: nextest's
+//! slow-test limit of 5 minutes would end the checkpoint targets, about 7 minutes each).
 
 use hilo_learn::rng::Rng;
 use std::panic::{catch_unwind, AssertUnwindSafe};
