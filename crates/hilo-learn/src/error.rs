@@ -30,6 +30,12 @@ pub enum Error {
         /// What is wrong.
         msg: String,
     },
+    /// A fresh run was asked for in a folder that already holds a complete checkpoint.
+    #[error("{dir} already holds a run: pass --resume to continue it or choose another --out")]
+    RunExists {
+        /// The run folder.
+        dir: PathBuf,
+    },
     /// Another run holds the run folder.
     #[error("{dir} is in use by another run (pid {pid}; lock file {dir}/.lock): wait for it, or remove the lock if that process is gone")]
     Locked {

@@ -19,7 +19,7 @@ fn schedule(v: f64) -> GaitAction {
 }
 
 fn segment(e: &GaitTransitionEnv) -> usize {
-    if e.time() > e.cfg.profile.ramp_seconds + 1e-9 { SEGMENTS - 1 } else { ((e.last().v_des / 0.2) as usize).min(SEGMENTS - 2) }
+    if e.time() > e.cfg().profile.ramp_seconds + 1e-9 { SEGMENTS - 1 } else { ((e.last().v_des / 0.2) as usize).min(SEGMENTS - 2) }
 }
 
 fn main() {
@@ -48,8 +48,8 @@ fn main() {
     }
     env.reset_episode(7).expect("reset");
     let (mut seg_s, mut total, mut fell) = ([0.0f64; SEGMENTS], 0.0, false);
-    for _ in 0..env.cfg.episode_steps {
-        let g = schedule(env.state().desired_speed(&env.cfg, env.time()));
+    for _ in 0..env.cfg().episode_steps {
+        let g = schedule(env.state().desired_speed(env.cfg(), env.time()));
         fell = env.step_gait(&g);
         let r: f64 = env.last().terms.iter().sum();
         seg_s[segment(&env)] += r;

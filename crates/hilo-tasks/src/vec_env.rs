@@ -193,12 +193,6 @@ impl<T: Task> TaskVecEnv<T> {
         self.slots.iter().map(|s| s.diverged).sum()
     }
 
-    /// The last divergence of each environment that had one: (curriculum level, policy step of
-    /// its episode, error) — what a run's divergence count is made of.
-    pub fn divergences(&self) -> Vec<(usize, usize, String)> {
-        self.slots.iter().filter_map(|s| s.last_divergence.clone()).collect()
-    }
-
     /// Mean curriculum level of the running episodes.
     pub fn mean_level(&self) -> f64 {
         self.slots.iter().map(|s| s.level as f64).sum::<f64>() / self.slots.len() as f64

@@ -71,21 +71,16 @@ pub fn run(a: &TrainArgs) -> Result<()> {
         Task::Pendulum => {
             let (env, ac, ppo) = hilo_learn::presets::pendulum_ppo(a.envs.unwrap_or(128));
             let cfg = RunnerConfig { seed: a.seed, save_interval: 25, log_dir: Some(out.clone()), progress: true };
-            let _lock = hilo_learn::runner::RunLock::acquire(&out)?;
+            let run_dir = hilo_learn::runner::RunDir::open(&out, a.resume)?;
             let mut runner = OnPolicyRunner::new(env, ac, ppo, cfg)?;
             let total = a.iterations.unwrap_or(100);
-            hilo_learn::runner::remove_temp_files(&out)?;
-            match (hilo_learn::runner::newest_complete_checkpoint(&out), a.resume) {
-                (Some((stem, _)), true) => runner.load(&stem)?,
-                (Some(_), false) => bail!("{} already holds a run: pass --resume to continue it or choose another --out", out.display()),
-                (None, resume) => {
-                    if resume {
-                        eprintln!("--resume: no complete checkpoint in {} yet, starting from iteration 0", out.display());
-                    }
-                }
+            match &run_dir.resume_from {
+                Some((stem, _)) => runner.load(stem)?,
+                None if a.resume => eprintln!("--resume: no complete checkpoint in {} yet, starting from iteration 0", out.display()),
+                None => {}
             }
             // one metrics line per iteration: drop what a killed run wrote past its checkpoint
-            hilo_learn::runner::truncate_metrics(&out.join("metrics.jsonl"), runner.iteration)?;
+            run_dir.truncate_metrics()?;
             let before = runner.evaluate(200, 99);
             let t0 = std::time::Instant::now();
             let logs = runner.learn(total.saturating_sub(runner.iteration))?;

@@ -80,6 +80,38 @@ pub fn truncate_metrics(path: &Path, iteration: usize) -> Result<()> {
     crate::checkpoint::write_atomic(path, keep.as_bytes())
 }
 
+/// A run folder opened for training: locked for the run's lifetime, cleared of temporary files,
+/// and with the checkpoint a resume continues from.
+#[derive(Debug)]
+pub struct RunDir {
+    _lock: RunLock,
+    dir: PathBuf,
+    /// The newest complete checkpoint (stem, iteration) when resuming from one.
+    pub resume_from: Option<(PathBuf, usize)>,
+}
+
+impl RunDir {
+    /// Opens `dir` (created when missing) for a fresh run or, with `resume`, for continuing its
+    /// newest complete checkpoint ([`newest_complete_checkpoint`]; none yet: a fresh start). A
+    /// fresh run into a folder that holds a complete checkpoint is [`Error::RunExists`].
+    pub fn open(dir: &Path, resume: bool) -> Result<Self> {
+        let lock = RunLock::acquire(dir)?;
+        remove_temp_files(dir)?;
+        let newest = newest_complete_checkpoint(dir);
+        if newest.is_some() && !resume {
+            return Err(Error::RunExists { dir: dir.to_path_buf() });
+        }
+        Ok(RunDir { _lock: lock, dir: dir.to_path_buf(), resume_from: newest })
+    }
+
+    /// Cuts `metrics.jsonl` back to the checkpoint the run continues from (empty for a fresh
+    /// run): lines a killed run wrote after its last checkpoint go. Call once the resume is
+    /// accepted.
+    pub fn truncate_metrics(&self) -> Result<()> {
+        truncate_metrics(&self.dir.join("metrics.jsonl"), self.resume_from.as_ref().map_or(0, |(_, i)| *i))
+    }
+}
+
 /// Exclusive use of a run folder while it lives: `<dir>/.lock` holds the owner's process id and
 /// is removed on drop. A lock whose process is gone (a killed run) is taken over.
 #[derive(Debug)]

@@ -6,7 +6,7 @@ mod episodes;
 mod log_dir;
 
 pub use episodes::EpisodeTracker;
-pub use log_dir::{newest_complete_checkpoint, remove_temp_files, save_numbered, truncate_metrics, MetricsFile, RunLock};
+pub use log_dir::{newest_complete_checkpoint, remove_temp_files, save_numbered, truncate_metrics, MetricsFile, RunDir, RunLock};
 
 use crate::checkpoint::{load_checkpoint, save_checkpoint, TensorMap};
 use crate::env::{StepBuffers, VecEnv};

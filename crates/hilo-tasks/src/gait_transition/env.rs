@@ -278,24 +278,26 @@ impl Task for GaitTransitionTask {
 
 /// One gait-transition environment with step-level access (evaluation, play, probes).
 pub struct GaitTransitionEnv {
-    /// Settings.
-    pub cfg: GaitTransitionConfig,
     task: Arc<GaitTransitionTask>,
     slot: Slot<GaitTransitionTask>,
 }
 
 impl std::fmt::Debug for GaitTransitionEnv {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("GaitTransitionEnv").field("cfg", &self.cfg).field("time", &self.time()).finish()
+        f.debug_struct("GaitTransitionEnv").field("cfg", self.cfg()).field("time", &self.time()).finish()
     }
 }
 
 impl GaitTransitionEnv {
     /// A new environment (call [`GaitTransitionEnv::reset_episode`] before stepping).
     pub fn new(cfg: GaitTransitionConfig) -> Result<Self, TaskError> {
-        let task = Arc::new(GaitTransitionTask::new(cfg.clone())?);
+        let task = Arc::new(GaitTransitionTask::new(cfg)?);
         let slot = Slot::new(&*task, 0, 0)?;
-        Ok(GaitTransitionEnv { cfg, task, slot })
+        Ok(GaitTransitionEnv { task, slot })
+    }
+    /// Settings.
+    pub fn cfg(&self) -> &GaitTransitionConfig {
+        self.task.config()
     }
     /// The task.
     pub fn task(&self) -> &GaitTransitionTask {
@@ -384,7 +386,7 @@ pub fn run_episode(env: &mut GaitTransitionEnv, policy: &Policy, seed: u64, mut 
     let mut runner = PolicyRunner::new(policy, 1);
     env.reset_episode(seed)?;
     let mut s = EpisodeSummary::default();
-    for step in 0..env.cfg.episode_steps {
+    for step in 0..env.cfg().episode_steps {
         let act = runner.act_checked(env.obs(), 1, step)?.to_vec();
         let ended = env.step_action(&act);
         on_step(env, &GaitAction::from_action(&act));

@@ -68,7 +68,7 @@ impl<T: Task> Objective for TaskObjective<T> {
 
 /// The ES policy of `es` for an `od → ad` task: linear without hidden layers, else a tanh MLP
 /// with the configured output activation.
-pub fn es_policy(es: &EsSettings, od: usize, ad: usize) -> EsPolicy {
+fn es_policy(es: &EsSettings, od: usize, ad: usize) -> EsPolicy {
     if es.hidden.is_empty() {
         return EsPolicy::Linear { obs_dim: od, act_dim: ad };
     }
@@ -137,7 +137,6 @@ pub(crate) fn train_es<T: Task>(cfg: &RunConfig<T::Config>, out: &Path, resume_f
     runner.env_config = Some(cfg.to_table()?);
     if let Some(stem) = resume_from {
         runner.load(stem)?;
-        hilo_learn::runner::truncate_metrics(&out.join("metrics.jsonl"), runner.iteration)?;
     }
     let t0 = std::time::Instant::now();
     let steps0 = runner.total_steps;

@@ -7,7 +7,7 @@ mod es;
 mod policy;
 mod ppo;
 
-pub use es::{es_initial_params, es_policy, TaskObjective};
+pub use es::{es_initial_params, TaskObjective};
 pub use ppo::init_from_checkpoint;
 pub use policy::{checkpoint_stem, load_policy, record, rollout, LoadedPolicy, Policy, PolicyRunner};
 
@@ -238,37 +238,28 @@ pub struct TrainReport {
 /// total; the resumed checkpoint's config must equal `cfg` but for `train.iterations`.
 pub fn train<T: Task>(cfg: &RunConfig<T::Config>, out: &Path, resume: bool, on_iter: &mut dyn FnMut(&Progress)) -> Result<TrainReport, TaskError> {
     cfg.validate()?;
-    let _lock = hilo_learn::runner::RunLock::acquire(out)?;
-    hilo_learn::runner::remove_temp_files(out)?;
-    // the newest complete pair: a kill during a save leaves model_latest incomplete, and the
-    // numbered checkpoint written just before it is the one to continue from
-    let newest = hilo_learn::runner::newest_complete_checkpoint(out);
-    if resume && newest.is_none() {
+    let run_dir = hilo_learn::runner::RunDir::open(out, resume)?;
+    if resume && run_dir.resume_from.is_none() {
         eprintln!("--resume: no complete checkpoint in {} yet, starting from iteration 0", out.display());
     }
-    let from = if let (true, Some((stem, _))) = (resume, newest.clone()) {
+    if let Some((stem, _)) = &run_dir.resume_from {
         let path = stem.with_extension("toml");
         let text = std::fs::read_to_string(&path).map_err(|e| TaskError::Invalid(format!("--resume: cannot read {}: {e}", path.display())))?;
         let meta: toml::Table = toml::from_str(&text).map_err(|e| TaskError::Invalid(format!("{}: {e}", path.display())))?;
         // compared as decoded configs, so a key added since (with its default) does not block a
         // resume; train.iterations may differ (it is the new total)
-        let mut theirs = policy::decode_config::<T>(meta.get("env_config").and_then(|v| v.as_table()).cloned(), &stem)?;
+        let mut theirs = policy::decode_config::<T>(meta.get("env_config").and_then(|v| v.as_table()).cloned(), stem)?;
         theirs.train.iterations = cfg.train.iterations;
         let keys = differing_keys(&theirs.to_table()?, &cfg.to_table()?, "");
         if !keys.is_empty() {
             return Err(TaskError::Invalid(format!("--resume: {} was made with another config (differs in {})", path.display(), keys.join(", "))));
         }
-        Some(stem)
-    } else if newest.is_some() && !resume {
-        return Err(TaskError::Invalid(format!("{} already holds a run: pass --resume to continue it or choose another --out", out.display())));
-    } else {
-        // a fresh run owns the folder's metrics: drop the lines of a run killed before its first checkpoint
-        hilo_learn::runner::truncate_metrics(&out.join("metrics.jsonl"), 0)?;
-        None
-    };
+    }
+    run_dir.truncate_metrics()?;
+    let from = run_dir.resume_from.as_ref().map(|(stem, _)| stem.as_path());
     match cfg.train.algo {
-        TrainAlgo::Ppo => ppo::train_ppo::<T>(cfg, out, from.as_deref(), on_iter),
-        TrainAlgo::Cmaes | TrainAlgo::Ars => es::train_es::<T>(cfg, out, from.as_deref(), on_iter),
+        TrainAlgo::Ppo => ppo::train_ppo::<T>(cfg, out, from, on_iter),
+        TrainAlgo::Cmaes | TrainAlgo::Ars => es::train_es::<T>(cfg, out, from, on_iter),
     }
 }
 

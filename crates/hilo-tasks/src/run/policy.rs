@@ -85,12 +85,7 @@ pub fn load_policy<T: Task>(path: &Path) -> Result<LoadedPolicy<T::Config>, Task
         ac.load_tensors("ppo.", &tensors).map_err(|e| TaskError::Invalid(format!("{}: {e}", stem.with_extension("safetensors").display())))?;
         Ok(LoadedPolicy { config, policy: Policy::Ppo(ac), iteration: meta.iteration, total_steps: meta.total_steps, source: stem })
     } else {
-        // the shape is checked before its parameters are allocated
-        let shape: toml::Value = raw.get("policy").cloned().ok_or_else(|| TaskError::Invalid(format!("{}: no [policy] (not a task checkpoint)", toml_path.display())))?;
-        if let Some(sizes) = shape.get("mlp").and_then(|m| m.get("sizes")).and_then(|s| s.as_array()) {
-            let sizes: Vec<usize> = sizes.iter().map(|x| x.as_integer().and_then(|i| usize::try_from(i).ok()).unwrap_or(usize::MAX)).collect();
-            check_widths(&toml_path, "policy.mlp.sizes", &sizes)?;
-        }
+        // sizes its parameters only after `EsPolicy::check_size`
         let (meta, params, norm) = load_es_policy(&stem)?;
         let config = decode_config::<T>(meta.env_config.clone(), &stem)?;
         let task = T::new(config.task.clone())?;
@@ -102,8 +97,8 @@ pub fn load_policy<T: Task>(path: &Path) -> Result<LoadedPolicy<T::Config>, Task
     }
 }
 
-/// Network widths read from a checkpoint must be in [1, 4096], at most 10 layers (what
-/// `train.policy` and `train.es` accept), before anything is allocated from them.
+/// PPO network widths read from a checkpoint must be in [1, 4096], at most 10 layers (what
+/// `train.policy` accepts), before the networks are allocated from them.
 fn check_widths(path: &Path, key: &str, widths: &[usize]) -> Result<(), TaskError> {
     if widths.len() > 10 || widths.iter().any(|w| !(1..=4096).contains(w)) {
         return Err(TaskError::Invalid(format!("{}: {key} {widths:?} must be at most 10 widths in [1, 4096]", path.display())));

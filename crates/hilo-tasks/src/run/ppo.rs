@@ -22,7 +22,6 @@ pub(crate) fn train_ppo<T: Task>(cfg: &RunConfig<T::Config>, out: &Path, resume_
     runner.env_config = Some(cfg.to_table()?);
     if let Some(stem) = resume_from {
         runner.load(stem)?;
-        hilo_learn::runner::truncate_metrics(&out.join("metrics.jsonl"), runner.iteration)?;
     } else if !cfg.train.init_from.is_empty() {
         init_from_checkpoint(&mut runner.ppo.ac, Path::new(&cfg.train.init_from))?;
     }
