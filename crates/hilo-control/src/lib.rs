@@ -12,6 +12,8 @@
 //! - [`stance`]: CoM PD → reference acceleration, GRF/MPC forces, τ = −Jᵀf, velocity feedback.
 //! - [`wbc`]: whole-body impulse control (MIT WBIC): task-priority KinWBC, prioritised
 //!   accelerations, relaxation QP over floating-base accelerations and contact forces.
+//! - [`jump`]: the jump acceleration controller of thesis §4.2.3 (lift-off velocity, point-mass
+//!   prediction, preparation-pose fallback).
 //! - [`controller`]: [`controller::LocomotionController`], gait + estimator + swing + stance per tick.
 //! - [`bench`](mod@bench): timing entry point used by `hilo bench control`.
 //!
@@ -25,6 +27,7 @@ pub mod estimator;
 pub mod gait;
 pub mod grf;
 pub mod io;
+pub mod jump;
 pub mod legs;
 pub mod mpc;
 pub mod params;

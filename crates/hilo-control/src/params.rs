@@ -147,3 +147,28 @@ pub const TUNED_BOUND_STANCE_KD: f64 = 0.0;
 /// 0.072/0.059. Not a default: slow trot 1.0 gets worse (0.095/0.097 → 0.109/0.124) and the Go1
 /// rapid trot 1.5 falls at 4.6 s.
 pub const TUNED_VELOCITY_INTEGRAL_GAIN: f64 = 1.0;
+
+// --- Jump acceleration controller (thesis §4.2.3; no public code, values tuned in hilo-sim on
+// the Go1, docs/versatile_jumping.md) ---
+
+/// Half-widths of the feasible CoM box around the stance feet (x, y, yaw frame), m.
+pub const JUMP_BOX_HALF_XY: [f64; 2] = [0.15, 0.12];
+/// Feasible base heights above the stance feet [min, max], m (Go1 thigh/calf 0.213 m: fully
+/// stretched ≈ 0.40 m; a lift-off above 0.36 m loses contact before the end of the push).
+pub const JUMP_BOX_Z: [f64; 2] = [0.15, 0.36];
+/// Base height of the low preparation pose, m.
+pub const JUMP_PREP_HEIGHT: f64 = 0.22;
+/// Preparation PD position gains (x, y, z), 1/s².
+pub const JUMP_PREP_KP: [f64; 3] = [50.0, 50.0, 100.0];
+/// Preparation PD velocity gains (x, y, z, yaw), 1/s.
+pub const JUMP_PREP_KD: [f64; 4] = [10.0, 10.0, 20.0, 10.0];
+/// Acceleration clip (x, y, z m/s², yaw rad/s²).
+pub const JUMP_ACCEL_MAX: [f64; 4] = [20.0, 20.0, 30.0, 40.0];
+/// Floor of the stance time left in a = Δv / t, s (one 50 Hz policy step).
+pub const JUMP_MIN_TIME: f64 = 0.02;
+/// Wind-up of the jump preparation pose: fraction of the box half-width behind the feet,
+/// against the planned horizontal lift-off velocity (0: the CoM prepares over the feet; 0.8 is
+/// the measured setting of the split-axes variant).
+pub const JUMP_WINDUP: f64 = 0.0;
+/// Lift-off speed at which the full wind-up applies, m/s.
+pub const JUMP_WINDUP_SPEED: f64 = 1.5;

@@ -46,6 +46,8 @@ pub struct ControllerConfig {
     pub use_wbc: bool,
     /// Whole-body controller settings (used when `use_wbc`).
     pub wbc: WbicConfig,
+    /// What the WBIC body tasks track (used when `use_wbc`).
+    pub wbc_body: WbcBody,
     /// Gain k_i of the planar velocity integrator, 1/s (0 = off): the stance solvers and the
     /// velocity feedback track v_des + k_i ∫(v_des − v̂) dt (yaw frame), which removes a steady
     /// speed deficit; the swing Raibert terms keep using v_des.
@@ -76,6 +78,7 @@ impl Default for ControllerConfig {
             stance: StanceConfig::tuned(),
             use_wbc: false,
             wbc: WbicConfig::default(),
+            wbc_body: WbcBody::Track,
             velocity_integral_gain: 0.0,
             velocity_integral_max: 0.3,
             rolling_foot_odometry: false,
@@ -90,6 +93,22 @@ impl ControllerConfig {
     pub fn with_speed_tracking(self) -> Self {
         ControllerConfig { rolling_foot_odometry: true, velocity_integral_gain: crate::params::TUNED_VELOCITY_INTEGRAL_GAIN, ..self }
     }
+}
+
+/// The WBIC body tasks of [`LocomotionController`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WbcBody {
+    /// MIT: body orientation (roll/pitch command, current yaw, yaw-rate command) and position
+    /// (current x, y, commanded height, commanded velocity) with PD gains
+    /// ([`crate::params::WBC_GAINS_ORI`], [`crate::params::WBC_GAINS_BODY`]).
+    Track,
+    /// The interface of thesis §4.2.2 (versatile jumping): the body accelerations are the stance
+    /// controller's reference acceleration (its CoM PD, feed-forward and clips: the jump
+    /// controller sets the 3 linear and the yaw accelerations through `Command::accel_ff` and
+    /// roll and pitch through `Command::roll_pitch`); the desired pose and velocity are the
+    /// current ones, so the tasks carry no extra feedback.
+    Acceleration,
 }
 
 /// High-level command (what a policy or a joystick sets).
@@ -396,9 +415,20 @@ impl LocomotionController {
         let r_yaw = hilo_model::rpy::yaw_matrix(yaw);
         let feet = self.wbc.model().legs.iter().map(|l| l.foot_frame);
         let mut tasks = [Task::position(0, Vector3::zeros(), Vector3::zeros(), Vector3::zeros(), 0.0, 0.0); 2 + NUM_LEGS];
-        tasks[0] = Task::orientation(0, r_des, Vector3::new(0.0, 0.0, cmd.yaw_rate), Vector3::zeros(), WBC_GAINS_ORI[0], WBC_GAINS_ORI[1]);
-        let p_des = Vector3::new(body.position.x, body.position.y, cmd.height);
-        tasks[1] = Task::position(0, p_des, r_yaw * Vector3::new(cmd.velocity[0], cmd.velocity[1], 0.0), Vector3::zeros(), WBC_GAINS_BODY[0], WBC_GAINS_BODY[1]);
+        match self.config.wbc_body {
+            WbcBody::Track => {
+                tasks[0] = Task::orientation(0, r_des, Vector3::new(0.0, 0.0, cmd.yaw_rate), Vector3::zeros(), WBC_GAINS_ORI[0], WBC_GAINS_ORI[1]);
+                let p_des = Vector3::new(body.position.x, body.position.y, cmd.height);
+                tasks[1] = Task::position(0, p_des, r_yaw * Vector3::new(cmd.velocity[0], cmd.velocity[1], 0.0), Vector3::zeros(), WBC_GAINS_BODY[0], WBC_GAINS_BODY[1]);
+            }
+            WbcBody::Acceleration => {
+                // the stance's accel_des: linear in the yaw frame, angular in the level frame
+                let a = out.accel_des;
+                let omega_world = rot * body.omega;
+                tasks[0] = Task::orientation(0, rot, omega_world, r_yaw * Vector3::new(a[3], a[4], a[5]), 0.0, 0.0);
+                tasks[1] = Task::position(0, body.position, body.velocity, r_yaw * Vector3::new(a[0], a[1], a[2]), 0.0, 0.0);
+            }
+        }
         let mut nt = 2;
         for (l, frame) in feet.enumerate() {
             if !contacts[l] {

@@ -181,6 +181,18 @@ pub struct StanceOutput {
     pub fallback_used: bool,
 }
 
+/// log(R) as a rotation vector (axis × angle, rad) of a rotation matrix `r`.
+/// `Rotation3::scaled_axis` takes acos((tr R − 1)/2), which is NaN when rounding pushes the trace
+/// of a near-identity product above 3 (measured: an orientation task at the current pose in
+/// WBIC), and only ~1e-8 rad accurate near the identity; then the quaternion route gives the
+/// (near-zero) answer. Where the direct formula is finite it is kept, so the committed runs of
+/// the stance controllers are unchanged bit for bit.
+pub fn rotation_log(r: &Matrix3<f64>) -> Vector3<f64> {
+    let rot = Rotation3::from_matrix_unchecked(*r);
+    let e = rot.scaled_axis();
+    if e.iter().all(|x| x.is_finite()) { e } else { nalgebra::UnitQuaternion::from_rotation_matrix(&rot).scaled_axis() }
+}
+
 /// CAJun CoM PD: the reference acceleration in F (see the module documentation).
 pub fn desired_acceleration(g: &ComPdGains, body: &BodyState, target: &BodyTarget) -> Vector6<f64> {
     let r_level = level_rotation(&body.rot);
@@ -190,7 +202,7 @@ pub fn desired_acceleration(g: &ComPdGains, body: &BodyState, target: &BodyTarge
     let w = r_level * body.omega;
     let e_pos = Vector3::new(0.0, 0.0, target.height - body.position.z);
     let r_des = hilo_model::rpy::rpy_to_matrix(&Vector3::new(target.roll_pitch[0], target.roll_pitch[1], 0.0));
-    let e_ori = Rotation3::from_matrix_unchecked(r_des * r_level.transpose()).scaled_axis();
+    let e_ori = rotation_log(&(r_des * r_level.transpose()));
     let w_des = Vector3::new(0.0, 0.0, target.yaw_rate);
     let mut a = target.accel_ff;
     for k in 0..3 {

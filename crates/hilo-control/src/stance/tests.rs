@@ -205,3 +205,24 @@ fn stance_lifts_body_in_rigid_body_loop_with_held_feet() {
         assert!((spring_z / weight - 1.0).abs() < 0.1, "{solver:?}: {spring_z}");
     }
 }
+
+/// `rotation_log` is finite and ≈ 0 at products that are the identity up to rounding (where
+/// `Rotation3::scaled_axis` can be NaN), and equals the rotation vector elsewhere.
+#[test]
+fn rotation_log_is_finite_near_the_identity_and_exact_elsewhere() {
+    let mut nan_direct = 0;
+    for k in 0..2000 {
+        let a = (k as f64 * 0.37).sin();
+        let r = *nalgebra::Rotation3::from_euler_angles(0.7 * a, -0.4 * a, 2.0 * a).matrix();
+        let tiny = *nalgebra::Rotation3::from_scaled_axis(Vector3::new(1e-13 * a, 2e-13, -1e-13)).matrix();
+        let p = r * tiny * r.transpose();
+        nan_direct += nalgebra::Rotation3::from_matrix_unchecked(p).scaled_axis().iter().any(|x| !x.is_finite()) as usize;
+        let e = crate::stance::rotation_log(&p);
+        assert!(e.iter().all(|x| x.is_finite() && x.abs() < 1e-7), "{k}: {e}");
+        let w = Vector3::new(0.3 * a, -0.2, 0.5 * a);
+        let e = crate::stance::rotation_log(nalgebra::Rotation3::from_scaled_axis(w).matrix());
+        assert!((e - w).norm() < 1e-12, "{e} vs {w}");
+    }
+    eprintln!("direct scaled_axis NaN in {nan_direct} of 2000 near-identity products");
+    assert!(nan_direct > 0, "the case this guards against occurs");
+}

@@ -291,7 +291,10 @@ impl Wbic {
             let pl = &self.data.o_m_f[task.frame];
             let e = match task.kind {
                 TaskKind::Position => task.pos_des - pl.trans,
-                TaskKind::Orientation => Rotation3::from_matrix_unchecked(task.rot_des * pl.rot.transpose()).scaled_axis(),
+                // through the quaternion: `Rotation3::scaled_axis` takes acos of the trace, NaN
+                // when rounding pushes a near-identity product's trace above 3 and only ~1e-8 rad
+                // accurate near it (see `stance::rotation_log`)
+                TaskKind::Orientation => UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(task.rot_des * pl.rot.transpose())).scaled_axis(),
             };
             self.err[3 * t..3 * t + 3].copy_from_slice(e.as_slice());
             matvec(&self.jt[3 * t * nv..], v, &mut self.xd[3 * t..3 * t + 3], 3, nv);

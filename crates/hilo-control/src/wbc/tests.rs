@@ -403,3 +403,35 @@ fn no_contacts_is_free_flight_and_qp_failure_falls_back() {
         assert_eq!(w.forces()[l], c.forces[l]);
     }
 }
+
+/// An orientation task at (or within rounding of) the current orientation — the acceleration
+/// interface of the jump controller (`WbcBody::Acceleration`) — has a zero error and finite
+/// outputs: `Rotation3::scaled_axis` of R_des Rᵀ takes acos of a trace that rounding can push
+/// above 3 and gave NaN at a 30° pitch in flight.
+#[test]
+fn orientation_task_at_the_current_pose_is_finite_and_zero_error() {
+    let model = robots::go1();
+    let mut wbc = Wbic::new(&model, &model.foot_frames(), 6, WbicConfig::default());
+    let mut data = Data::new(&model);
+    let mut rng = Rng(11);
+    for k in 0..400 {
+        let mut q = model.standing_configuration();
+        let rot = UnitQuaternion::from_euler_angles(0.8 * rng.next(), 0.8 * rng.next(), 3.0 * rng.next());
+        q[3..7].copy_from_slice(&[rot.w, rot.i, rot.j, rot.k]);
+        let v: Vec<f64> = (0..model.nv()).map(|_| 2.0 * rng.next()).collect();
+        forward_kinematics(&model, &mut data, &q);
+        let trunk = data.o_m_f[0];
+        // the rotation as another code path computes it: off by rounding
+        let eps = 1e-13 * rng.next();
+        let rot_des = trunk.rot * *Rotation3::from_scaled_axis(Vector3::new(eps, -0.5 * eps, 0.3 * eps)).matrix();
+        let contacts = [k % 2 == 0; 4];
+        let tasks = [
+            Task::orientation(0, rot_des, Vector3::zeros(), Vector3::new(0.0, 0.0, 5.0), 0.0, 0.0),
+            Task::position(0, trunk.trans, Vector3::zeros(), Vector3::new(1.0, 0.0, 3.0), 0.0, 0.0),
+        ];
+        let forces = [Vector3::new(0.0, 0.0, 30.0); 4];
+        wbc.step(&q, &v, &contacts, &forces, &tasks);
+        assert!(wbc.err[..6].iter().all(|e| e.abs() < 1e-9), "pose {k}: error {:?}", &wbc.err[..6]);
+        assert!(wbc.delta_q().iter().chain(wbc.qdd()).chain(wbc.tau()).all(|x| x.is_finite()), "pose {k}: non-finite output");
+    }
+}
