@@ -19,6 +19,7 @@ pub mod run;
 pub mod task;
 pub mod vec_env;
 pub mod velocity;
+pub mod versatile_jump;
 pub mod walk;
 
 pub use error::TaskError;

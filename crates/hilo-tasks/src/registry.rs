@@ -159,7 +159,15 @@ pub fn tasks() -> &'static [&'static dyn TaskEntry] {
         eval: crate::gait_transition::entry::registry_eval,
         play: crate::gait_transition::entry::registry_play,
     };
-    static TASKS: [&dyn TaskEntry; 3] = [&VELOCITY, &CAJUN, &GAIT];
+    static JUMP: PpoTask<crate::versatile_jump::VersatileJumpTask> = PpoTask {
+        name: "versatile-jumping",
+        summary: "continuous versatile jumping (thesis ch. 4): ARS residual policy (50 Hz) over a jump acceleration controller and WBIC, Go1 pronk forward/back/sideways/turns",
+        pretrained: &["checkpoints/versatile_jumping/residual"],
+        train: crate::versatile_jump::train::train_settings,
+        eval: crate::versatile_jump::entry::registry_eval,
+        play: crate::versatile_jump::entry::registry_play,
+    };
+    static TASKS: [&dyn TaskEntry; 4] = [&VELOCITY, &CAJUN, &GAIT, &JUMP];
     &TASKS
 }
 

@@ -4,4 +4,5 @@ mod cajun;
 mod fuzz;
 mod gait_transition;
 mod platform;
+mod versatile_jump;
 mod walk;

@@ -9,7 +9,7 @@ use std::path::PathBuf;
 #[derive(Args, Debug)]
 pub struct PlayArgs {
     /// Task of the policy: a registered task (`hilo list`: velocity-tracking, cajun,
-    /// gait-transition).
+    /// gait-transition, versatile-jumping).
     #[arg(long, default_value = "gait-transition")]
     task: String,
     /// Checkpoint folder (or file stem) written by `hilo train` (default: the task's pretrained one).

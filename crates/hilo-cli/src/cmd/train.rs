@@ -19,7 +19,7 @@ pub enum Task {
 #[derive(Args, Debug)]
 pub struct TrainArgs {
     /// Task to train: a registered task (`hilo list`: velocity-tracking, cajun,
-    /// gait-transition) or the toy pendulum.
+    /// gait-transition, versatile-jumping) or the toy pendulum.
     task: String,
     /// Run config file (TOML; `hilo config TASK` prints the defaults) — registered tasks.
     #[arg(long)]
