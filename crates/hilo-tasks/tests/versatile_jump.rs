@@ -2,7 +2,7 @@
 //! reward of eq. 4.2 against hand computations, early termination, the E2E mode, config errors,
 //! learning on a tiny budget and the committed checkpoint.
 
-use hilo_tasks::run::{RunConfig, TaskObjective};
+use hilo_tasks::run::TaskObjective;
 use hilo_tasks::task::{EpisodeEnd, Task};
 use hilo_tasks::vec_env::Slot;
 use hilo_tasks::versatile_jump::eval::run_trial;
@@ -126,17 +126,25 @@ fn ars_improves_on_the_controller_alone_within_a_tiny_budget() {
 
 #[test]
 fn committed_checkpoint_is_the_default_run_and_beats_the_controller_alone() {
+    // the pretrained residual: the default task config; nominally it scores above the
+    // controller alone through a level trunk (the orientation term), and on 5 randomised
+    // episodes (the first 5 trials of Table 4.1) it lands more jumps
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../checkpoints/versatile_jumping/residual");
     let p = hilo_tasks::run::load_policy::<VersatileJumpTask>(std::path::Path::new(dir)).unwrap();
-    let defaults = RunConfig { task: VersatileJumpConfig::default(), train: hilo_tasks::versatile_jump::train::train_settings() };
-    assert_eq!(p.config.task, defaults.task);
+    assert_eq!(p.config.task, VersatileJumpConfig::default());
+    assert_eq!(p.config.train.es, hilo_tasks::versatile_jump::train::train_settings().es);
     let task = Arc::new(VersatileJumpTask::new(nominal()).unwrap());
     let with = run_trial(&task, Some(&p.policy), 1, false).unwrap();
     let without = run_trial(&task, None, 1, false).unwrap();
     assert!(with.failed_at.is_none(), "{:?}", with.failed_at);
-    assert!(with.ret > without.ret, "policy {} vs controller alone {}", with.ret, without.ret);
-    let fwd = with.landings[1].error;
-    assert!(fwd < without.landings[1].error, "forward landing error {fwd} vs {}", without.landings[1].error);
+    assert!(with.ret > without.ret + 30.0, "policy {} vs controller alone {}", with.ret, without.ret);
+    assert!(with.terms[2] > without.terms[2] + 20.0, "orientation {} vs {}", with.terms[2], without.terms[2]);
+    let eval: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(format!("{dir}/eval/eval.json")).unwrap()).unwrap();
+    assert!((with.ret - eval["policy_nominal"]["ret"].as_f64().unwrap()).abs() < 1e-6, "nominal return {} vs the committed eval", with.ret);
+    let random = Arc::new(VersatileJumpTask::new(VersatileJumpConfig::default()).unwrap());
+    let landed = |pol: Option<&hilo_tasks::run::Policy>| -> usize { (2..7).map(|s| run_trial(&random, pol, s, false).unwrap().landings.len()).sum() };
+    let (a, b) = (landed(Some(&p.policy)), landed(None));
+    assert!(a > b + 5, "randomised: {a} jumps landed with the policy, {b} without");
 }
 
 #[test]
@@ -159,4 +167,26 @@ fn every_task_config_key_is_documented() {
     let undocumented: Vec<_> = keys.iter().filter(|k| !docs.iter().any(|(d, _)| d == *k)).collect();
     assert!(undocumented.is_empty(), "keys without docs: {undocumented:?}");
     assert!(keys.len() > 30);
+}
+
+#[test]
+fn a_policy_step_allocates_nothing_in_every_mode() {
+    // the hot path: 10 ticks of acceleration controller + WBIC + physics (or joint PD), the
+    // reward terms and the observation; landings go into a buffer sized for the jump list
+    for mode in [JumpMode::Residual, JumpMode::PolicyOnly, JumpMode::EndToEnd] {
+        let task = VersatileJumpTask::new(VersatileJumpConfig { mode, ..nominal() }).unwrap();
+        let ad = task.action_spec().dim();
+        let mut slot = Slot::new(&task, 0, 1).unwrap();
+        let act = vec![0.1f32; ad];
+        slot.step(&task, &act);
+        let mut steps = 0;
+        let n = hilo_testkit::allocations(|| {
+            while steps < 120 && slot.end.is_none() {
+                slot.step(&task, &act);
+                steps += 1;
+            }
+        });
+        assert!(steps >= 20, "{mode:?}: only {steps} steps before the end");
+        assert_eq!(n, 0, "{mode:?}: {n} allocations in {steps} policy steps");
+    }
 }

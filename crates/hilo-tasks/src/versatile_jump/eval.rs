@@ -234,43 +234,34 @@ pub fn evaluate(p: &LoadedPolicy<VersatileJumpConfig>, ec: &EvalConfig, mut prog
     Ok(EvalReport { iteration: p.iteration, table, policy_nominal, controller_nominal, turn_per_jump, turn_rate_flight, turn_jumps_completed: tt.landings.len(), turn_trace: tt.trace.clone(), omni, wall_seconds: t0.elapsed().as_secs_f64() })
 }
 
+/// Saves `plot` as `dir/name` (the error names the file).
+fn save(plot: hilo_viz::plot::LinePlot, dir: &Path, name: &str) -> Result<PathBuf, TaskError> {
+    let path = dir.join(name);
+    plot.save(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(path)
+}
+
 /// Plots: the pitch of the backward jump with and without the policy (Fig. 4.6), the CoM paths
 /// and base height of the nominal episodes, the yaw rate of the continuous jump-turn (Fig. 4.3b).
 pub fn write_plots(r: &EvalReport, cfg: &VersatileJumpConfig, dir: &Path) -> Result<Vec<PathBuf>, TaskError> {
     use hilo_viz::plot::{LinePlot, Series};
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    let cyc = cfg.cycle();
-    let back = cfg.jumps.iter().position(|j| j[0] < 0.0).unwrap_or(0);
-    let window = |t: &Trial| -> Vec<(f64, f64)> { t.trace.iter().filter(|row| row.time >= back as f64 * cyc && row.time <= (back + 1) as f64 * cyc + cfg.stance_time).map(|row| (row.time - back as f64 * cyc, row.rpy[1].to_degrees())).collect() };
-    let p1 = dir.join("backward_pitch.png");
-    LinePlot::new("backward jump: base pitch (Fig. 4.6)", "time in jump [s]: stance 0-0.5, flight 0.5-1, landing stance", "pitch [deg]")
-        .with(Series::line("controller + policy", window(&r.policy_nominal)))
-        .with(Series::line("controller only", window(&r.controller_nominal)))
-        .save(&p1)
-        .map_err(|e| format!("{}: {e}", p1.display()))?;
-    let p2 = dir.join("com_paths.png");
+    let (cyc, back) = (cfg.cycle(), cfg.jumps.iter().position(|j| j[0] < 0.0).unwrap_or(0) as f64);
+    let window = |t: &Trial| -> Vec<(f64, f64)> { t.trace.iter().filter(|row| row.time >= back * cyc && row.time <= (back + 1.0) * cyc + cfg.stance_time).map(|row| (row.time - back * cyc, row.rpy[1].to_degrees())).collect() };
     let path = |t: &Trial| -> Vec<(f64, f64)> { t.trace.iter().step_by(5).map(|row| (row.position[0], row.position[1])).collect() };
-    LinePlot::new("CoM path of the nominal episode (bird's-eye)", "x [m]", "y [m]")
-        .with(Series::line("controller + policy", path(&r.policy_nominal)))
-        .with(Series::line("controller only", path(&r.controller_nominal)))
-        .save(&p2)
-        .map_err(|e| format!("{}: {e}", p2.display()))?;
-    let p3 = dir.join("height.png");
-    let h = |t: &Trial| -> Vec<(f64, f64)> { t.trace.iter().step_by(2).map(|row| (row.time, row.position[2])).collect() };
-    LinePlot::new("base height of the nominal episode", "time [s]", "z [m]")
-        .with(Series::line("controller + policy", h(&r.policy_nominal)))
-        .with(Series::line("controller only", h(&r.controller_nominal)))
-        .save(&p3)
-        .map_err(|e| format!("{}: {e}", p3.display()))?;
-    let p4 = dir.join("jump_turn_yaw_rate.png");
-    let yaw: Vec<(f64, f64)> = r.turn_trace.iter().step_by(2).map(|row| (row.time, row.yaw_rate)).collect();
-    let stance: Vec<(f64, f64)> = r.turn_trace.iter().step_by(2).map(|row| (row.time, if row.stance { 1.0 } else { 0.0 })).collect();
-    LinePlot::new("continuous jump-turn, 5 x 90 deg (Fig. 4.3b)", "time [s]", "yaw rate [rad/s]")
-        .with(Series::line("yaw rate", yaw))
-        .with(Series::line("scheduled stance (1)", stance))
-        .save(&p4)
-        .map_err(|e| format!("{}: {e}", p4.display()))?;
-    Ok(vec![p1, p2, p3, p4])
+    let height = |t: &Trial| -> Vec<(f64, f64)> { t.trace.iter().step_by(2).map(|row| (row.time, row.position[2])).collect() };
+    let both = |title: &str, x: &str, y: &str, f: &dyn Fn(&Trial) -> Vec<(f64, f64)>| LinePlot::new(title, x, y).with(Series::line("controller + policy", f(&r.policy_nominal))).with(Series::line("controller only", f(&r.controller_nominal)));
+    let turn = |f: &dyn Fn(&TraceRow) -> f64| -> Vec<(f64, f64)> { r.turn_trace.iter().step_by(2).map(|row| (row.time, f(row))).collect() };
+    Ok(vec![
+        save(both("backward jump: base pitch (Fig. 4.6)", "time in jump [s]: stance 0-0.5, flight 0.5-1, landing stance", "pitch [deg]", &window), dir, "backward_pitch.png")?,
+        save(both("CoM path of the nominal episode (bird's-eye)", "x [m]", "y [m]", &path), dir, "com_paths.png")?,
+        save(both("base height of the nominal episode", "time [s]", "z [m]", &height), dir, "height.png")?,
+        save(
+            LinePlot::new("continuous jump-turn, 5 x 90 deg (Fig. 4.3b)", "time [s]", "yaw rate [rad/s]").with(Series::line("yaw rate", turn(&|row| row.yaw_rate))).with(Series::line("scheduled stance (1)", turn(&|row| row.stance as u8 as f64))),
+            dir,
+            "jump_turn_yaw_rate.png",
+        )?,
+    ])
 }
 
 /// One run's learning curve: ARS iterations as episodes (2 × directions × episodes per
@@ -310,11 +301,9 @@ pub fn learning_curves(dirs: &[PathBuf]) -> Result<Vec<Curve>, TaskError> {
 pub fn plot_curves(curves: &[Curve], dir: &Path) -> Result<PathBuf, TaskError> {
     use hilo_viz::plot::{LinePlot, Series};
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    let path = dir.join("learning_curves.png");
     let mut plot = LinePlot::new("ARS learning curves (Fig. 4.5)", "episodes", "mean return of the population");
     for c in curves {
-        plot = plot.with(Series::line(&format!("{} ({})", c.mode, c.run), c.points.clone()));
+        plot = plot.with(Series::line(&c.mode, c.points.clone()));
     }
-    plot.save(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-    Ok(path)
+    save(plot, dir, "learning_curves.png")
 }

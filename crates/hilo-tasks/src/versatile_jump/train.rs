@@ -12,7 +12,7 @@ use hilo_learn::ppo::PpoConfig;
 
 /// The `[train]` defaults: ARS, 16 directions (top 8), noise 0.03, step 0.02, observation
 /// normalisation (the ARS V2-t of Mania et al. 2018, the reference's ARS defaults), 1 episode per
-/// candidate, 150 iterations.
+/// candidate, 250 iterations (the committed checkpoint: 8 000 episodes, 28.8 min on 2 cores).
 pub fn train_settings() -> TrainSettings {
     let es = EsSettings {
         hidden: vec![256],
@@ -23,5 +23,5 @@ pub fn train_settings() -> TrainSettings {
         ars: ArsConfig { num_directions: 16, top_directions: 8, noise: 0.03, step_size: 0.02, normalize_obs: true, seed: 0 },
     };
     let policy = ActorCriticConfig { actor_hidden: vec![256], critic_hidden: vec![256], activation: Activation::Tanh, init_noise_std: 0.3, actor_output_scale: 0.01 };
-    TrainSettings { algo: TrainAlgo::Ars, iterations: 150, num_envs: 32, seed: 1, save_interval: 10, ppo: PpoConfig::default(), policy, init_from: String::new(), es }
+    TrainSettings { algo: TrainAlgo::Ars, iterations: 250, num_envs: 32, seed: 1, save_interval: 10, ppo: PpoConfig::default(), policy, init_from: String::new(), es }
 }
