@@ -16,7 +16,8 @@
 
 use crate::NUM_LEGS;
 use crate::params;
-use std::f64::consts::{PI, TAU};
+use hilo_model::rpy::wrap_angle;
+use std::f64::consts::TAU;
 
 /// Which part of the cycle comes first (see the module documentation).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -200,7 +201,7 @@ impl GaitGenerator {
         self.clock = (self.clock + TAU * self.target.frequency_hz * dt).rem_euclid(TAU);
         let max = self.offset_slew * dt;
         for i in 0..NUM_LEGS {
-            let d = wrap_pi(self.target.phase_offsets[i] - self.offsets[i]);
+            let d = wrap_angle(self.target.phase_offsets[i] - self.offsets[i]);
             self.offsets[i] += d.clamp(-max, max);
         }
         self.update_started();
@@ -272,10 +273,6 @@ fn classify(phi: f64, swing_ratio: f64, convention: GaitConvention) -> (bool, f6
     }
 }
 
-/// Angle wrapped to [−π, π).
-fn wrap_pi(a: f64) -> f64 {
-    (a + PI).rem_euclid(TAU) - PI
-}
 
 fn sanitize(mut p: GaitParams) -> GaitParams {
     let [f0, f1] = params::GAIT_FREQUENCY_RANGE;
@@ -334,7 +331,7 @@ mod tests {
             g.set_params(p);
             g.step(dt);
             for (i, b) in before.iter().enumerate() {
-                let adv = wrap_pi(g.leg_phase(i).cycle_phase - b - TAU * p.frequency_hz * dt);
+                let adv = wrap_angle(g.leg_phase(i).cycle_phase - b - TAU * p.frequency_hz * dt);
                 assert!(adv.abs() < 1e-12, "leg {i} jumped by {adv}");
             }
         }
@@ -347,12 +344,12 @@ mod tests {
             let before: Vec<f64> = (0..4).map(|i| g.leg_phase(i).cycle_phase).collect();
             g.step(dt);
             for (i, b) in before.iter().enumerate() {
-                let adv = wrap_pi(g.leg_phase(i).cycle_phase - b - TAU * p.frequency_hz * dt);
+                let adv = wrap_angle(g.leg_phase(i).cycle_phase - b - TAU * p.frequency_hz * dt);
                 assert!(adv.abs() <= 2.0 * dt + 1e-12, "leg {i} jumped by {adv}");
             }
         }
         // after 4 s at 2 rad/s the offsets (π at most away) have converged
-        assert!(g.current_offsets().iter().all(|o| wrap_pi(*o).abs() < 1e-9));
+        assert!(g.current_offsets().iter().all(|o| wrap_angle(*o).abs() < 1e-9));
     }
 
     #[test]

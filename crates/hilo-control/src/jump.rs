@@ -18,7 +18,7 @@
 //!   against the planned lift-off velocity (`windup`). The leg reach bounds the CoM travel in
 //!   stance to the box (±0.15 m): a 1 m jump needs ≈ 1.8 m/s at lift-off, which the vertical push
 //!   window (≈ 0.1 s, from the preparation height to the top of the box) allows only at ≈ 18
-//!   m/s², more than the friction cone and the motors give (measured: 0.52 m of a 1 m jump);
+//!   m/s², more than WBIC and the motors realise (measured: 0.52 m of a 1 m jump);
 //!   started from the back of the box the horizontal push has ≈ 0.3 s. Measured on the Go1
 //!   with `windup` 0.8: 0.72 m, but the faster landing tips the robot on the next jump.
 //! - Planning from the current position (`replan`, default on): the thesis computes p once before
@@ -33,11 +33,11 @@
 //! the caller's, 0 for the controller alone).
 
 use crate::params;
+use hilo_model::rpy::wrap_angle;
 use nalgebra::Vector3;
 
 /// Acceleration-controller settings (defaults: [`params`] `JUMP_*`, tuned in hilo-sim on the Go1).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AccelConfig {
     /// Gravity, m/s².
     pub gravity: f64,
@@ -48,7 +48,7 @@ pub struct AccelConfig {
     pub box_z: [f64; 2],
     /// Base height of the preparation pose above the feet, m.
     pub prep_height: f64,
-    /// Preparation PD: position gain 1/s² (x, y, z) and velocity gain 1/s (x, y, z, yaw).
+    /// Position gains of the preparation PD, 1/s² (x, y, z).
     pub prep_kp: [f64; 3],
     /// Velocity gains of the preparation PD, 1/s (x, y, z, yaw rate).
     pub prep_kd: [f64; 4],
@@ -148,10 +148,6 @@ pub fn predict(x: Vector3<f64>, v: Vector3<f64>, a: Vector3<f64>, t: f64) -> (Ve
         }
     }
     (end, lowest)
-}
-
-fn wrap_angle(a: f64) -> f64 {
-    (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
 }
 
 /// The acceleration controller (stateless apart from its settings).

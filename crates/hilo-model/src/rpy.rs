@@ -59,6 +59,11 @@ pub fn world_angular_velocity_to_rpy_rate(rpy: &Vec3, omega_world: &Vec3) -> Opt
     rpy_rate_to_world_angular_velocity(rpy).try_inverse().map(|e| e * omega_world)
 }
 
+/// Angle wrapped to [−π, π), rad.
+pub fn wrap_angle(a: f64) -> f64 {
+    (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+}
+
 /// Rotation about world z by `yaw` (rad): the yaw-only frame the convex MPC works in.
 pub fn yaw_matrix(yaw: f64) -> Mat3 {
     let (s, c) = yaw.sin_cos();

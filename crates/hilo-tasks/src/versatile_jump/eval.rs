@@ -50,14 +50,13 @@ pub fn run_trial(task: &Arc<VersatileJumpTask>, policy: Option<&Policy>, seed: u
     slot.reset_with(&**task, seed)?;
     let ad = task.action_spec().dim();
     let mut runner = policy.map(|p| PolicyRunner::new(p, 1));
-    let zeros = vec![0.0f32; ad];
+    let mut act = vec![0.0f32; ad];
     let mut ret = 0.0;
     let mut terms = [0.0; 5];
     for step in 0..task.max_episode_steps() {
-        let act = match runner.as_mut() {
-            Some(r) => r.act_checked(slot.obs(), 1, step)?.to_vec(),
-            None => zeros.clone(),
-        };
+        if let Some(r) = runner.as_mut() {
+            act.copy_from_slice(r.act_checked(slot.obs(), 1, step)?);
+        }
         slot.step(&**task, &act);
         ret += slot.terms().iter().map(|&x| x as f64).sum::<f64>();
         for (t, &x) in terms.iter_mut().zip(slot.terms()) {
@@ -66,18 +65,19 @@ pub fn run_trial(task: &Arc<VersatileJumpTask>, policy: Option<&Policy>, seed: u
         if let Some(end) = slot.end {
             if let crate::task::EpisodeEnd::Terminated(why) = end {
                 let why = if why == "diverged" { "diverged" } else { slot.state.ended.unwrap_or(why) };
-                let mut t = finish(&slot.state, Some((slot.state.jump.min(task.config().jumps.len()), why)), ret, terms);
+                let at = slot.state.jump.min(task.config().jumps.len());
+                let mut t = finish(&mut slot.state, Some((at, why)), ret, terms);
                 t.divergence = slot.last_divergence.as_ref().map(|d| d.2.clone());
                 return Ok(t);
             }
             break;
         }
     }
-    Ok(finish(&slot.state, None, ret, terms))
+    Ok(finish(&mut slot.state, None, ret, terms))
 }
 
-fn finish(st: &JumpState, failed_at: Option<(usize, &'static str)>, ret: f64, terms: [f64; 5]) -> Trial {
-    Trial { landings: st.landings.clone(), failed_at, ret, terms, preparing: st.prep_ticks.0 as f64 / st.prep_ticks.1.max(1) as f64, divergence: None, trace: st.trace.clone() }
+fn finish(st: &mut JumpState, failed_at: Option<(usize, &'static str)>, ret: f64, terms: [f64; 5]) -> Trial {
+    Trial { landings: st.landings.clone(), failed_at, ret, terms, preparing: st.prep_ticks.0 as f64 / st.prep_ticks.1.max(1) as f64, divergence: None, trace: std::mem::take(&mut st.trace) }
 }
 
 /// The jump types of Table 4.1 and the jump indices of the default sequence they cover.

@@ -40,6 +40,7 @@ use hilo_control::legs::LegsState;
 use hilo_control::stance::{ComPdGains, StanceSolver};
 use hilo_control::swing::SwingConfig;
 use hilo_learn::rng::Rng;
+use hilo_model::rpy::wrap_angle;
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use serde::Serialize;
 
@@ -144,8 +145,10 @@ pub fn controller_config(cfg: &VersatileJumpConfig) -> ControllerConfig {
     c
 }
 
-fn wrap(a: f64) -> f64 {
-    (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+/// The base rotation R_WB from the simulator's true quaternion.
+fn base_rot(s: &hilo_sim::Sensors) -> Matrix3<f64> {
+    let [w, x, y, z] = s.base_quaternion;
+    *UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, x, y, z)).to_rotation_matrix().matrix()
 }
 
 fn yaw_of(r: &Matrix3<f64>) -> f64 {
@@ -161,9 +164,7 @@ impl VersatileJumpTask {
     /// Base x, y, heading (truth).
     fn pose(core: &EnvCore) -> [f64; 3] {
         let s = core.world().sensors();
-        let [w, x, y, z] = s.base_quaternion;
-        let r = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, x, y, z));
-        [s.base_position.x, s.base_position.y, yaw_of(r.to_rotation_matrix().matrix())]
+        [s.base_position.x, s.base_position.y, yaw_of(&base_rot(s))]
     }
 
     /// Planar distance of jump `k`, m.
@@ -180,7 +181,7 @@ impl VersatileJumpTask {
         st.jump = k;
         st.start = p;
         st.pushing = [false; 2];
-        st.target = [p[0] + c * d[0] - s * d[1], p[1] + s * d[0] + c * d[1], wrap(p[2] + d[2])];
+        st.target = [p[0] + c * d[0] - s * d[1], p[1] + s * d[0] + c * d[1], wrap_angle(p[2] + d[2])];
     }
 
     /// Scheduled phase at time `t`: (cycle index, in stance, stance time left).
@@ -199,10 +200,10 @@ impl VersatileJumpTask {
             let d = self.displacement(st.jump);
             let (s, c) = st.start[2].sin_cos();
             let (dx, dy) = (p[0] - st.start[0], p[1] - st.start[1]);
-            let achieved = [c * dx + s * dy, -s * dx + c * dy, wrap(p[2] - st.start[2])];
+            let achieved = [c * dx + s * dy, -s * dx + c * dy, wrap_angle(p[2] - st.start[2])];
             let error = ((p[0] - st.target[0]).powi(2) + (p[1] - st.target[1]).powi(2)).sqrt();
             if st.jump < self.cfg.jumps.len() {
-                st.landings.push(Landing { jump: st.jump, command: d, achieved, error, yaw_error: wrap(st.target[2] - p[2]) });
+                st.landings.push(Landing { jump: st.jump, command: d, achieved, error, yaw_error: wrap_angle(st.target[2] - p[2]) });
             }
             self.start_jump(core, st, k);
             if !self.cfg.rewards.from_liftoff {
@@ -258,8 +259,7 @@ impl VersatileJumpTask {
     /// Adds one tick's raw reward terms; returns the termination reason, if any.
     fn after_tick(&self, core: &EnvCore, st: &mut JumpState, stance: bool) -> Option<&'static str> {
         let s = core.world().sensors();
-        let [w, x, y, z] = s.base_quaternion;
-        let rot = *UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(w, x, y, z)).to_rotation_matrix().matrix();
+        let rot = base_rot(s);
         let rpy = hilo_model::rpy::matrix_to_rpy(&rot);
         let p = s.base_position;
         let (tgt, d) = st.reward_ref;
@@ -267,7 +267,7 @@ impl VersatileJumpTask {
         let err2 = (p.x - tgt[0]).powi(2) + (p.y - tgt[1]).powi(2);
         let mismatch = (0..4).filter(|&l| s.foot_contact.get(l).copied().unwrap_or(false) != stance).count();
         let n = self.cfg.policy_every as f64;
-        let raw = [1.0, -err2 / dist, -(rpy.x * rpy.x + rpy.y * rpy.y), -(mismatch as f64), -wrap(tgt[2] - rpy.z).powi(2)];
+        let raw = [1.0, -err2 / dist, -(rpy.x * rpy.x + rpy.y * rpy.y), -(mismatch as f64), -wrap_angle(tgt[2] - rpy.z).powi(2)];
         for k in 0..5 {
             st.raw[k] += raw[k] / n;
         }
@@ -405,7 +405,7 @@ impl Task for VersatileJumpTask {
         let cyc = self.cfg.cycle();
         let left = cyc - (sn.time - (sn.time / cyc).floor() * cyc);
         let mut o = [0.0f64; OBS_DIM];
-        o[..10].copy_from_slice(&[sn.height, sn.rpy.x, sn.rpy.y, wrap(st.target[2] - yaw), vx, vy, v.z, sn.ang_vel.x, sn.ang_vel.y, sn.ang_vel.z]);
+        o[..10].copy_from_slice(&[sn.height, sn.rpy.x, sn.rpy.y, wrap_angle(st.target[2] - yaw), vx, vy, v.z, sn.ang_vel.x, sn.ang_vel.y, sn.ang_vel.z]);
         for l in 0..4 {
             let f = sn.rot.transpose() * (sn.feet[l] - sn.position);
             o[10 + 3 * l..13 + 3 * l].copy_from_slice(&[f.x, f.y, f.z]);
