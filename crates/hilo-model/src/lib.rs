@@ -39,10 +39,10 @@ pub use nalgebra;
 
 pub use algo::aba::aba;
 pub use algo::centroidal::{center_of_mass, centroidal, Centroidal};
-pub use algo::crba::crba;
+pub use algo::crba::{crba, crba_at_placements};
 pub use algo::jacobian::{frame_jacobian, point_jacobian_world};
-pub use algo::kinematics::{forward_kinematics, forward_kinematics_velocity, frame_velocity, update_frame_placements, ReferenceFrame};
-pub use algo::rnea::{gravity_torques, nonlinear_effects, rnea};
+pub use algo::kinematics::{forward_kinematics, forward_kinematics_bodies, forward_kinematics_velocity, frame_velocity, update_frame_placements, ReferenceFrame};
+pub use algo::rnea::{gravity_torques, nonlinear_effects, nonlinear_effects_at_placements, rnea, rnea_at_placements};
 pub use data::Data;
 pub use error::{IkError, ModelError};
 pub use leg_ik::LegGeometry;

@@ -2,7 +2,7 @@
 
 use crate::alloc_counter::allocations;
 use crate::common::{models, rel_err, states};
-use hilo_model::{aba, crba, forward_kinematics, nonlinear_effects, rnea, Data};
+use hilo_model::{aba, crba, crba_at_placements, forward_kinematics, forward_kinematics_bodies, nonlinear_effects, nonlinear_effects_at_placements, rnea, Data};
 use nalgebra::DVector;
 
 #[test]
@@ -19,6 +19,30 @@ fn aba_satisfies_crba_rnea_equation() {
             // and RNEA at ABA's output returns tau
             let back = rnea(&model, &mut data, &q, &v, ddq.as_slice()).clone();
             assert!(rel_err(back.as_slice(), &tau) < 1e-9);
+        }
+    }
+}
+
+/// The simulator computes kinematics once and reuses the placements: the `_at_placements`
+/// entry points must give exactly what the self-contained algorithms give, after a
+/// `forward_kinematics_bodies` at the same q, even when `data` held another state before.
+#[test]
+fn algorithms_at_precomputed_placements_equal_the_self_contained_ones_bit_for_bit() {
+    for model in models() {
+        let (mut full, mut reuse) = (Data::new(&model), Data::new(&model));
+        let st = states(&model, 20, 7);
+        for (k, (q, v, _)) in st.iter().enumerate() {
+            // leave `reuse` at a different state first, so stale placements would show
+            let (q_prev, v_prev, _) = &st[(k + 1) % st.len()];
+            crba(&model, &mut reuse, q_prev);
+            nonlinear_effects(&model, &mut reuse, q_prev, v_prev);
+            let m = crba(&model, &mut full, q).clone();
+            let h = nonlinear_effects(&model, &mut full, q, v).clone();
+            forward_kinematics_bodies(&model, &mut reuse, q);
+            assert_eq!(crba_at_placements(&model, &mut reuse), &m, "{}: mass matrix", model.name);
+            assert_eq!(nonlinear_effects_at_placements(&model, &mut reuse, v), &h, "{}: bias forces", model.name);
+            forward_kinematics(&model, &mut full, q);
+            assert_eq!(full.o_m_i, reuse.o_m_i, "{}: world placements", model.name);
         }
     }
 }

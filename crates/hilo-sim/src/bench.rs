@@ -21,6 +21,10 @@ pub enum Scenario {
     Stand,
     /// Trot in place: 2 Hz, diagonal pairs swing alternately, kp 60, kd 1.5.
     Trot,
+    /// Pronk in place (the CAJun jump's contact pattern): all four legs crouch and then kick
+    /// together at 2 Hz, kp 80, kd 2, so that every cycle has a flight phase, a four-foot impact
+    /// and a stance.
+    Pronk,
 }
 
 impl std::str::FromStr for Scenario {
@@ -29,7 +33,8 @@ impl std::str::FromStr for Scenario {
         match s {
             "stand" => Ok(Scenario::Stand),
             "trot" => Ok(Scenario::Trot),
-            _ => Err(SimError::Config { field: "scenario".into(), reason: format!("unknown scenario '{s}' (stand|trot)") }),
+            "pronk" => Ok(Scenario::Pronk),
+            _ => Err(SimError::Config { field: "scenario".into(), reason: format!("unknown scenario '{s}' (stand|trot|pronk)") }),
         }
     }
 }
@@ -80,6 +85,9 @@ pub struct SimBenchReport {
     pub steps_per_second: f64,
     /// Mean active contact points per step (world 0, timed part).
     pub mean_contacts: f64,
+    /// Fraction of timed steps (world 0) with no foot in contact (flight phases).
+    #[serde(default)]
+    pub flight_fraction: f64,
     /// Mean base height at the end (m).
     pub final_base_height: f64,
     /// Worlds that diverged.
@@ -110,6 +118,24 @@ pub fn scenario_command(model: &Model, scenario: Scenario, t: f64, cmd: &mut Mot
                 cmd.q_des[leg.joints[2]] -= 0.7 * lift;
             }
         }
+        Scenario::Pronk => {
+            cmd.kp.iter_mut().for_each(|k| *k = 80.0);
+            cmd.kd.iter_mut().for_each(|k| *k = 2.0);
+            // 0.5 s cycle: crouch for 0.2 s, kick (legs straighter than the default) for 0.1 s,
+            // then back to the default pose for landing
+            let phase = (t * 2.0).fract();
+            let (thigh, calf) = if phase < 0.2 / 0.5 {
+                (0.3, -0.6)
+            } else if phase < 0.3 / 0.5 {
+                (-0.25, 0.5)
+            } else {
+                (0.0, 0.0)
+            };
+            for leg in &model.legs {
+                cmd.q_des[leg.joints[1]] += thigh;
+                cmd.q_des[leg.joints[2]] += calf;
+            }
+        }
     }
 }
 
@@ -123,20 +149,23 @@ pub fn bench_sim(opts: &SimBenchOptions) -> Result<SimBenchReport, SimError> {
     let mut batch = BatchSim::new(world, n, Some(opts.threads.max(1)))?;
     let scenario = opts.scenario;
     let contacts = AtomicUsize::new(0);
+    let flights = AtomicUsize::new(0);
     let run = |steps: usize, count: bool| {
-        let contacts = &contacts;
+        let (contacts, flights) = (&contacts, &flights);
         move |i: usize, w: &mut World| {
             let mut cmd = w.command().clone();
-            let mut n_contacts = 0usize;
+            let (mut n_contacts, mut n_flight) = (0usize, 0usize);
             for _ in 0..steps {
                 scenario_command(w.model(), scenario, w.time(), &mut cmd);
                 if w.set_command(&cmd).is_err() || w.step().is_err() {
                     break;
                 }
                 n_contacts += w.sensors().num_contacts;
+                n_flight += usize::from(!w.sensors().foot_contact.iter().any(|&c| c));
             }
             if count && i == 0 {
                 contacts.store(n_contacts, Ordering::Relaxed);
+                flights.store(n_flight, Ordering::Relaxed);
             }
         }
     };
@@ -145,6 +174,7 @@ pub fn bench_sim(opts: &SimBenchOptions) -> Result<SimBenchReport, SimError> {
     batch.par_for_each_world(run(opts.steps, true));
     let wall_s = t0.elapsed().as_secs_f64();
     let mean_contacts = contacts.load(Ordering::Relaxed) as f64 / opts.steps.max(1) as f64;
+    let flight_fraction = flights.load(Ordering::Relaxed) as f64 / opts.steps.max(1) as f64;
     let diverged = (0..n).filter(|&i| batch.status(i).is_some()).count();
     let final_base_height = (0..n).map(|i| batch.world(i).q()[2]).sum::<f64>() / n as f64;
     Ok(SimBenchReport {
@@ -157,6 +187,7 @@ pub fn bench_sim(opts: &SimBenchOptions) -> Result<SimBenchReport, SimError> {
         wall_s,
         steps_per_second: (n * opts.steps) as f64 / wall_s,
         mean_contacts,
+        flight_fraction,
         final_base_height,
         diverged,
     })

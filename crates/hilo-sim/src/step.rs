@@ -13,7 +13,7 @@ use crate::sensors::gaussian;
 use crate::world::World;
 use hilo_model::config::{base_rotation, integrate};
 use hilo_model::spatial::Vec3;
-use hilo_model::{crba, forward_kinematics, nonlinear_effects, BASE};
+use hilo_model::{crba_at_placements, forward_kinematics_bodies, nonlinear_effects_at_placements, BASE};
 
 impl World {
     /// Advances one time step. Returns the divergence error if the new state is not sane (the
@@ -31,10 +31,10 @@ impl World {
         let ws = &mut self.ws;
         let (q, v) = (&self.q, &self.v);
 
-        // kinematics, mass matrix, bias forces b = C v + g
-        forward_kinematics(model, data, q);
-        crba(model, data, q);
-        let b = nonlinear_effects(model, data, q, v);
+        // kinematics once; mass matrix and bias forces b = C v + g reuse its joint placements
+        forward_kinematics_bodies(model, data, q);
+        crba_at_placements(model, data);
+        let b = nonlinear_effects_at_placements(model, data, v);
         for r in 0..nv {
             ws.force[r] = -b[r];
         }

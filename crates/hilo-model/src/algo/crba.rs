@@ -49,13 +49,20 @@ impl OriginInertia {
 /// depend on the base pose, so world placements are not computed).
 pub fn crba<'a>(model: &Model, data: &'a mut Data, q: &[f64]) -> &'a DMatrix<f64> {
     assert_eq!(q.len(), model.nq(), "crba: q has size {}, nq = {}", q.len(), model.nq());
-    let nb = model.bodies.len();
     data.li_m_i[BASE] = base_placement(q);
+    for i in 1..model.bodies.len() {
+        data.li_m_i[i] = joint_placement(model, i, q[6 + i]);
+    }
+    crba_at_placements(model, data)
+}
+
+/// [`crba`] from the parent-relative placements already in `data.li_m_i` (written by
+/// [`crate::forward_kinematics`] or [`crate::forward_kinematics_bodies`] at the same `q`), so a
+/// caller that needs kinematics anyway does not recompute the joint rotations.
+pub fn crba_at_placements<'a>(model: &Model, data: &'a mut Data) -> &'a DMatrix<f64> {
+    let nb = model.bodies.len();
     for i in 0..nb {
         data.ycrb[i] = OriginInertia::from_inertia(&model.bodies[i].inertia);
-        if i > 0 {
-            data.li_m_i[i] = joint_placement(model, i, q[6 + i]);
-        }
     }
     for i in (1..nb).rev() {
         let child = data.ycrb[i].in_parent(&data.li_m_i[i], rot_kind(model, i));

@@ -40,6 +40,13 @@ fn check_q(model: &Model, q: &[f64]) {
 
 /// Computes `data.li_m_i`, `data.o_m_i` (bodies) and `data.o_m_f` (frames) at configuration `q`.
 pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) {
+    forward_kinematics_bodies(model, data, q);
+    update_frame_placements(model, data);
+}
+
+/// [`forward_kinematics`] without the frames: `data.li_m_i` and `data.o_m_i` only (what a
+/// simulator step needs; `data.o_m_f` is left as it was).
+pub fn forward_kinematics_bodies(model: &Model, data: &mut Data, q: &[f64]) {
     check_q(model, q);
     data.o_m_i[BASE] = base_placement(q);
     data.li_m_i[BASE] = data.o_m_i[BASE];
@@ -48,7 +55,6 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) {
         data.o_m_i[i] = data.o_m_i[model.bodies[i].parent].compose(&li);
         data.li_m_i[i] = li;
     }
-    update_frame_placements(model, data);
 }
 
 /// Recomputes `data.o_m_f` from `data.o_m_i` (after [`forward_kinematics`]).

@@ -16,8 +16,19 @@ pub fn rnea<'a>(model: &Model, data: &'a mut Data, q: &[f64], v: &[f64], a: &[f6
     assert_eq!(q.len(), model.nq(), "rnea: q has size {}, nq = {}", q.len(), model.nq());
     assert_eq!(v.len(), model.nv(), "rnea: v has size {}, nv = {}", v.len(), model.nv());
     assert_eq!(a.len(), model.nv(), "rnea: a has size {}, nv = {}", a.len(), model.nv());
-    let m0 = base_placement(q);
-    data.li_m_i[BASE] = m0;
+    data.li_m_i[BASE] = base_placement(q);
+    for i in 1..model.bodies.len() {
+        data.li_m_i[i] = joint_placement(model, i, q[6 + i]);
+    }
+    rnea_at_placements(model, data, v, a)
+}
+
+/// [`rnea`] from the placements already in `data.li_m_i` (base placement included), written by
+/// [`forward_kinematics`] or [`crate::forward_kinematics_bodies`] at the same `q`.
+pub fn rnea_at_placements<'a>(model: &Model, data: &'a mut Data, v: &[f64], a: &[f64]) -> &'a DVector<f64> {
+    assert_eq!(v.len(), model.nv(), "rnea: v has size {}, nv = {}", v.len(), model.nv());
+    assert_eq!(a.len(), model.nv(), "rnea: a has size {}, nv = {}", a.len(), model.nv());
+    let m0 = data.li_m_i[BASE];
     let g_local = m0.rot.tr_mul(&model.gravity);
     let v0 = Motion::new(Vec3::new(v[0], v[1], v[2]), Vec3::new(v[3], v[4], v[5]));
     let a0 = Motion::new(Vec3::new(a[0], a[1], a[2]) - g_local, Vec3::new(a[3], a[4], a[5]));
@@ -28,8 +39,7 @@ pub fn rnea<'a>(model: &Model, data: &'a mut Data, q: &[f64], v: &[f64], a: &[f6
     for i in 1..model.bodies.len() {
         let p = model.bodies[i].parent;
         let axis = model.joints[i - 1].axis;
-        let li = joint_placement(model, i, q[6 + i]);
-        data.li_m_i[i] = li;
+        let li = data.li_m_i[i];
         let vj = Motion::new(Vec3::zeros(), axis * v[5 + i]);
         let vi = li.inv_act_motion(&data.v[p]) + vj;
         let mut ai = li.inv_act_motion(&data.a[p]) + vi.cross_motion(&vj);
@@ -60,6 +70,14 @@ pub fn nonlinear_effects<'a>(model: &Model, data: &'a mut Data, q: &[f64], v: &[
     let zeros = [0.0; 64];
     assert!(model.nv() <= zeros.len(), "nonlinear_effects supports nv <= 64");
     rnea(model, data, q, v, &zeros[..model.nv()])
+}
+
+/// [`nonlinear_effects`] from the placements already in `data.li_m_i` (see
+/// [`rnea_at_placements`]).
+pub fn nonlinear_effects_at_placements<'a>(model: &Model, data: &'a mut Data, v: &[f64]) -> &'a DVector<f64> {
+    let zeros = [0.0; 64];
+    assert!(model.nv() <= zeros.len(), "nonlinear_effects supports nv <= 64");
+    rnea_at_placements(model, data, v, &zeros[..model.nv()])
 }
 
 /// Generalised gravity `g(q) = rnea(q, 0, 0)`; writes `data.tau`.
