@@ -56,11 +56,18 @@ pub struct SimBenchOptions {
     pub warmup: usize,
     /// Physics time step (s); 0.002 as the menagerie Go1.
     pub dt: f64,
+    /// Solver sweep budget (default: [`SimConfig`]'s).
+    #[serde(default)]
+    pub iterations: Option<usize>,
+    /// Solver early-exit tolerance on the largest impulse change per sweep (N·s; default:
+    /// [`SimConfig`]'s).
+    #[serde(default)]
+    pub tolerance: Option<f64>,
 }
 
 impl Default for SimBenchOptions {
     fn default() -> Self {
-        Self { robot: "go1".into(), scenario: Scenario::Stand, threads: 1, worlds: None, steps: 20_000, warmup: 500, dt: 0.002 }
+        Self { robot: "go1".into(), scenario: Scenario::Stand, threads: 1, worlds: None, steps: 20_000, warmup: 500, dt: 0.002, iterations: None, tolerance: None }
     }
 }
 
@@ -88,6 +95,9 @@ pub struct SimBenchReport {
     /// Fraction of timed steps (world 0) with no foot in contact (flight phases).
     #[serde(default)]
     pub flight_fraction: f64,
+    /// Mean constraint-solver sweeps per step (world 0, timed part).
+    #[serde(default)]
+    pub mean_sweeps: f64,
     /// Mean base height at the end (m).
     pub final_base_height: f64,
     /// Worlds that diverged.
@@ -143,18 +153,21 @@ pub fn scenario_command(model: &Model, scenario: Scenario, t: f64, cmd: &mut Mot
 /// each (commands recomputed every step), in parallel on `threads` threads.
 pub fn bench_sim(opts: &SimBenchOptions) -> Result<SimBenchReport, SimError> {
     let model = hilo_model::robots::by_name(&opts.robot).map_err(|e| SimError::Config { field: "robot".into(), reason: e.to_string() })?;
-    let config = SimConfig { dt: opts.dt, ..SimConfig::default() };
+    let mut config = SimConfig { dt: opts.dt, ..SimConfig::default() };
+    config.iterations = opts.iterations.unwrap_or(config.iterations);
+    config.tolerance = opts.tolerance.unwrap_or(config.tolerance);
     let world = World::new(model.clone(), Terrain::default(), config)?;
     let n = opts.worlds.unwrap_or(opts.threads).max(1);
     let mut batch = BatchSim::new(world, n, Some(opts.threads.max(1)))?;
     let scenario = opts.scenario;
     let contacts = AtomicUsize::new(0);
     let flights = AtomicUsize::new(0);
+    let sweeps = AtomicUsize::new(0);
     let run = |steps: usize, count: bool| {
-        let (contacts, flights) = (&contacts, &flights);
+        let (contacts, flights, sweeps) = (&contacts, &flights, &sweeps);
         move |i: usize, w: &mut World| {
             let mut cmd = w.command().clone();
-            let (mut n_contacts, mut n_flight) = (0usize, 0usize);
+            let (mut n_contacts, mut n_flight, mut n_sweeps) = (0usize, 0usize, 0usize);
             for _ in 0..steps {
                 scenario_command(w.model(), scenario, w.time(), &mut cmd);
                 if w.set_command(&cmd).is_err() || w.step().is_err() {
@@ -162,10 +175,12 @@ pub fn bench_sim(opts: &SimBenchOptions) -> Result<SimBenchReport, SimError> {
                 }
                 n_contacts += w.sensors().num_contacts;
                 n_flight += usize::from(!w.sensors().foot_contact.iter().any(|&c| c));
+                n_sweeps += w.sensors().solver_iterations;
             }
             if count && i == 0 {
                 contacts.store(n_contacts, Ordering::Relaxed);
                 flights.store(n_flight, Ordering::Relaxed);
+                sweeps.store(n_sweeps, Ordering::Relaxed);
             }
         }
     };
@@ -174,6 +189,7 @@ pub fn bench_sim(opts: &SimBenchOptions) -> Result<SimBenchReport, SimError> {
     batch.par_for_each_world(run(opts.steps, true));
     let wall_s = t0.elapsed().as_secs_f64();
     let mean_contacts = contacts.load(Ordering::Relaxed) as f64 / opts.steps.max(1) as f64;
+    let mean_sweeps = sweeps.load(Ordering::Relaxed) as f64 / opts.steps.max(1) as f64;
     let flight_fraction = flights.load(Ordering::Relaxed) as f64 / opts.steps.max(1) as f64;
     let diverged = (0..n).filter(|&i| batch.status(i).is_some()).count();
     let final_base_height = (0..n).map(|i| batch.world(i).q()[2]).sum::<f64>() / n as f64;
@@ -188,6 +204,7 @@ pub fn bench_sim(opts: &SimBenchOptions) -> Result<SimBenchReport, SimError> {
         steps_per_second: (n * opts.steps) as f64 / wall_s,
         mean_contacts,
         flight_fraction,
+        mean_sweeps,
         final_base_height,
         diverged,
     })

@@ -34,6 +34,26 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     s
 }
 
+/// The three dot products of the rows of `rows` (3 × n, row-major) with `b`, each summed
+/// exactly as [`dot`] sums it (so results are identical), in one pass over `b`.
+#[inline(always)]
+pub(crate) fn dot3(rows: &[f64], b: &[f64]) -> [f64; 3] {
+    if let (Ok(x), Ok(y)) = (<&[f64; 54]>::try_from(rows), <&[f64; 18]>::try_from(b)) {
+        let mut acc = [[0.0f64; 4]; 3];
+        for i in 0..4 {
+            for k in 0..4 {
+                let yk = y[4 * i + k];
+                for r in 0..3 {
+                    acc[r][k] += x[18 * r + 4 * i + k] * yk;
+                }
+            }
+        }
+        return [0, 1, 2].map(|r| (acc[r][0] + acc[r][1]) + (acc[r][2] + acc[r][3]) + x[18 * r + 16] * y[16] + x[18 * r + 17] * y[17]);
+    }
+    let n = rows.len() / 3;
+    [0, 1, 2].map(|r| dot(&rows[r * n..(r + 1) * n], b))
+}
+
 /// `y += a · x`.
 #[inline(always)]
 pub(crate) fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
@@ -71,6 +91,15 @@ pub(crate) struct TreeLdl {
     dinv: Vec<f64>,
     /// n × n row-major: the input copy, then `L` below the diagonal (ancestor pairs only).
     h: Vec<f64>,
+    /// When every dof's ancestors are two contiguous ranges `0..a` and `s..k` (a floating base
+    /// whose branches are serial chains numbered depth-first: every legged robot hilo builds),
+    /// `(a, s)` per dof. The loops then run over slices (no per-entry index lists or bounds
+    /// checks) with the same arithmetic in the same order as the index-list path, so results
+    /// are bit-identical (test).
+    segments: Option<Vec<(usize, usize)>>,
+    /// Dofs 0..6 are a chain with every deeper dof below dof 5 (a floating base): the base
+    /// block of `L⁻ᵀ` runs as fixed-size code.
+    base6: bool,
 }
 
 impl TreeLdl {
@@ -88,7 +117,26 @@ impl TreeLdl {
             }
         }
         start.push(anc.len());
-        Self { n, start, anc, dinv: vec![0.0; n], h: vec![0.0; n * n] }
+        let mut segments: Option<Vec<(usize, usize)>> = (0..n).map(|k| two_ranges(&anc[start[k]..start[k + 1]], k)).collect();
+        let base6 = n >= 6 && segments.as_ref().is_some_and(|seg| (0..6).all(|k| seg[k] == (0, 0)));
+        if let Some(seg) = segments.as_mut().filter(|_| base6) {
+            // a floating base: write every deeper dof's ancestors as 0..6 plus its own range,
+            // so the base part is one fixed 6 × 6 block (same sets, same order)
+            for sk in seg.iter_mut().skip(6) {
+                if sk.0 == 0 && sk.1 <= 6 {
+                    *sk = (6, 6);
+                }
+            }
+        }
+        Self { n, start, anc, dinv: vec![0.0; n], h: vec![0.0; n * n], segments, base6 }
+    }
+
+    /// The same factorisation through the index lists only (the reference the segmented
+    /// loops are tested against).
+    #[cfg(test)]
+    pub(crate) fn without_segments(mut self) -> Self {
+        self.segments = None;
+        self
     }
 
     /// The dof tree of a floating-base model: base dofs 0..6 a chain, joint dof `5 + body`
@@ -124,6 +172,9 @@ impl TreeLdl {
                 h[k * n + i] = a[k * n + i];
             }
         }
+        if let Some(seg) = &self.segments {
+            return factor_segmented(n, h, &mut self.dinv, seg);
+        }
         for k in (0..n).rev() {
             let dk = h[k * n + k];
             if !(dk > 0.0) || !dk.is_finite() {
@@ -152,6 +203,16 @@ impl TreeLdl {
     #[inline]
     pub(crate) fn lt_solve(&self, b: &mut [f64]) {
         let n = self.n;
+        if let Some(seg) = &self.segments {
+            let lo = if self.base6 { 6 } else { 0 };
+            for k in (lo..n).rev() {
+                lt_step_segmented(&self.h[k * n..(k + 1) * n], seg[k], k, b);
+            }
+            if self.base6 {
+                lt_base6(&self.h, n, b);
+            }
+            return;
+        }
         for k in (0..n).rev() {
             let bk = b[k];
             if bk != 0.0 {
@@ -163,10 +224,67 @@ impl TreeLdl {
         }
     }
 
+    /// [`TreeLdl::lt_solve`] of a `b` that is zero outside dof `top` and its ancestors: visits
+    /// only that chain (the other entries would be skipped as zeros), same result.
+    #[inline]
+    pub(crate) fn lt_solve_chain(&self, b: &mut [f64], top: usize) {
+        let n = self.n;
+        let Some(seg) = &self.segments else { return self.lt_solve(b) };
+        if self.base6 {
+            if top >= 6 {
+                for k in (seg[top].1..=top).rev() {
+                    lt_step_segmented(&self.h[k * n..(k + 1) * n], seg[k], k, b);
+                }
+            }
+            return lt_base6(&self.h, n, b);
+        }
+        let (a, s) = seg[top];
+        for k in (s..=top).rev() {
+            lt_step_segmented(&self.h[k * n..(k + 1) * n], seg[k], k, b);
+        }
+        for k in (0..a).rev() {
+            lt_step_segmented(&self.h[k * n..(k + 1) * n], seg[k], k, b);
+        }
+    }
+
     /// `x ← L⁻¹ x` (root to leaves).
     #[inline]
     pub(crate) fn l_solve(&self, x: &mut [f64]) {
         let n = self.n;
+        if let Some(seg) = &self.segments {
+            let lo = if self.base6 { 6 } else { 0 };
+            if self.base6 {
+                let x6: &mut [f64; 6] = (&mut x[..6]).try_into().expect("n >= 6");
+                for k in 1..6 {
+                    let row: &[f64; 6] = self.h[k * n..k * n + 6].try_into().expect("n >= 6");
+                    let mut acc = x6[k];
+                    for i in (0..k).rev() {
+                        acc -= row[i] * x6[i];
+                    }
+                    x6[k] = acc;
+                }
+            }
+            for k in lo..n {
+                let (a, s) = seg[k];
+                let row = &self.h[k * n..(k + 1) * n];
+                // nearest ancestor first, as the index lists order them (the sum order matters)
+                let mut acc = x[k];
+                for (r, xi) in row[s..k].iter().zip(&x[s..k]).rev() {
+                    acc -= r * xi;
+                }
+                if let (Ok(r6), Ok(x6)) = (<&[f64; 6]>::try_from(&row[..a]), <&[f64; 6]>::try_from(&x[..a])) {
+                    for i in (0..6).rev() {
+                        acc -= r6[i] * x6[i];
+                    }
+                } else {
+                    for (r, xi) in row[..a].iter().zip(&x[..a]).rev() {
+                        acc -= r * xi;
+                    }
+                }
+                x[k] = acc;
+            }
+            return;
+        }
         for k in 0..n {
             let row = &self.h[k * n..(k + 1) * n];
             let mut s = x[k];
@@ -190,6 +308,101 @@ impl TreeLdl {
         self.lt_solve(b);
         self.finish_solve(b);
     }
+}
+
+/// `(a, s)` when the ancestor list of dof `k` (nearest first) is `s..k` reversed followed by
+/// `0..a` reversed, with `a ≤ s`.
+fn two_ranges(anc: &[usize], k: usize) -> Option<(usize, usize)> {
+    // descending run from k − 1 down to s, then a descending run ending at 0
+    let mut it = anc.iter().copied().peekable();
+    let mut s = k;
+    while it.peek() == Some(&(s.wrapping_sub(1))) {
+        s -= 1;
+        it.next();
+    }
+    let rest: Vec<usize> = it.collect();
+    if rest.is_empty() {
+        return Some((0, s));
+    }
+    let a = rest[0] + 1;
+    let ok = a <= s && rest.iter().rev().copied().eq(0..a);
+    ok.then_some((a, s))
+}
+
+/// One step of `L⁻ᵀ b` for dof `k` with ancestors `0..a ∪ s..k` (each entry updated once, so
+/// the order within the step does not change the result).
+#[inline(always)]
+fn lt_step_segmented(row: &[f64], (a, s): (usize, usize), k: usize, b: &mut [f64]) {
+    let bk = b[k];
+    if bk != 0.0 {
+        for (bi, r) in b[s..k].iter_mut().zip(&row[s..k]) {
+            *bi -= r * bk;
+        }
+        // a leg dof below a floating base: a fixed-size block the compiler unrolls
+        if let (Ok(bb), Ok(rb)) = (<&mut [f64; 6]>::try_from(&mut b[..a]), <&[f64; 6]>::try_from(&row[..a])) {
+            for i in 0..6 {
+                bb[i] -= rb[i] * bk;
+            }
+            return;
+        }
+        for (bi, r) in b[..a].iter_mut().zip(&row[..a]) {
+            *bi -= r * bk;
+        }
+    }
+}
+
+/// The floating-base block of `L⁻ᵀ b` (dofs 5 down to 0, each below the previous), unrolled.
+#[inline(always)]
+fn lt_base6(h: &[f64], n: usize, b: &mut [f64]) {
+    let b6: &mut [f64; 6] = (&mut b[..6]).try_into().expect("n >= 6");
+    for k in (1..6).rev() {
+        let bk = b6[k];
+        if bk != 0.0 {
+            let row: &[f64; 6] = h[k * n..k * n + 6].try_into().expect("n >= 6");
+            for i in 0..k {
+                b6[i] -= row[i] * bk;
+            }
+        }
+    }
+}
+
+/// The `LᵀDL` elimination of [`TreeLdl::factor`] over contiguous ancestor ranges; `h` holds the
+/// copied input. Each `H[i][j]` receives the same updates in the same order of `k` as the
+/// index-list loop.
+fn factor_segmented(n: usize, h: &mut [f64], dinv: &mut [f64], seg: &[(usize, usize)]) -> bool {
+    for k in (0..n).rev() {
+        let dk = h[k * n + k];
+        if !(dk > 0.0) || !dk.is_finite() {
+            return false;
+        }
+        let inv = 1.0 / dk;
+        dinv[k] = inv;
+        let (lo, hi) = h.split_at_mut(k * n);
+        let row_k = &mut hi[..n];
+        let (ak, sk) = seg[k];
+        for i in (sk..k).rev().chain((0..ak).rev()) {
+            let hki = row_k[i];
+            let a = hki * inv;
+            let row_i = &mut lo[i * n..(i + 1) * n];
+            row_i[i] -= a * hki;
+            // the ancestors of i are exactly the rest of k's ancestors
+            let (ai, si) = seg[i];
+            for (x, y) in row_i[si..i].iter_mut().zip(&row_k[si..i]) {
+                *x -= a * y;
+            }
+            if let (Ok(x6), Ok(y6)) = (<&mut [f64; 6]>::try_from(&mut row_i[..ai]), <&[f64; 6]>::try_from(&row_k[..ai])) {
+                for j in 0..6 {
+                    x6[j] -= a * y6[j];
+                }
+            } else {
+                for (x, y) in row_i[..ai].iter_mut().zip(&row_k[..ai]) {
+                    *x -= a * y;
+                }
+            }
+            row_k[i] = a;
+        }
+    }
+    true
 }
 
 /// `½ xᵀ A x` for symmetric `a`.
@@ -241,6 +454,45 @@ mod tests {
                     mm[(j, j)] += 0.01 * trial as f64; // the implicit PD/damping diagonal
                 }
                 check_solves(&mut f, &mm, seed + trial);
+            }
+        }
+    }
+
+    /// The slice loops (two ancestor ranges, the fixed 6 × 6 base block) must reproduce the
+    /// index-list loops exactly: same factor, same solves, same chain solves, to the last bit.
+    #[test]
+    fn segmented_loops_are_bit_identical_to_the_index_list_loops() {
+        for (seed, m) in [(5, hilo_model::robots::go1()), (9, hilo_model::robots::a1())] {
+            let mut d = hilo_model::Data::new(&m);
+            let mut rng = hilo_model::config::SplitMix64::new(seed);
+            let (mut fast, mut reference) = (TreeLdl::for_model(&m), TreeLdl::for_model(&m).without_segments());
+            assert!(fast.segments.is_some() && fast.base6, "{}: expected the floating-base layout", m.name);
+            let nv = m.nv();
+            let chains = crate::contact::dof_chains(&m);
+            for _ in 0..10 {
+                let q = hilo_model::config::random_configuration(&m, &mut rng);
+                let mut mm = hilo_model::crba(&m, &mut d, &q).clone();
+                for j in 6..nv {
+                    mm[(j, j)] += rng.uniform(0.0, 0.1);
+                }
+                assert!(fast.factor(mm.as_slice()) && reference.factor(mm.as_slice()));
+                assert_eq!(fast.dinv, reference.dinv);
+                let b: Vec<f64> = (0..nv).map(|_| rng.uniform(-1.0, 1.0)).collect();
+                let (mut x, mut y) = (b.clone(), b.clone());
+                fast.solve(&mut x);
+                reference.solve(&mut y);
+                assert_eq!(x, y);
+                for chain in &chains {
+                    let top = chain[chain.len() - 1];
+                    let mut x = vec![0.0; nv];
+                    for &k in chain {
+                        x[k] = rng.uniform(-1.0, 1.0);
+                    }
+                    let mut y = x.clone();
+                    fast.lt_solve_chain(&mut x, top);
+                    reference.lt_solve(&mut y);
+                    assert_eq!(x, y, "chain solve from dof {top}");
+                }
             }
         }
     }

@@ -11,7 +11,7 @@
 
 use crate::config::SimConfig;
 use crate::contact::point_jacobian_column;
-use crate::linalg::{axpy, dot};
+use crate::linalg::{axpy, dot, dot3};
 use crate::world::Workspace;
 use hilo_model::spatial::{Mat3, Vec3};
 use hilo_model::{Data, Model};
@@ -48,8 +48,9 @@ pub(crate) fn solve(model: &Model, data: &Data, cfg: &SimConfig, chains: &[Vec<u
             uf += row * v_f[d];
         }
         ws.contact_uf[i] = uf;
+        let top = chain[chain.len() - 1];
         for r in 0..3 {
-            ldl.lt_solve(&mut yr[r * nv..(r + 1) * nv]);
+            ldl.lt_solve_chain(&mut yr[r * nv..(r + 1) * nv], top);
         }
         let ydr = &mut ws.w[3 * i * nv..3 * (i + 1) * nv];
         for r in 0..3 {
@@ -73,6 +74,8 @@ pub(crate) fn solve(model: &Model, data: &Data, cfg: &SimConfig, chains: &[Vec<u
     }
 
     // joint limit rows (speculative within a small angular margin)
+    ws.n_limit_rows = 0;
+    ws.n_friction_rows = 0;
     for j in 0..nj {
         ws.limit_side[j] = 0;
         if !cfg.joint_limits {
@@ -84,6 +87,8 @@ pub(crate) fn solve(model: &Model, data: &Data, cfg: &SimConfig, chains: &[Vec<u
         let (dl, du) = (qj - joint.lower, joint.upper - qj);
         let (side, dist) = if dl < du { (1i8, dl) } else { (-1i8, du) };
         if dist < margin {
+            ws.limit_rows[ws.n_limit_rows] = j;
+            ws.n_limit_rows += 1;
             ws.limit_side[j] = side;
             ws.limit_target[j] = if dist >= 0.0 { -dist / dt } else { (cfg.erp * (-dist) / dt).min(MAX_LIMIT_RECOVERY_RATE) };
         } else {
@@ -94,6 +99,10 @@ pub(crate) fn solve(model: &Model, data: &Data, cfg: &SimConfig, chains: &[Vec<u
     // joint rows (dry friction, active limits): y = L⁻ᵀ e_d (on the joint's chain), D⁻¹ y and
     // the Delassus diagonal (M̃⁻¹)_dd = yᵀ D⁻¹ y
     for j in 0..nj {
+        if model.joints[j].friction * dt > 0.0 {
+            ws.friction_rows[ws.n_friction_rows] = j;
+            ws.n_friction_rows += 1;
+        }
         if ws.limit_side[j] == 0 && !(model.joints[j].friction > 0.0) {
             continue;
         }
@@ -101,7 +110,7 @@ pub(crate) fn solve(model: &Model, data: &Data, cfg: &SimConfig, chains: &[Vec<u
         let y = &mut ws.joint_y[j * nv..(j + 1) * nv];
         y.iter_mut().for_each(|x| *x = 0.0);
         y[d] = 1.0;
-        ldl.lt_solve(y);
+        ldl.lt_solve_chain(y, d);
         let yd = &mut ws.joint_yd[j * nv..(j + 1) * nv];
         let mut a = 0.0;
         for ((o, yk), di) in yd.iter_mut().zip(y.iter()).zip(dinv) {
@@ -150,11 +159,8 @@ pub(crate) fn solve(model: &Model, data: &Data, cfg: &SimConfig, chains: &[Vec<u
         sweeps += 1;
         let mut max_change: f64 = 0.0;
         // joint limits
-        for j in 0..nj {
+        for &j in &ws.limit_rows[..ws.n_limit_rows] {
             let side = ws.limit_side[j];
-            if side == 0 {
-                continue;
-            }
             let d = 6 + j;
             let sgn = side as f64;
             let a = ws.joint_a[j];
@@ -173,9 +179,10 @@ pub(crate) fn solve(model: &Model, data: &Data, cfg: &SimConfig, chains: &[Vec<u
             let yr = &ws.jac[3 * i * nv..3 * (i + 1) * nv];
             let ydr = &ws.w[3 * i * nv..3 * (i + 1) * nv];
             let a = &ws.blocks[i];
+            let uz = dot3(ydr, z);
             let mut u = ws.contact_uf[i];
             for r in 0..3 {
-                u[r] += dot(&ydr[r * nv..(r + 1) * nv], z);
+                u[r] += uz[r];
             }
             let target = if c.distance >= 0.0 {
                 -c.distance / dt
@@ -203,11 +210,8 @@ pub(crate) fn solve(model: &Model, data: &Data, cfg: &SimConfig, chains: &[Vec<u
             max_change = max_change.max(delta.amax());
         }
         // joint dry friction
-        for j in 0..nj {
+        for &j in &ws.friction_rows[..ws.n_friction_rows] {
             let fmax = model.joints[j].friction * dt;
-            if fmax <= 0.0 {
-                continue;
-            }
             let d = 6 + j;
             let a = ws.joint_a[j];
             let old = ws.friction_impulse[j];

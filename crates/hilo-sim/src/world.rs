@@ -61,6 +61,13 @@ pub(crate) struct Workspace {
     pub(crate) limit_impulse: Vec<f64>,
     /// Active limit per joint: +1 lower, −1 upper, 0 none.
     pub(crate) limit_side: Vec<i8>,
+    /// Joints with an active limit row this step: the first `n_limit_rows` entries (a full-length
+    /// buffer rather than a pushed `Vec`, so a cloned world never allocates in its first step).
+    pub(crate) limit_rows: Vec<usize>,
+    pub(crate) n_limit_rows: usize,
+    /// Joints with a dry-friction row this step: the first `n_friction_rows` entries.
+    pub(crate) friction_rows: Vec<usize>,
+    pub(crate) n_friction_rows: usize,
     /// Limit target rate (rad/s) along the limit's direction.
     pub(crate) limit_target: Vec<f64>,
 }
@@ -91,6 +98,10 @@ impl Workspace {
             friction_impulse: vec![0.0; nj],
             limit_impulse: vec![0.0; nj],
             limit_side: vec![0; nj],
+            limit_rows: vec![0; nj],
+            n_limit_rows: 0,
+            friction_rows: vec![0; nj],
+            n_friction_rows: 0,
             limit_target: vec![0.0; nj],
         }
     }
