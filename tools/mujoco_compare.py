@@ -6,9 +6,12 @@ Scenarios (same dt, same motor model: PD kp 100 kd 2 clipped by hilo's torque-sp
   stand     Go1 started at its standing height, 5 s: height, torques
   open_loop Go1 in the air (z 2 m), tau_j = 2 sin(2 pi 3 t + j) for 0.5 s: joint trajectories
 Timing (one thread, same dt): MuJoCo `rollout` (C loop) with PD as `general` actuators, on the
-stand and trot scenarios of `hilo_sim::bench`; hilo's `bench_sim` example on 1 and 2 threads.
+stand, trot, pronk (the CAJun jump's contact pattern) and trot_rough (5 cm value-noise ground as a
+MuJoCo height field with hilo's vertices) scenarios of `hilo_sim::bench`, under four option sets
+(`option_sets`); hilo's `bench_sim` example on 1 and 2 threads, and optionally a baseline binary.
 
 Usage: tools/mujoco_compare.sh [--dt 0.002] [--steps 20000] [--json out.json]
+         [--scenarios stand,trot,pronk,trot_rough] [--repeats 2] [--baseline path/to/bench_sim]
 Expects target dir binaries built by the .sh wrapper (CARGO_TARGET_DIR or ./target).
 """
 import argparse
@@ -94,16 +97,58 @@ def pd_actuator_xml(xml, kp, kd):
     return re.sub(r'<motor name="([^"]+)" joint="([^"]+)" ctrlrange="([^ ]+) ([^"]+)"/>', repl, xml)
 
 
+# PD gains per bench scenario (hilo_sim::bench::scenario_command)
+GAINS = {"stand": (100.0, 2.0), "trot": (60.0, 1.5), "trot_rough": (60.0, 1.5), "pronk": (80.0, 2.0)}
+
+
 def scenario_controls(h, scenario, nstep, dt):
+    """q_des per step, as hilo_sim::bench::scenario_command computes it at t = k dt."""
     qdes = np.tile(np.array(h["default_pose"]), (nstep, 1))
-    if scenario == "trot":
-        t = np.arange(nstep) * dt
+    t = np.arange(nstep) * dt
+    if scenario in ("trot", "trot_rough"):
         s = np.sin(2 * np.pi * 2.0 * t)
         for leg in range(4):
             lift = np.maximum(s, 0.0) if leg in (0, 3) else np.maximum(-s, 0.0)
             qdes[:, 3 * leg + 1] += 0.35 * lift
             qdes[:, 3 * leg + 2] -= 0.7 * lift
+    elif scenario == "pronk":
+        phase = np.mod(t * 2.0, 1.0)
+        thigh = np.where(phase < 0.4, 0.3, np.where(phase < 0.6, -0.25, 0.0))
+        calf = np.where(phase < 0.4, -0.6, np.where(phase < 0.6, 0.5, 0.0))
+        for leg in range(4):
+            qdes[:, 3 * leg + 1] += thigh
+            qdes[:, 3 * leg + 2] += calf
     return qdes
+
+
+def rough_xml(xml, rough):
+    """The floor plane -> a height field carrying hilo's rough-ground vertices (MuJoCo
+    normalises elevation data to [0, 1]: size z = max - min, geom raised by min)."""
+    e = np.array(rough["heights"])
+    lo, hi = float(e.min()), float(e.max())
+    half = rough["half_size"]
+    # MuJoCo reads elevation rows from +y down to -y; hilo wrote them from -y up
+    elev = " ".join(f"{(v - lo) / (hi - lo):.9f}" for v in e.reshape(rough["nrow"], rough["ncol"])[::-1].ravel())
+    asset = (f'<asset><hfield name="rough" nrow="{rough["nrow"]}" ncol="{rough["ncol"]}" '
+             f'size="{half} {half} {hi - lo} 0.01" elevation="{elev}"/></asset>')
+    xml = re.sub(r'(<option [^>]*/>)', r'\1' + asset, xml, count=1)
+    return xml.replace('<geom name="floor" type="plane" size="0 0 0.05"/>',
+                       f'<geom name="floor" type="hfield" hfield="rough" pos="0 0 {lo}"/>')
+
+
+def rough_probe_errors(xml, rough):
+    """|MuJoCo ray height - hilo height| at the probe points (m): vertices agree exactly, cell
+    interiors differ by bilinear vs two-triangle interpolation."""
+    m = mujoco.MjModel.from_xml_string(rough_xml(xml, rough))
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    floor = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+    out = []
+    gid = np.zeros(1, dtype=np.int32)
+    for x, y, z in rough["probes"]:
+        dist = mujoco.mj_ray(m, d, np.array([x, y, 1.0]), np.array([0.0, 0.0, -1.0]), None, 1, -1, gid)
+        out.append(abs((1.0 - dist) - z) if gid[0] == floor else float("nan"))
+    return out
 
 
 def menagerie_options(xml):
@@ -113,10 +158,14 @@ def menagerie_options(xml):
 
 
 def time_mujoco(xml, h, scenario, nstep, dt, warmup=500):
-    kp, kd = (100.0, 2.0) if scenario == "stand" else (60.0, 1.5)
+    kp, kd = GAINS[scenario]
+    if scenario == "trot_rough":
+        xml = rough_xml(xml, h["rough"])
     m = mujoco.MjModel.from_xml_string(pd_actuator_xml(xml, kp, kd))
     d = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, d, 0)
+    if scenario == "trot_rough":
+        d.qpos[2] += h["rough"]["amplitude"]
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
     state0 = np.zeros(mujoco.mj_stateSize(m, spec))
     mujoco.mj_getState(m, d, state0, spec)
@@ -125,7 +174,34 @@ def time_mujoco(xml, h, scenario, nstep, dt, warmup=500):
     t0 = time.perf_counter()
     state, _ = rollout.rollout(m, d, state0, ctrl[None, warmup:])
     wall = time.perf_counter() - t0
-    return {"steps_per_second": nstep / wall, "final_base_height": float(state[0, -1, 3]), "ncon_last": int(d.ncon)}
+    z = state[0, :, 3]
+    return {"steps_per_second": nstep / wall, "final_base_height": float(z[-1]), "mean_base_height": float(z.mean()),
+            "ncon_last": int(d.ncon)}
+
+
+def option_sets(xml):
+    """MuJoCo settings timed per scenario: as exported (pyramidal cone, impratio 1, Newton,
+    100 iterations, tolerance 1e-8), the menagerie Go1's (elliptic, impratio 100, condim 6 feet),
+    elliptic with impratio 100 and condim 3 (hilo's contact model: no torsional friction), and
+    the exported set with a looser solve (tolerance 1e-6, 10 iterations and line-search steps)."""
+    def opt(x, attrs):
+        return re.sub(r'<option ', '<option ' + attrs + ' ', x, count=1)
+    return {
+        "exported": xml,
+        "menagerie": menagerie_options(xml),
+        "elliptic_condim3": opt(xml, 'cone="elliptic" impratio="100"'),
+        "exported_loose": opt(xml, 'tolerance="1e-6" iterations="10" ls_iterations="10"'),
+    }
+
+
+def print_table(bench):
+    names = list(next(iter(bench.values()))["mujoco"]) if bench else []
+    print("\n| scenario | hilo 1 t | hilo 2 t (x) | " + " | ".join(f"MuJoCo {n}" for n in names) + " | hilo / fastest same-behaviour MuJoCo |")
+    print("|---" * (4 + len(names)) + "|")
+    for sc, e in bench.items():
+        cells = [f"{e['mujoco'][n]['steps_per_second']:.0f}" + ("" if e["mujoco"][n]["same_behaviour"] else " (differs)") for n in names]
+        print(f"| {sc} | {e['hilo_1t_steps_per_second']:.0f} | {e['hilo_2t_steps_per_second']:.0f} ({e['scaling_2t_over_1t']:.2f}) | "
+              + " | ".join(cells) + f" | {e['speedup_1t_vs_fastest']:.2f} ({e['mujoco_fastest_same_behaviour']}) |")
 
 
 def main():
@@ -133,6 +209,9 @@ def main():
     ap.add_argument("--dt", type=float, default=0.002)
     ap.add_argument("--steps", type=int, default=20000)
     ap.add_argument("--json", default=None)
+    ap.add_argument("--scenarios", default="stand,trot,pronk,trot_rough")
+    ap.add_argument("--repeats", type=int, default=2)
+    ap.add_argument("--baseline", default=None, help="a second bench_sim binary (e.g. an older commit's) timed in the same run")
     a = ap.parse_args()
 
     xml = export_mjcf(a.dt)
@@ -162,29 +241,52 @@ def main():
     }
 
     bench = {}
-    for scenario in ("stand", "trot"):
-        # interleave MuJoCo and hilo twice and keep each one's best (the machine may be shared)
-        mj, mjm, runs = [], [], {1: [], 2: []}
-        for _ in range(2):
-            mj.append(time_mujoco(xml, h, scenario, a.steps, a.dt))
-            mjm.append(time_mujoco(menagerie_options(xml), h, scenario, a.steps, a.dt))
-            for threads in (1, 2):
-                runs[threads].append(json.loads(run([os.path.join(TARGET, "release", "examples", "bench_sim"), scenario, str(threads), str(a.steps)])))
+    sets = option_sets(xml)
+    hilo_bins = {"hilo": os.path.join(TARGET, "release", "examples", "bench_sim")}
+    if a.baseline:
+        hilo_bins["baseline"] = a.baseline
+    for scenario in a.scenarios.split(","):
+        # interleave MuJoCo and hilo a.repeats times and keep each one's best (the machine may be shared)
+        mj = {name: [] for name in sets}
+        runs = {(b, t): [] for b in hilo_bins for t in (1, 2)}
+        for _ in range(a.repeats):
+            for name, x in sets.items():
+                mj[name].append(time_mujoco(x, h, scenario, a.steps, a.dt))
+            for b, path in hilo_bins.items():
+                for threads in (1, 2):
+                    runs[(b, threads)].append(json.loads(run([path, scenario, str(threads), str(a.steps)])))
         best = lambda rs: max(rs, key=lambda r: r["steps_per_second"])
-        mj, mjm, h1, h2 = best(mj), best(mjm), best(runs[1]), best(runs[2])
-        bench[scenario] = {
-            "mujoco_1t_steps_per_second": mj["steps_per_second"], "mujoco_final_base_height": mj["final_base_height"],
-            "mujoco_menagerie_opts_1t_steps_per_second": mjm["steps_per_second"],
-            "mujoco_menagerie_opts_final_base_height": mjm["final_base_height"],
+        mj = {k: best(v) for k, v in mj.items()}
+        # "same behaviour": mean base height over the timed run within 3 mm of the exported set's
+        ref_z = mj["exported"]["mean_base_height"]
+        same = {k: abs(v["mean_base_height"] - ref_z) < 3e-3 for k, v in mj.items()}
+        fastest = max((k for k in mj if same[k]), key=lambda k: mj[k]["steps_per_second"])
+        h1, h2 = best(runs[("hilo", 1)]), best(runs[("hilo", 2)])
+        entry = {
+            "mujoco": {k: {"steps_per_second": v["steps_per_second"], "mean_base_height": v["mean_base_height"],
+                           "same_behaviour": same[k]} for k, v in mj.items()},
+            "mujoco_fastest_same_behaviour": fastest,
             "hilo_1t_steps_per_second": h1["steps_per_second"], "hilo_2t_steps_per_second": h2["steps_per_second"],
-            "hilo_final_base_height": h1["final_base_height"], "hilo_mean_contacts": h1["mean_contacts"],
-            "speedup_1t": h1["steps_per_second"] / mj["steps_per_second"],
-            "speedup_1t_vs_menagerie_opts": h1["steps_per_second"] / mjm["steps_per_second"],
+            "hilo_mean_base_height": h1.get("mean_base_height"), "hilo_final_base_height": h1["final_base_height"],
+            "hilo_mean_contacts": h1["mean_contacts"], "hilo_mean_sweeps": h1.get("mean_sweeps"),
+            "hilo_flight_fraction": h1.get("flight_fraction"),
+            "speedup_1t_vs_exported": h1["steps_per_second"] / mj["exported"]["steps_per_second"],
+            "speedup_1t_vs_fastest": h1["steps_per_second"] / mj[fastest]["steps_per_second"],
+            "speedup_1t_vs_menagerie": h1["steps_per_second"] / mj["menagerie"]["steps_per_second"],
             "scaling_2t_over_1t": h2["steps_per_second"] / h1["steps_per_second"],
         }
+        if a.baseline:
+            b1, b2 = best(runs[("baseline", 1)]), best(runs[("baseline", 2)])
+            entry["baseline_1t_steps_per_second"] = b1["steps_per_second"]
+            entry["baseline_2t_steps_per_second"] = b2["steps_per_second"]
+            entry["hilo_over_baseline_1t"] = h1["steps_per_second"] / b1["steps_per_second"]
+        bench[scenario] = entry
+    if a.scenarios and "trot_rough" in a.scenarios:
+        out["rough_probe_height_errors_m"] = rough_probe_errors(xml, h["rough"])
     out["bench"] = bench
     text = json.dumps(out, indent=1)
     print(text)
+    print_table(bench)
     if a.json:
         with open(a.json, "w") as f:
             f.write(text)

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs MuJoCo (pip package `mujoco`) into .venv-tools, builds the hilo binaries it needs
 # (hilo CLI for `export mjcf`, hilo-sim examples) and runs mujoco_compare.py.
-# Usage: tools/mujoco_compare.sh [--dt 0.002] [--steps 20000] [--json out.json]
+# Usage: tools/mujoco_compare.sh [--dt 0.002] [--steps 20000] [--json out.json] [--scenarios ...] [--repeats N] [--baseline BIN]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ ! -x .venv-tools/bin/python ]; then

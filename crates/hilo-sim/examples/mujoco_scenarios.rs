@@ -1,5 +1,6 @@
 //! The hilo side of `tools/mujoco_compare.py`: runs the cross-check scenarios on the Go1 and
-//! prints one JSON object (drop from 0.4 m, stand 5 s under PD, open-loop torques in the air).
+//! prints one JSON object (drop from 0.4 m, stand 5 s under PD, open-loop torques in the air,
+//! and the rough ground of the `trot_rough` bench scenario as a MuJoCo height field).
 //! `cargo run --release -p hilo-sim --example mujoco_scenarios -- [dt]`
 use hilo_sim::{MotorCommand, SimConfig, Terrain, World};
 use serde_json::json;
@@ -50,6 +51,23 @@ fn open_loop(dt: f64, seconds: f64) -> serde_json::Value {
     json!({ "t": t, "q": q })
 }
 
+/// The `trot_rough` ground sampled at its lattice vertices over [-10, 10]² m (0.2 m cells: the
+/// vertices carry the terrain's values exactly; between them hilo interpolates bilinearly and
+/// MuJoCo over two triangles), rows along +y, columns along +x, plus probe heights.
+fn rough_hfield() -> serde_json::Value {
+    let terrain = hilo_sim::scenario_terrain(hilo_sim::Scenario::TrotRough);
+    let (half, n) = (10.0, 101);
+    let cell = 2.0 * half / (n - 1) as f64;
+    let mut data = Vec::with_capacity(n * n);
+    for r in 0..n {
+        for c in 0..n {
+            data.push(terrain.height(-half + c as f64 * cell, -half + r as f64 * cell));
+        }
+    }
+    let probes: Vec<[f64; 3]> = [(0.1, 0.3), (-0.55, 0.2), (0.4, -0.7), (1.2, 1.5)].iter().map(|&(x, y)| [x, y, terrain.height(x, y)]).collect();
+    json!({ "half_size": half, "nrow": n, "ncol": n, "amplitude": hilo_sim::ROUGH_AMPLITUDE, "heights": data, "probes": probes })
+}
+
 fn main() {
     let dt: f64 = std::env::args().nth(1).map(|s| s.parse().unwrap()).unwrap_or(0.001);
     let model = hilo_model::robots::go1();
@@ -64,6 +82,7 @@ fn main() {
         "drop": pd_run(dt, 0.4, 3.0),
         "stand": pd_run(dt, model.standing_height, 5.0),
         "open_loop": open_loop(dt, 0.5),
+        "rough": rough_hfield(),
     });
     println!("{out}");
 }

@@ -25,6 +25,9 @@ pub enum Scenario {
     /// together at 2 Hz, kp 80, kd 2, so that every cycle has a flight phase, a four-foot impact
     /// and a stance.
     Pronk,
+    /// [`Scenario::Trot`] on rough ground ([`scenario_terrain`]: the velocity-tracking eval's
+    /// 5 cm value-noise terrain, 0.2 m cells), dropped from 5 cm above its standing height.
+    TrotRough,
 }
 
 impl std::str::FromStr for Scenario {
@@ -34,7 +37,8 @@ impl std::str::FromStr for Scenario {
             "stand" => Ok(Scenario::Stand),
             "trot" => Ok(Scenario::Trot),
             "pronk" => Ok(Scenario::Pronk),
-            _ => Err(SimError::Config { field: "scenario".into(), reason: format!("unknown scenario '{s}' (stand|trot|pronk)") }),
+            "trot_rough" => Ok(Scenario::TrotRough),
+            _ => Err(SimError::Config { field: "scenario".into(), reason: format!("unknown scenario '{s}' (stand|trot|pronk|trot_rough)") }),
         }
     }
 }
@@ -98,10 +102,25 @@ pub struct SimBenchReport {
     /// Mean constraint-solver sweeps per step (world 0, timed part).
     #[serde(default)]
     pub mean_sweeps: f64,
+    /// Mean base height over the timed steps (world 0, m): a behaviour check beside the timing.
+    #[serde(default)]
+    pub mean_base_height: f64,
     /// Mean base height at the end (m).
     pub final_base_height: f64,
     /// Worlds that diverged.
     pub diverged: usize,
+}
+
+/// Amplitude (m) of the rough ground of [`Scenario::TrotRough`].
+pub const ROUGH_AMPLITUDE: f64 = 0.05;
+
+/// The ground of a scenario: flat, or for [`Scenario::TrotRough`] value noise of
+/// [`ROUGH_AMPLITUDE`] on 0.2 m cells (seed 3).
+pub fn scenario_terrain(scenario: Scenario) -> Terrain {
+    match scenario {
+        Scenario::TrotRough => Terrain::Rough { amplitude: ROUGH_AMPLITUDE, cell_size: 0.2, seed: 3 },
+        _ => Terrain::default(),
+    }
 }
 
 /// Command of the scenario at time `t` (s), written into `cmd`.
@@ -117,7 +136,7 @@ pub fn scenario_command(model: &Model, scenario: Scenario, t: f64, cmd: &mut Mot
             cmd.kp.iter_mut().for_each(|k| *k = 100.0);
             cmd.kd.iter_mut().for_each(|k| *k = 2.0);
         }
-        Scenario::Trot => {
+        Scenario::Trot | Scenario::TrotRough => {
             cmd.kp.iter_mut().for_each(|k| *k = 60.0);
             cmd.kd.iter_mut().for_each(|k| *k = 1.5);
             let s = (std::f64::consts::TAU * 2.0 * t).sin();
@@ -156,18 +175,22 @@ pub fn bench_sim(opts: &SimBenchOptions) -> Result<SimBenchReport, SimError> {
     let mut config = SimConfig { dt: opts.dt, ..SimConfig::default() };
     config.iterations = opts.iterations.unwrap_or(config.iterations);
     config.tolerance = opts.tolerance.unwrap_or(config.tolerance);
-    let world = World::new(model.clone(), Terrain::default(), config)?;
+    let mut world = World::new(model.clone(), scenario_terrain(opts.scenario), config)?;
+    if opts.scenario == Scenario::TrotRough {
+        world.reset_standing(model.standing_height + ROUGH_AMPLITUDE)?;
+    }
     let n = opts.worlds.unwrap_or(opts.threads).max(1);
     let mut batch = BatchSim::new(world, n, Some(opts.threads.max(1)))?;
     let scenario = opts.scenario;
     let contacts = AtomicUsize::new(0);
     let flights = AtomicUsize::new(0);
     let sweeps = AtomicUsize::new(0);
+    let height_sum = std::sync::Mutex::new(0.0f64);
     let run = |steps: usize, count: bool| {
-        let (contacts, flights, sweeps) = (&contacts, &flights, &sweeps);
+        let (contacts, flights, sweeps, height_sum) = (&contacts, &flights, &sweeps, &height_sum);
         move |i: usize, w: &mut World| {
             let mut cmd = w.command().clone();
-            let (mut n_contacts, mut n_flight, mut n_sweeps) = (0usize, 0usize, 0usize);
+            let (mut n_contacts, mut n_flight, mut n_sweeps, mut z_sum) = (0usize, 0usize, 0usize, 0.0);
             for _ in 0..steps {
                 scenario_command(w.model(), scenario, w.time(), &mut cmd);
                 if w.set_command(&cmd).is_err() || w.step().is_err() {
@@ -176,11 +199,13 @@ pub fn bench_sim(opts: &SimBenchOptions) -> Result<SimBenchReport, SimError> {
                 n_contacts += w.sensors().num_contacts;
                 n_flight += usize::from(!w.sensors().foot_contact.iter().any(|&c| c));
                 n_sweeps += w.sensors().solver_iterations;
+                z_sum += w.q()[2];
             }
             if count && i == 0 {
                 contacts.store(n_contacts, Ordering::Relaxed);
                 flights.store(n_flight, Ordering::Relaxed);
                 sweeps.store(n_sweeps, Ordering::Relaxed);
+                *height_sum.lock().unwrap_or_else(|e| e.into_inner()) = z_sum;
             }
         }
     };
@@ -189,6 +214,7 @@ pub fn bench_sim(opts: &SimBenchOptions) -> Result<SimBenchReport, SimError> {
     batch.par_for_each_world(run(opts.steps, true));
     let wall_s = t0.elapsed().as_secs_f64();
     let mean_contacts = contacts.load(Ordering::Relaxed) as f64 / opts.steps.max(1) as f64;
+    let mean_base_height = height_sum.into_inner().unwrap_or_else(|e| e.into_inner()) / opts.steps.max(1) as f64;
     let mean_sweeps = sweeps.load(Ordering::Relaxed) as f64 / opts.steps.max(1) as f64;
     let flight_fraction = flights.load(Ordering::Relaxed) as f64 / opts.steps.max(1) as f64;
     let diverged = (0..n).filter(|&i| batch.status(i).is_some()).count();
@@ -205,6 +231,7 @@ pub fn bench_sim(opts: &SimBenchOptions) -> Result<SimBenchReport, SimError> {
         mean_contacts,
         flight_fraction,
         mean_sweeps,
+        mean_base_height,
         final_base_height,
         diverged,
     })
