@@ -118,7 +118,7 @@ impl TreeLdl {
         }
         start.push(anc.len());
         let mut segments: Option<Vec<(usize, usize)>> = (0..n).map(|k| two_ranges(&anc[start[k]..start[k + 1]], k)).collect();
-        let base6 = n >= 6 && segments.as_ref().is_some_and(|seg| (0..6).all(|k| seg[k] == (0, 0)));
+        let mut base6 = n >= 6 && segments.as_ref().is_some_and(|seg| (0..6).all(|k| seg[k] == (0, 0)));
         if let Some(seg) = segments.as_mut().filter(|_| base6) {
             // a floating base: write every deeper dof's ancestors as 0..6 plus its own range,
             // so the base part is one fixed 6 × 6 block (same sets, same order)
@@ -127,6 +127,7 @@ impl TreeLdl {
                     *sk = (6, 6);
                 }
             }
+            base6 = seg.iter().skip(6).all(|&(a, s)| a == 6 && s >= 6);
         }
         Self { n, start, anc, dinv: vec![0.0; n], h: vec![0.0; n * n], segments, base6 }
     }
@@ -173,6 +174,9 @@ impl TreeLdl {
             }
         }
         if let Some(seg) = &self.segments {
+            if self.base6 {
+                return factor_base6(n, h, &mut self.dinv, seg);
+            }
             return factor_segmented(n, h, &mut self.dinv, seg);
         }
         for k in (0..n).rev() {
@@ -401,6 +405,74 @@ fn factor_segmented(n: usize, h: &mut [f64], dinv: &mut [f64], seg: &[(usize, us
             }
             row_k[i] = a;
         }
+    }
+    true
+}
+
+/// [`factor_segmented`] for a floating base: the 6 × 6 base block lives in a local array while
+/// every deeper dof applies its rank-1 update to it, then is factored there, all with
+/// fixed-size loops. Each entry receives the same updates in the same order as the index-list
+/// loop (test: bit-identical).
+fn factor_base6(n: usize, h: &mut [f64], dinv: &mut [f64], seg: &[(usize, usize)]) -> bool {
+    let mut b = [[0.0f64; 6]; 6];
+    for (i, row) in b.iter_mut().enumerate() {
+        row.copy_from_slice(&h[i * n..i * n + 6]);
+    }
+    for k in (6..n).rev() {
+        let dk = h[k * n + k];
+        if !(dk > 0.0) || !dk.is_finite() {
+            return false;
+        }
+        let inv = 1.0 / dk;
+        dinv[k] = inv;
+        let (lo, hi) = h.split_at_mut(k * n);
+        let row_k = &mut hi[..n];
+        // ancestors on k's own branch, nearest first
+        for i in (seg[k].1..k).rev() {
+            let hki = row_k[i];
+            let a = hki * inv;
+            let row_i = &mut lo[i * n..(i + 1) * n];
+            row_i[i] -= a * hki;
+            let si = seg[i].1;
+            for (x, y) in row_i[si..i].iter_mut().zip(&row_k[si..i]) {
+                *x -= a * y;
+            }
+            let (x6, y6): (&mut [f64; 6], &[f64; 6]) = ((&mut row_i[..6]).try_into().expect("n >= 6"), row_k[..6].try_into().expect("n >= 6"));
+            for j in 0..6 {
+                x6[j] -= a * y6[j];
+            }
+            row_k[i] = a;
+        }
+        // then the base dofs 5..0: a rank-1 update of the base block
+        let r6: [f64; 6] = row_k[..6].try_into().expect("n >= 6");
+        for i in (0..6).rev() {
+            let a = r6[i] * inv;
+            b[i][i] -= a * r6[i];
+            for j in 0..i {
+                b[i][j] -= a * r6[j];
+            }
+            row_k[i] = a;
+        }
+    }
+    for k in (0..6).rev() {
+        let dk = b[k][k];
+        if !(dk > 0.0) || !dk.is_finite() {
+            return false;
+        }
+        let inv = 1.0 / dk;
+        dinv[k] = inv;
+        for i in (0..k).rev() {
+            let hki = b[k][i];
+            let a = hki * inv;
+            b[i][i] -= a * hki;
+            for j in 0..i {
+                b[i][j] -= a * b[k][j];
+            }
+            b[k][i] = a;
+        }
+    }
+    for (i, row) in b.iter().enumerate() {
+        h[i * n..i * n + 6].copy_from_slice(row);
     }
     true
 }

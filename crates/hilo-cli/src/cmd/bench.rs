@@ -30,14 +30,23 @@ enum BenchWhat {
         #[arg(long, default_value_t = 51)]
         batches: usize,
     },
-    /// Simulator: physics steps per second (stand or trot scenario, N threads).
+    /// Simulator: physics steps per second (stand, trot, pronk or trot_rough scenario, N threads).
     Sim {
         /// Built-in robot.
         #[arg(long, default_value = "go1")]
         robot: String,
-        /// Scenario: stand (PD hold) or trot (gait-like periodic PD command, contacts changing).
+        /// Scenario: stand (PD hold), trot (gait-like periodic PD command, contacts changing),
+        /// pronk (all legs crouch and kick together: flight phases and four-foot impacts, the
+        /// CAJun jump's pattern) or trot_rough (trot on 5 cm rough ground).
         #[arg(long, default_value = "trot")]
         scenario: String,
+        /// Constraint-solver sweep budget (default: the simulator's, 30).
+        #[arg(long)]
+        iterations: Option<usize>,
+        /// Constraint-solver early-exit tolerance on the largest impulse change per sweep, N·s
+        /// (default: the simulator's, 1e-7).
+        #[arg(long)]
+        tolerance: Option<f64>,
         /// Worker threads (one world per thread unless --worlds is given).
         #[arg(long, default_value_t = 1)]
         threads: usize,
@@ -109,18 +118,31 @@ pub fn run(a: &BenchArgs) -> Result<()> {
             }
             Ok(())
         }
-        BenchWhat::Sim { robot, scenario, threads, worlds, steps, dt, json } => {
+        BenchWhat::Sim { robot, scenario, iterations, tolerance, threads, worlds, steps, dt, json } => {
             if !(1..=1024).contains(threads) || !(1..=1_000_000_000).contains(steps) || worlds.is_some_and(|w| !(1..=1_000_000).contains(&w)) {
                 anyhow::bail!("--threads {threads} must be in [1, 1024], --steps {steps} in [1, 1e9], --worlds {} in [1, 1e6]", worlds.map_or("unset".into(), |w| w.to_string()));
             }
             let scenario: hilo_sim::Scenario = scenario.parse()?;
-            let opts = hilo_sim::SimBenchOptions { robot: robot.clone(), scenario, threads: *threads, worlds: *worlds, steps: *steps, dt: *dt, ..Default::default() };
+            if iterations.is_some_and(|i| i == 0) || tolerance.is_some_and(|t| !(t.is_finite() && t >= 0.0)) {
+                anyhow::bail!("--iterations must be >= 1 and --tolerance finite and >= 0 (got {iterations:?}, {tolerance:?})");
+            }
+            let opts = hilo_sim::SimBenchOptions {
+                robot: robot.clone(),
+                scenario,
+                threads: *threads,
+                worlds: *worlds,
+                steps: *steps,
+                dt: *dt,
+                iterations: *iterations,
+                tolerance: *tolerance,
+                ..Default::default()
+            };
             let r = hilo_sim::bench_sim(&opts)?;
             if *json {
                 println!("{}", serde_json::to_string_pretty(&r)?);
             } else {
                 println!(
-                    "hilo bench sim ({} build): {} {:?}, {} thread(s), {} world(s), dt {} s: {:.0} steps/s ({:.1} contacts/step, {} diverged)",
+                    "hilo bench sim ({} build): {} {:?}, {} thread(s), {} world(s), dt {} s: {:.0} steps/s ({:.1} contacts/step, {:.1} solver sweeps/step, {:.0} % of steps in flight, {} diverged)",
                     profile(),
                     r.robot,
                     r.scenario,
@@ -129,6 +151,8 @@ pub fn run(a: &BenchArgs) -> Result<()> {
                     r.dt,
                     r.steps_per_second,
                     r.mean_contacts,
+                    r.mean_sweeps,
+                    100.0 * r.flight_fraction,
                     r.diverged
                 );
             }
