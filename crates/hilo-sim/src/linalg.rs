@@ -251,6 +251,44 @@ impl TreeLdl {
         }
     }
 
+    /// [`TreeLdl::lt_solve_chain`] of several stacked `n`-vectors (`bs.len()` a multiple of n),
+    /// each zero outside `top`'s chain, in one pass over the chain: the same operations per
+    /// vector as one call each (entries that are zero are skipped either way).
+    #[inline]
+    pub(crate) fn lt_solve_chain_rows(&self, bs: &mut [f64], top: usize) {
+        let n = self.n;
+        let Some(seg) = self.segments.as_ref().filter(|_| self.base6) else {
+            for b in bs.chunks_exact_mut(n) {
+                self.lt_solve_chain(b, top);
+            }
+            return;
+        };
+        if top >= 6 {
+            for k in (seg[top].1..=top).rev() {
+                let row = &self.h[k * n..(k + 1) * n];
+                for b in bs.chunks_exact_mut(n) {
+                    lt_step_segmented(row, seg[k], k, b);
+                }
+            }
+        }
+        for b in bs.chunks_exact_mut(n) {
+            lt_base6(&self.h, n, b);
+        }
+    }
+
+    /// One past the last dof of `d`'s branch run that starts at `d`: the dofs `d..end` each
+    /// hang from the previous one (a serial chain), so one chain solve from `end − 1` covers all.
+    /// `d + 1` when the tree is not a floating base of chains.
+    pub(crate) fn branch_end(&self, d: usize) -> usize {
+        let mut end = d + 1;
+        if let Some(seg) = self.segments.as_ref().filter(|_| self.base6 && d >= 6) {
+            while end < self.n && seg[end].1 == seg[d].1 {
+                end += 1;
+            }
+        }
+        end
+    }
+
     /// `x ← L⁻¹ x` (root to leaves).
     #[inline]
     pub(crate) fn l_solve(&self, x: &mut [f64]) {

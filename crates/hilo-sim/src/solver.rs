@@ -48,10 +48,7 @@ pub(crate) fn solve(model: &Model, data: &Data, cfg: &SimConfig, chains: &[Vec<u
             uf += row * v_f[d];
         }
         ws.contact_uf[i] = uf;
-        let top = chain[chain.len() - 1];
-        for r in 0..3 {
-            ldl.lt_solve_chain(&mut yr[r * nv..(r + 1) * nv], top);
-        }
+        ldl.lt_solve_chain_rows(yr, chain[chain.len() - 1]);
         let ydr = &mut ws.w[3 * i * nv..3 * (i + 1) * nv];
         for r in 0..3 {
             for ((o, y), di) in ydr[r * nv..(r + 1) * nv].iter_mut().zip(&yr[r * nv..(r + 1) * nv]).zip(dinv) {
@@ -98,6 +95,18 @@ pub(crate) fn solve(model: &Model, data: &Data, cfg: &SimConfig, chains: &[Vec<u
 
     // joint rows (dry friction, active limits): y = L⁻ᵀ e_d (on the joint's chain), D⁻¹ y and
     // the Delassus diagonal (M̃⁻¹)_dd = yᵀ D⁻¹ y
+    // All joint rows are unit vectors solved together per branch: one pass over the deepest
+    // dof's chain serves every joint above it (their entries below are zero and skipped).
+    ws.joint_y.iter_mut().for_each(|x| *x = 0.0);
+    for j in 0..nj {
+        ws.joint_y[j * nv + 6 + j] = 1.0;
+    }
+    let mut j0 = 0;
+    while j0 < nj {
+        let j1 = ldl.branch_end(6 + j0) - 6;
+        ldl.lt_solve_chain_rows(&mut ws.joint_y[j0 * nv..j1 * nv], 5 + j1);
+        j0 = j1;
+    }
     for j in 0..nj {
         if model.joints[j].friction * dt > 0.0 {
             ws.friction_rows[ws.n_friction_rows] = j;
@@ -106,11 +115,7 @@ pub(crate) fn solve(model: &Model, data: &Data, cfg: &SimConfig, chains: &[Vec<u
         if ws.limit_side[j] == 0 && !(model.joints[j].friction > 0.0) {
             continue;
         }
-        let d = 6 + j;
-        let y = &mut ws.joint_y[j * nv..(j + 1) * nv];
-        y.iter_mut().for_each(|x| *x = 0.0);
-        y[d] = 1.0;
-        ldl.lt_solve_chain(y, d);
+        let y = &ws.joint_y[j * nv..(j + 1) * nv];
         let yd = &mut ws.joint_yd[j * nv..(j + 1) * nv];
         let mut a = 0.0;
         for ((o, yk), di) in yd.iter_mut().zip(y.iter()).zip(dinv) {
