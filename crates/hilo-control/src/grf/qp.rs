@@ -55,6 +55,12 @@ impl GrfQp {
         &self.solver
     }
 
+    /// The warm-start active set the next `solve` passes when the contact pattern is unchanged
+    /// (the last solve's active sides).
+    pub fn warm_start_set(&self) -> &[crate::qp::ConstraintSide] {
+        &self.warm
+    }
+
     /// The QP of the last `solve` (½xᵀHx + gᵀx form, variables = stance forces in leg order).
     pub fn last_problem(&self) -> QpProblem<'_> {
         let n = 3 * self.last_contacts.iter().filter(|c| **c).count();

@@ -369,6 +369,12 @@ impl ConvexMpc {
         &self.solver
     }
 
+    /// The warm-start active set that [`ConvexMpc::solve`] passes with [`ConvexMpc::problem`]
+    /// (the previous solve's active sides mapped onto the last `build`; empty when cold).
+    pub fn warm_start_set(&self) -> &[crate::qp::ConstraintSide] {
+        &self.warm
+    }
+
     /// Discrete model (A_d, B_d) of the last `build`.
     pub fn discrete_model(&self) -> (&StateMatrix, &InputMatrix) {
         (&self.ad, &self.bd)

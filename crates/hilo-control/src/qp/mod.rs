@@ -27,6 +27,7 @@
 //! active and λ_in ≤ 0 where the upper bound is active.
 
 mod dense;
+pub mod dump;
 mod solver;
 #[cfg(test)]
 mod tests;
@@ -34,7 +35,7 @@ mod tests;
 pub use solver::QpSolver;
 
 /// Which argument of a QP was malformed (wrong length, NaN, or out of range).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum QpArg {
     /// The problem size n exceeds the solver's capacity, or n is 0.
     N,
@@ -59,7 +60,7 @@ pub enum QpArg {
 }
 
 /// Outcome of a QP solve. Numerical outcomes are data, not panics.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error, serde::Serialize, serde::Deserialize)]
 #[non_exhaustive]
 pub enum QpStatus {
     /// Optimal to the solver tolerances.
