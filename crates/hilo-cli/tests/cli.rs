@@ -281,8 +281,9 @@ fn a_second_run_into_the_same_folder_fails_fast() {
 
 #[test]
 fn bad_inputs_get_one_line_errors_not_panics_or_silent_output() {
-    let cases: [(&[&str], &str); 7] = [
+    let cases: [(&[&str], &str); 8] = [
         (&["bench", "dynamics", "--batches", "0"], "--batches 0 is outside"),
+        (&["bench", "control", "--samples", "0"], "--samples 0 and --batch 20 must be in"),
         (&["bench", "sim", "--threads", "100000"], "--threads 100000 must be in"),
         (&["export", "mjcf", "--timestep", "NaN", "-o", "/tmp/hilo-nan.xml"], "timestep"),
         (&["train", "pendulum", "--envs", "100000000", "--out", "/tmp/hilo-cli-big"], "--envs in [1, 65536]"),
@@ -301,4 +302,29 @@ fn bad_inputs_get_one_line_errors_not_panics_or_silent_output() {
     assert!(ok, "{err}");
     let r: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert!(r["speed_rmse"].as_f64().is_some_and(|x| x > 0.0), "{r}");
+}
+
+#[test]
+fn bench_control_dump_qp_writes_problems_hilo_resolves_to_the_dumped_x() {
+    let dir = tmp("qp-dump");
+    let (ok, out, err) = hilo(&["bench", "control", "--dump-qp", dir.to_str().unwrap(), "--samples", "1", "--batch", "1", "--warmup", "0", "--json"]);
+    assert!(ok, "{err}");
+    let report: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let listed = report["qp_dumps"].as_array().expect("qp_dumps listed in the JSON report");
+    let names: Vec<&str> = listed.iter().map(|f| f["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["mpc_stand", "mpc_trot", "mpc_pronk", "mpc_bound", "grf_qp", "grf_qp_friction_binding"]);
+    assert!(report["mpc_pronk_solve"]["median_us"].as_f64().unwrap() > 0.0 && report["mpc_bound_solve"]["vars"] == 48);
+    for name in names {
+        let text = std::fs::read_to_string(dir.join(format!("{name}.json"))).unwrap();
+        let d: hilo_control::qp::dump::QpDump = serde_json::from_str(&text).unwrap();
+        assert_eq!(d.schema, hilo_control::qp::dump::SCHEMA);
+        assert!(d.timing.warm_median_us > 0.0 && d.timing.cold_median_us > 0.0, "{name}");
+        let b = d.buffers().unwrap();
+        let mut s = hilo_control::qp::QpSolver::new(b.n, 0, b.lb.len());
+        assert_eq!(s.solve(&b.problem(), &[]), hilo_control::qp::QpStatus::Solved, "{name}");
+        // exact parsing (float_roundtrip) gives the very bits hilo solved, hence the very x
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(s.x()), bits(&d.solution.x), "{name}: re-solve of the read-back file differs");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -63,11 +63,26 @@ enum BenchWhat {
         #[arg(long, default_value_t = 24_576)]
         minibatch: usize,
     },
-    /// Low-level control: closed-form GRF, GRF QP, convex MPC N=10 stand/trot (median µs).
+    /// Low-level control: closed-form GRF, GRF QP, convex MPC N=10 stand/trot/pronk/bound, WBC,
+    /// controller steps (median µs).
     Control {
         /// Print JSON instead of a table.
         #[arg(long)]
         json: bool,
+        /// Also write the MPC (stand, trot, pronk, bound) and GRF QPs exactly as hilo's solver
+        /// receives them, one `hilo-qp-dump/1` JSON file per problem (schema in
+        /// crates/hilo-control/BENCH.md), with hilo's solution and solve times.
+        #[arg(long, value_name = "DIR")]
+        dump_qp: Option<std::path::PathBuf>,
+        /// Timed batches per case (the median batch mean is reported).
+        #[arg(long, default_value_t = 51)]
+        samples: usize,
+        /// Calls per batch.
+        #[arg(long, default_value_t = 20)]
+        batch: usize,
+        /// Untimed warm-up calls per case.
+        #[arg(long, default_value_t = 200)]
+        warmup: usize,
     },
 }
 
@@ -159,18 +174,76 @@ pub fn run(a: &BenchArgs) -> Result<()> {
             }
             Ok(())
         }
-        BenchWhat::Control { json } => {
-            let r = hilo_control::bench::bench_control(&hilo_control::bench::BenchOptions::default());
-            let value = serde_json::to_value(&r)?;
+        BenchWhat::Control { json, dump_qp, samples, batch, warmup } => {
+            if !(1..=100_000).contains(samples) || !(1..=100_000).contains(batch) || *warmup > 1_000_000 {
+                anyhow::bail!("--samples {samples} and --batch {batch} must be in [1, 100000], --warmup {warmup} in [0, 1000000]");
+            }
+            let opts = hilo_control::bench::BenchOptions { samples: *samples, batch: *batch, warmup: *warmup };
+            let r = hilo_control::bench::bench_control(&opts);
+            let mut value = serde_json::to_value(&r)?;
+            if let Some(dir) = dump_qp {
+                let files = write_qp_dumps(dir, &opts)?;
+                value["qp_dumps"] = serde_json::to_value(&files)?;
+            }
             if *json {
                 println!("{}", serde_json::to_string_pretty(&value)?);
             } else {
                 println!("hilo bench control ({} build), median µs per call:", profile());
                 print_cases(&value);
+                if let Some(files) = value.get("qp_dumps").and_then(|f| f.as_array()) {
+                    println!("QP dumps (QpSolver::solve on the dumped buffers, median µs):");
+                    println!("  {:<26} {:>4} {:>5} {:>7} {:>10} {:>10}  file", "problem", "n", "rows", "active", "warm", "cold");
+                    for f in files {
+                        println!(
+                            "  {:<26} {:>4} {:>5} {:>7} {:>10.3} {:>10.3}  {}",
+                            f["name"].as_str().unwrap_or("?"),
+                            f["n"].as_u64().unwrap_or(0),
+                            f["m_in"].as_u64().unwrap_or(0),
+                            f["active"].as_u64().unwrap_or(0),
+                            f["warm_median_us"].as_f64().unwrap_or(f64::NAN),
+                            f["cold_median_us"].as_f64().unwrap_or(f64::NAN),
+                            f["file"].as_str().unwrap_or("?")
+                        );
+                    }
+                }
             }
             Ok(())
         }
     }
+}
+
+/// One written QP dump, as listed in `hilo bench control --dump-qp DIR --json` (`qp_dumps`).
+#[derive(Serialize, Debug)]
+struct DumpedQp {
+    name: String,
+    file: String,
+    n: usize,
+    m_in: usize,
+    active: usize,
+    warm_median_us: f64,
+    cold_median_us: f64,
+}
+
+/// Writes `DIR/<name>.json` for every problem of [`hilo_control::bench::qp_dumps`].
+fn write_qp_dumps(dir: &std::path::Path, opts: &hilo_control::bench::BenchOptions) -> Result<Vec<DumpedQp>> {
+    use anyhow::Context;
+    std::fs::create_dir_all(dir).with_context(|| format!("--dump-qp: cannot create {}", dir.display()))?;
+    let mut out = Vec::new();
+    for d in hilo_control::bench::qp_dumps(opts) {
+        let path = dir.join(format!("{}.json", d.name));
+        let text = serde_json::to_string(&d)?;
+        std::fs::write(&path, text).with_context(|| format!("--dump-qp: cannot write {}", path.display()))?;
+        out.push(DumpedQp {
+            name: d.name.clone(),
+            file: path.display().to_string(),
+            n: d.n,
+            m_in: d.a_in.len(),
+            active: d.solution.active_set.len(),
+            warm_median_us: d.timing.warm_median_us,
+            cold_median_us: d.timing.cold_median_us,
+        });
+    }
+    Ok(out)
 }
 
 fn profile() -> &'static str {
