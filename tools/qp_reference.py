@@ -107,18 +107,25 @@ def kkt(p, x, lam, lam_eq=None):
     return dict(stationarity=float(stat), primal=float(prim), complementarity=float(comp), dual=float(dual), kkt=float(max(stat, prim, comp, dual)))
 
 
-def timeit(fn, budget):
-    """Median over batches of the mean time per call, µs."""
+def _per_call(fn):
     fn()
     t0 = time.perf_counter()
     k = 0
     while time.perf_counter() - t0 < 0.01 or k < 3:
         fn()
         k += 1
-    one = (time.perf_counter() - t0) / k
+    return (time.perf_counter() - t0) / k
+
+
+def timeit(fn, budget, base=None):
+    """Median over batches of the mean time per call, µs. With `base` (the 1-variable call of the
+    same solver and mode), its batches alternate with those of `fn`, so both medians see the
+    same machine load, and `net_us` = median(fn) − median(base)."""
+    one = _per_call(fn)
     batch = max(1, int(round(2e-3 / one)))
     samples = int(min(201, max(21, budget / (batch * one))))
-    means = []
+    bbatch = max(1, int(round(2e-3 / _per_call(base)))) if base else 0
+    means, bmeans = [], []
     gc.disable()
     try:
         for _ in range(samples):
@@ -126,10 +133,20 @@ def timeit(fn, budget):
             for _ in range(batch):
                 fn()
             means.append((time.perf_counter_ns() - t) / batch / 1e3)
+            if base:
+                t = time.perf_counter_ns()
+                for _ in range(bbatch):
+                    base()
+                bmeans.append((time.perf_counter_ns() - t) / bbatch / 1e3)
     finally:
         gc.enable()
     means.sort()
-    return dict(median_us=means[len(means) // 2], min_us=means[0], batch=batch, samples=samples, calls=batch * samples)
+    out = dict(median_us=means[len(means) // 2], min_us=means[0], batch=batch, samples=samples, calls=batch * samples)
+    if base:
+        bmeans.sort()
+        out["overhead_us"] = bmeans[len(bmeans) // 2]
+        out["net_us"] = out["median_us"] - out["overhead_us"]
+    return out
 
 
 # ----------------------------------------------------------------------------------------------
@@ -326,15 +343,14 @@ def measure(args, report, dump_dir, load_before):
     files = {f["name"]: f["file"] for f in report["qp_dumps"]}
     names = [n for n in files if not args.problems or n in args.problems]
 
-    # measured Python call overhead per solver and mode
+    # Python call overhead: the same call on a 1-variable QP, timed interleaved with each
+    # measurement (trivial state and result per solver)
     triv = trivial_problem()
-    overhead = {}
+    tstate, tres = {}, {}
     for s in SOLVERS:
-        st = s.prepare(triv)
-        c = s.cold(st)
-        overhead[s.name] = {"cold": timeit(lambda: s.cold(st), args.budget)["median_us"]}
-        if s.warm is not None:
-            overhead[s.name]["warm"] = timeit(lambda: s.warm(st, c), args.budget)["median_us"]
+        tstate[s.name] = s.prepare(triv)
+        tres[s.name] = s.cold(tstate[s.name])
+    overhead = {s.name: {"cold": [], "warm": []} for s in SOLVERS}
 
     results = []
     for name in names:
@@ -342,6 +358,9 @@ def measure(args, report, dump_dir, load_before):
         row = dict(name=name, n=p["n"], m_in=int(p["A"].shape[0]), active=p["active"], hilo=dict(p["timing"]))
         row["hilo"]["kkt"] = kkt(p, p["x"], p["lam"], p["lam_eq"])
         row["hilo"]["objective"] = p["obj"]
+        f_ref = objective(p, p["x"])
+        row["hilo"]["objective_evaluated"] = float(f_ref)
+        row["hilo"]["reported_obj_rel_diff"] = float(abs(p["obj"] - f_ref) / max(1.0, abs(f_ref)))
         row["solvers"] = {}
         for s in SOLVERS:
             st = s.prepare(p)
@@ -349,14 +368,18 @@ def measure(args, report, dump_dir, load_before):
             x, lam, lam_eq, it, ok = s.result(st, rc)
             entry = dict(ok=bool(ok), iterations_cold=int(it))
             entry["objective"] = float(objective(p, x))
-            entry["obj_rel_diff"] = float(abs(entry["objective"] - p["obj"]) / max(1.0, abs(p["obj"])))
+            f_ref = objective(p, p["x"])  # hilo's x, evaluated like every other solver's
+            entry["obj_rel_diff"] = float(abs(entry["objective"] - f_ref) / max(1.0, abs(f_ref)))
             entry["max_abs_dx"] = float(np.abs(x - p["x"]).max())
             entry["max_rel_dx"] = float(entry["max_abs_dx"] / max(1.0, np.abs(p["x"]).max()))
             entry["kkt"] = kkt(p, x, lam, lam_eq)
-            t = timeit(lambda: s.cold(st), args.budget)
+            ts, tr = tstate[s.name], tres[s.name]
+            t = timeit(lambda: s.cold(st), args.budget, base=lambda: s.cold(ts))
             entry["cold_raw_us"] = t["median_us"]
-            entry["cold_us"] = t["median_us"] - overhead[s.name]["cold"]
+            entry["cold_overhead_us"] = t["overhead_us"]
+            entry["cold_us"] = t["net_us"]
             entry["cold_calls"] = t["calls"]
+            overhead[s.name]["cold"].append(t["overhead_us"])
             if isinstance(s, Daqp):
                 entry["cold_internal_us"] = s.internal_us(lambda: s.cold(st))
             if s.warm is not None:
@@ -366,19 +389,33 @@ def measure(args, report, dump_dir, load_before):
                 entry["warm_ok"] = bool(okw)
                 entry["warm_max_abs_dx"] = float(np.abs(xw - p["x"]).max())
                 entry["warm_kkt"] = kkt(p, xw, lamw, lamw_eq)["kkt"]
-                t = timeit(lambda: s.warm(st, rc), args.budget)
+                t = timeit(lambda: s.warm(st, rc), args.budget, base=lambda: s.warm(ts, tr))
                 entry["warm_raw_us"] = t["median_us"]
-                entry["warm_us"] = t["median_us"] - overhead[s.name]["warm"]
+                entry["warm_overhead_us"] = t["overhead_us"]
+                entry["warm_us"] = t["net_us"]
                 entry["warm_calls"] = t["calls"]
+                overhead[s.name]["warm"].append(t["overhead_us"])
                 if isinstance(s, Daqp):
                     entry["warm_internal_us"] = s.internal_us(lambda: s.warm(st, rc))
             row["solvers"][s.name] = entry
-        d = row["solvers"]["DAQP"]
-        row["ratio_hilo_daqp_cold"] = row["hilo"]["cold_median_us"] / d["cold_us"]
-        row["ratio_hilo_daqp_warm"] = row["hilo"]["warm_median_us"] / d["warm_us"]
         results.append(row)
         print(f"  {name}: done", file=sys.stderr)
 
+    # hilo again after the Python timings: the figure used is the mean of the medians before and
+    # after, so a change of machine load during the run shows up instead of biasing one side
+    after = run_hilo(args.hilo, os.path.join(dump_dir, "after"), args)
+    after_files = {f["name"]: f["file"] for f in after["qp_dumps"]}
+    for row in results:
+        q = load(after_files[row["name"]])
+        assert np.array_equal(q["x"], load(files[row["name"]])["x"]), "hilo's solution changed between runs"
+        h = row["hilo"]
+        h["cold_before_us"], h["warm_before_us"] = h["cold_median_us"], h["warm_median_us"]
+        h["cold_after_us"], h["warm_after_us"] = q["timing"]["cold_median_us"], q["timing"]["warm_median_us"]
+        h["cold_us"] = 0.5 * (h["cold_before_us"] + h["cold_after_us"])
+        h["warm_us"] = 0.5 * (h["warm_before_us"] + h["warm_after_us"])
+        d = row["solvers"]["DAQP"]
+        row["ratio_hilo_daqp_cold"] = h["cold_us"] / d["cold_us"]
+        row["ratio_hilo_daqp_warm"] = h["warm_us"] / d["warm_us"]
     out = dict(
         cpu=cpu_name(), load_average_before=load_before, load_average_after=os.getloadavg(), python=platform.python_version(),
         versions=dict(daqp=_ver("daqp"), proxsuite=_ver("proxsuite"), osqp=_ver("osqp"), clarabel=_ver("clarabel"), numpy=np.__version__),
@@ -400,9 +437,10 @@ def _ver(pkg):
 def print_table(out):
     print(f"CPU: {out['cpu']}; load average before {out['load_average_before'][0]:.2f}, after {out['load_average_after'][0]:.2f}")
     print("versions: " + ", ".join(f"{k} {v}" for k, v in out["versions"].items()))
-    print("Python call overhead subtracted (µs, 1-variable call): " + ", ".join(f"{k} {v['cold']:.2f}" + (f"/{v['warm']:.2f}" if "warm" in v else "") for k, v in out["python_overhead_us"].items()))
+    med = lambda v: sorted(v)[len(v) // 2] if v else float("nan")
+    print("Python call overhead subtracted (µs, 1-variable call timed interleaved; median over problems, cold/warm): " + ", ".join(f"{k} {med(v['cold']):.2f}" + (f"/{med(v['warm']):.2f}" if v["warm"] else "") for k, v in out["python_overhead_us"].items()))
     print()
-    print("median µs per solve (cold / warm); net of Python call overhead for the Python solvers")
+    print("median µs per solve (cold / warm); hilo: mean of its medians before and after the Python timings; Python solvers: net of the call overhead")
     print("DAQP by its own clock (setup + solve, median of 201 calls): " + ", ".join(f"{r['name']} {r['solvers']['DAQP']['cold_internal_us']:.1f}/{r['solvers']['DAQP']['warm_internal_us']:.1f}" for r in out["problems"]))
     hdr = f"{'problem':<24} {'n':>4} {'rows':>4} {'act':>4} | {'hilo':>15} | {'DAQP':>15} | {'proxsuite':>15} | {'OSQP':>17} | {'Clarabel':>8} | {'hilo/DAQP':>11}"
     print(hdr)
@@ -416,12 +454,13 @@ def print_table(out):
             return f"{txt:>{w}}"
 
         print(
-            f"{r['name']:<24} {r['n']:>4} {r['m_in']:>4} {r['active']:>4} | {h['cold_median_us']:>6.1f} / {h['warm_median_us']:<6.1f} | {cw(s['DAQP'])} | {cw(s['proxsuite'])} | {cw(s['OSQP'], 17)} | {cw(s['Clarabel'], 8)} | {r['ratio_hilo_daqp_cold']:.2f} / {r['ratio_hilo_daqp_warm']:.2f}"
+            f"{r['name']:<24} {r['n']:>4} {r['m_in']:>4} {r['active']:>4} | {h['cold_us']:>6.1f} / {h['warm_us']:<6.1f} | {cw(s['DAQP'])} | {cw(s['proxsuite'])} | {cw(s['OSQP'], 17)} | {cw(s['Clarabel'], 8)} | {r['ratio_hilo_daqp_cold']:.2f} / {r['ratio_hilo_daqp_warm']:.2f}"
         )
     print()
     print("agreement with hilo's optimum: objective relative difference, max |x - x_hilo|, KKT residual (scaled), iterations cold/warm")
     for r in out["problems"]:
-        print(f"{r['name']:<24} hilo KKT {r['hilo']['kkt']['kkt']:.1e} (iterations {r['hilo']['cold_iterations']}/{r['hilo']['warm_iterations']})")
+        h = r["hilo"]
+        print(f"{r['name']:<24} hilo KKT {h['kkt']['kkt']:.1e} (reported objective vs ½x'Hx+g'x {h['reported_obj_rel_diff']:.1e}; iterations {h['cold_iterations']}/{h['warm_iterations']}; µs before/after cold {h['cold_before_us']:.1f}/{h['cold_after_us']:.1f}, warm {h['warm_before_us']:.1f}/{h['warm_after_us']:.1f})")
         for k, e in r["solvers"].items():
             warm = f", warm dx {e['warm_max_abs_dx']:.1e} KKT {e['warm_kkt']:.1e}" if "warm_kkt" in e else ""
             its = f"{e['iterations_cold']}" + (f"/{e['iterations_warm']}" if "iterations_warm" in e else "")

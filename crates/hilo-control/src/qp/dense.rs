@@ -6,6 +6,14 @@
 /// Dot product of two equally long slices.
 #[inline]
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    // the constraint rows' spans are 2–3 long: skip the chunked set-up (same sum, same order)
+    if a.len() < 4 {
+        let mut t = 0.0;
+        for (x, y) in a.iter().zip(b) {
+            t += x * y;
+        }
+        return t;
+    }
     // four accumulators so the compiler can vectorise without reassociation
     let mut s = [0.0f64; 4];
     let ca = a.chunks_exact(4);
@@ -22,6 +30,17 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
         t += x * y;
     }
     t
+}
+
+/// The non-zero span `[start, end)` of a row: first and one past the last entry that is not ±0
+/// (NaN and ±∞ count as non-zero); `(0, 0)` for an all-zero row.
+pub(crate) fn nonzero_span(row: &[f64]) -> (usize, usize) {
+    // integer test of the bits without the sign: ±0 ↔ 0
+    let nz = |x: &f64| x.to_bits() << 1 != 0;
+    match row.iter().position(nz) {
+        None => (0, 0),
+        Some(start) => (start, row.len() - row.iter().rev().position(nz).unwrap_or(0)),
+    }
 }
 
 /// y ← y + alpha·x.
@@ -43,16 +62,30 @@ pub(crate) fn cholesky_in_place(a: &mut [f64], n: usize, min_pivot: f64) -> bool
     }
     let floor = min_pivot * max_diag.max(f64::MIN_POSITIVE);
     for j in 0..n {
-        // left-looking: column j -= L[j,k]·column k for k < j (rows j..n)
+        // left-looking: column j -= L[j,k]·column k for k < j (rows j..n), four columns k per
+        // pass so column j is loaded and stored once per four updates
         let (done, rest) = a.split_at_mut(j * n);
-        let colj = &mut rest[..n];
-        for k in 0..j {
-            let colk = &done[k * n..(k + 1) * n];
-            let ljk = colk[j];
+        let colj = &mut rest[j..n];
+        let mut k = 0;
+        while k + 4 <= j {
+            let c0 = &done[k * n + j..(k + 1) * n];
+            let c1 = &done[(k + 1) * n + j..(k + 2) * n];
+            let c2 = &done[(k + 2) * n + j..(k + 3) * n];
+            let c3 = &done[(k + 3) * n + j..(k + 4) * n];
+            let (l0, l1, l2, l3) = (c0[0], c1[0], c2[0], c3[0]);
+            for ((((y, &x0), &x1), &x2), &x3) in colj.iter_mut().zip(c0).zip(c1).zip(c2).zip(c3) {
+                *y -= (l0 * x0 + l1 * x1) + (l2 * x2 + l3 * x3);
+            }
+            k += 4;
+        }
+        for k in k..j {
+            let colk = &done[k * n + j..(k + 1) * n];
+            let ljk = colk[0];
             if ljk != 0.0 {
-                axpy(-ljk, &colk[j..], &mut colj[j..]);
+                axpy(-ljk, colk, colj);
             }
         }
+        let colj = &mut rest[..n];
         let piv = colj[j];
         if piv.is_nan() || piv <= floor || !piv.is_finite() {
             return false;
@@ -129,6 +162,30 @@ mod tests {
             let s: f64 = (0..n).map(|j| h[j * n + i] * x[j]).sum();
             assert!((s - r[i]).abs() < 1e-11);
         }
+    }
+
+    #[test]
+    fn nonzero_span_finds_first_and_last_non_zero() {
+        assert_eq!(nonzero_span(&[0.0; 9]), (0, 0));
+        assert_eq!(nonzero_span(&[]), (0, 0));
+        for n in 1..14 {
+            for a in 0..n {
+                for b in a..n {
+                    let mut r = vec![0.0; n];
+                    r[a] = 1.5;
+                    r[b] = -2.0;
+                    if a > 0 {
+                        r[a - 1] = -0.0;
+                    }
+                    assert_eq!(nonzero_span(&r), (a, b + 1), "n {n} a {a} b {b}");
+                }
+            }
+        }
+        let mut r = vec![0.0; 10];
+        r[6] = f64::NAN;
+        assert_eq!(nonzero_span(&r), (6, 7));
+        r[2] = f64::NEG_INFINITY;
+        assert_eq!(nonzero_span(&r), (2, 7));
     }
 
     #[test]

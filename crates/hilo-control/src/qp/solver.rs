@@ -1,6 +1,6 @@
 //! The Goldfarb–Idnani iteration over preallocated workspaces (see the module doc of [`crate::qp`]).
 
-use super::dense::{axpy, backward_solve, cholesky_in_place, dot, forward_solve};
+use super::dense::{axpy, backward_solve, cholesky_in_place, dot, forward_solve, nonzero_span};
 use super::{ConstraintSide, QpArg, QpProblem, QpSettings, QpStatus};
 
 /// Dense dual active-set QP solver with workspaces sized once for at most `n_max` variables,
@@ -21,9 +21,10 @@ pub struct QpSolver {
     l: Vec<f64>,
     x0: Vec<f64>,
     x: Vec<f64>,
-    // per row (eq rows then inequality rows): non-zero span [start, end) and 1/‖a‖
+    // per row (eq rows then inequality rows): non-zero span [start, end) and ‖a‖² (the norm
+    // itself is taken only for violated rows)
     span: Vec<(usize, usize)>,
-    inv_norm: Vec<f64>,
+    norm2: Vec<f64>,
     // per internal id (eq rows, then 2 sides per inequality row): currently active?
     active_flag: Vec<bool>,
     // active set of size q: ids, signs σ (normal = σ·row), multipliers u
@@ -79,7 +80,7 @@ impl QpSolver {
             x0: vec![0.0; n_max],
             x: vec![0.0; n_max],
             span: vec![(0, 0); rows],
-            inv_norm: vec![0.0; rows],
+            norm2: vec![0.0; rows],
             active_flag: vec![false; ids],
             q: 0,
             act_id: vec![0; n_max],
@@ -119,14 +120,15 @@ impl QpSolver {
             return Err(QpStatus::BadInput(QpArg::H));
         }
         let l = &mut self.l[..n * n];
+        // branch-free finiteness test of the lower triangle (the part read), then the copy
+        let mut finite = true;
         for j in 0..n {
-            for i in j..n {
-                let hij = h[j * n + i];
-                if !hij.is_finite() {
-                    return Err(QpStatus::BadInput(QpArg::H));
-                }
-                l[j * n + i] = hij;
-            }
+            let col = &h[j * n + j..(j + 1) * n];
+            finite &= col.iter().fold(true, |ok, v| ok & v.is_finite());
+            l[j * n + j..(j + 1) * n].copy_from_slice(col);
+        }
+        if !finite {
+            return Err(QpStatus::BadInput(QpArg::H));
         }
         if !cholesky_in_place(l, n, self.settings.min_pivot) {
             return Err(QpStatus::NotConvex);
@@ -226,27 +228,17 @@ impl QpSolver {
         }
         self.m_eq = m_eq;
         self.m_in = m_in;
-        // row spans and norms
+        // row spans and norms: the first and last non-zero bound the span (NaN and ±∞ count as
+        // non-zero, so they fall inside it and make the norm non-finite)
         for r in 0..m_eq + m_in {
             let row = if r < m_eq { &p.a_eq[r * n..(r + 1) * n] } else { &p.a_in[(r - m_eq) * n..(r - m_eq + 1) * n] };
-            let mut start = n;
-            let mut end = 0;
-            let mut nrm = 0.0;
-            for (i, &a) in row.iter().enumerate() {
-                if !a.is_finite() {
-                    return Err(QpStatus::BadInput(if r < m_eq { QpArg::AEq } else { QpArg::AIn }));
-                }
-                if a != 0.0 {
-                    start = start.min(i);
-                    end = i + 1;
-                    nrm += a * a;
-                }
-            }
-            if end == 0 {
-                start = 0;
+            let (start, end) = nonzero_span(row);
+            let nrm = dot(&row[start..end], &row[start..end]);
+            if !nrm.is_finite() && row.iter().any(|a| !a.is_finite()) {
+                return Err(QpStatus::BadInput(if r < m_eq { QpArg::AEq } else { QpArg::AIn }));
             }
             self.span[r] = (start, end);
-            self.inv_norm[r] = if nrm > 0.0 { 1.0 / nrm.sqrt() } else { 0.0 };
+            self.norm2[r] = nrm;
         }
         for f in &mut self.active_flag[..m_eq + 2 * m_in] {
             *f = false;
@@ -317,13 +309,13 @@ impl QpSolver {
         for &i in &self.dep_eq {
             let row = &p.a_eq[i * n..(i + 1) * n];
             let r = dot(row, &self.x[..n]) - p.b_eq[i];
-            if r.abs() * self.inv_norm[i] > self.settings.feas_tol.max(1e-7) {
+            if self.norm2[i] > 0.0 && r.abs() / self.norm2[i].sqrt() > self.settings.feas_tol.max(1e-7) {
                 return QpStatus::Infeasible;
             }
         }
 
         let status = self.dual_iterations(p);
-        self.finish(p);
+        self.finish(p, status == QpStatus::Solved);
         status
     }
 
@@ -346,15 +338,20 @@ impl QpSolver {
                 let id_lo = m_eq + 2 * j;
                 let lo = bound(p.lb, j, f64::NEG_INFINITY);
                 let hi = bound(p.ub, j, f64::INFINITY);
-                let sl = (ax - lo) * self.inv_norm[r];
-                if sl < best_s && !self.active_flag[id_lo] {
-                    best_s = sl;
-                    best = id_lo;
-                }
-                let su = (hi - ax) * self.inv_norm[r];
-                if su < best_s && !self.active_flag[id_lo + 1] {
-                    best_s = su;
-                    best = id_lo + 1;
+                // slacks are scaled by 1/‖a‖ only where negative (violated), the only rows
+                // that can be the most violated
+                if ax - lo < 0.0 || hi - ax < 0.0 {
+                    let norm = self.norm2[r].sqrt();
+                    let sl = (ax - lo) / norm;
+                    if sl < best_s && !self.active_flag[id_lo] {
+                        best_s = sl;
+                        best = id_lo;
+                    }
+                    let su = (hi - ax) / norm;
+                    if su < best_s && !self.active_flag[id_lo + 1] {
+                        best_s = su;
+                        best = id_lo + 1;
+                    }
                 }
             }
             if best == usize::MAX {
@@ -524,6 +521,11 @@ impl QpSolver {
             let (s0, s1) = side.span;
             self.v[j] = side.rhs - side.sign * dot(&side.row[s0..s1], &self.x0[s0..s1]);
         }
+        if q == 0 {
+            // no active constraint: the unconstrained minimiser
+            self.x[..n].copy_from_slice(&self.x0[..n]);
+            return;
+        }
         solve_rtr(&self.rmat, ld, q, &self.v, &mut self.d1, &mut self.u);
         for i in 0..n {
             self.w[i] = 0.0;
@@ -538,8 +540,9 @@ impl QpSolver {
         }
     }
 
-    /// Multipliers, active set and objective of the current iterate.
-    fn finish(&mut self, p: &QpProblem<'_>) {
+    /// Multipliers, active set and objective of the current iterate (`optimal`: it is the
+    /// solution, so stationarity holds with the active multipliers).
+    fn finish(&mut self, p: &QpProblem<'_>, optimal: bool) {
         let n = self.n;
         for v in &mut self.lambda_eq[..self.m_eq] {
             *v = 0.0;
@@ -559,13 +562,26 @@ impl QpSolver {
                 self.active_out.push(k);
             }
         }
+        let gx = dot(&p.g[..n], &self.x[..n]);
+        if optimal {
+            // Hx + g = Σ u_j n_j at the solution, so ½xᵀHx + gᵀx = ½(gᵀx + Σ u_j n_jᵀx): O(n + q)
+            // instead of the O(n²) product (agrees with it to rounding, see the tests)
+            let mut s = gx;
+            for j in 0..self.q {
+                let side = self.side(p, self.act_id[j], self.act_sign[j]);
+                let (s0, s1) = side.span;
+                s += self.u[j] * side.sign * dot(&side.row[s0..s1], &self.x[s0..s1]);
+            }
+            self.objective = 0.5 * s;
+            return;
+        }
         // ½‖Lᵀx‖² + gᵀx
         let mut quad = 0.0;
         for i in 0..n {
             let y = dot(&self.l[i * n + i..(i + 1) * n], &self.x[i..n]);
             quad += y * y;
         }
-        self.objective = 0.5 * quad + dot(&p.g[..n], &self.x[..n]);
+        self.objective = 0.5 * quad + gx;
     }
 }
 
