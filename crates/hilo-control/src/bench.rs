@@ -464,7 +464,7 @@ mod tests {
             for (x, y) in [(&a.h, &b.h), (&a.g, &b.g), (&a.a_in, &b.a_in), (&a.lb, &b.lb), (&a.ub, &b.ub), (&d.solution.x, &back.solution.x)] {
                 assert_eq!(bits(x), bits(y), "{}: JSON round trip changed a number", d.name);
             }
-            assert!(b.ub.iter().any(|v| *v == f64::INFINITY), "{}: the friction rows' +inf upper bounds survive as null", d.name);
+            assert!(b.ub.contains(&f64::INFINITY), "{}: the friction rows' +inf upper bounds survive as null", d.name);
             assert_eq!(back.solution.status, QpStatus::Solved, "{}", d.name);
             // a fresh solver on the read-back buffers reproduces hilo's x bit for bit
             let m = b.a_in.len() / b.n;

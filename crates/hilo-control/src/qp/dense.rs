@@ -61,20 +61,31 @@ pub(crate) fn cholesky_in_place(a: &mut [f64], n: usize, min_pivot: f64) -> bool
         max_diag = max_diag.max(a[j * n + j].abs());
     }
     let floor = min_pivot * max_diag.max(f64::MIN_POSITIVE);
+    // the GRF and WBC QPs have 3 per stance foot, ≤ 12 variables: fully unrolled at those sizes
+    match n {
+        3 => return cholesky_fixed::<3>(a, floor),
+        6 => return cholesky_fixed::<6>(a, floor),
+        9 => return cholesky_fixed::<9>(a, floor),
+        12 => return cholesky_fixed::<12>(a, floor),
+        _ => {}
+    }
     for j in 0..n {
         // left-looking: column j -= L[j,k]·column k for k < j (rows j..n), four columns k per
         // pass so column j is loaded and stored once per four updates
         let (done, rest) = a.split_at_mut(j * n);
+        let len = n - j;
         let colj = &mut rest[j..n];
         let mut k = 0;
         while k + 4 <= j {
-            let c0 = &done[k * n + j..(k + 1) * n];
-            let c1 = &done[(k + 1) * n + j..(k + 2) * n];
-            let c2 = &done[(k + 2) * n + j..(k + 3) * n];
-            let c3 = &done[(k + 3) * n + j..(k + 4) * n];
+            // equal-length slices: the indexed loop compiles without bounds checks
+            let c0 = &done[k * n + j..][..len];
+            let c1 = &done[(k + 1) * n + j..][..len];
+            let c2 = &done[(k + 2) * n + j..][..len];
+            let c3 = &done[(k + 3) * n + j..][..len];
+            let y = &mut colj[..len];
             let (l0, l1, l2, l3) = (c0[0], c1[0], c2[0], c3[0]);
-            for ((((y, &x0), &x1), &x2), &x3) in colj.iter_mut().zip(c0).zip(c1).zip(c2).zip(c3) {
-                *y -= (l0 * x0 + l1 * x1) + (l2 * x2 + l3 * x3);
+            for i in 0..len {
+                y[i] -= (l0 * c0[i] + l1 * c1[i]) + (l2 * c2[i] + l3 * c3[i]);
             }
             k += 4;
         }
@@ -100,8 +111,45 @@ pub(crate) fn cholesky_in_place(a: &mut [f64], n: usize, min_pivot: f64) -> bool
     true
 }
 
+/// [`cholesky_in_place`] for a compile-time size `N` (the loops unroll): the plain
+/// left-looking column update, pivots checked against `floor`.
+fn cholesky_fixed<const N: usize>(a: &mut [f64], floor: f64) -> bool {
+    let a = &mut a[..N * N];
+    for j in 0..N {
+        for k in 0..j {
+            let ljk = a[k * N + j];
+            for i in j..N {
+                a[j * N + i] -= ljk * a[k * N + i];
+            }
+        }
+        let piv = a[j * N + j];
+        if piv.is_nan() || piv <= floor || !piv.is_finite() {
+            return false;
+        }
+        let d = piv.sqrt();
+        a[j * N + j] = d;
+        let inv = 1.0 / d;
+        for i in j + 1..N {
+            a[j * N + i] *= inv;
+        }
+    }
+    true
+}
+
 /// Solve L y = b in place (`y` holds b on entry), for b with zeros before index `start`.
 pub(crate) fn forward_solve(l: &[f64], n: usize, y: &mut [f64], start: usize) {
+    // constant sizes of the GRF/WBC QPs get their own unrolled copy (same arithmetic)
+    match n {
+        3 => forward_body(l, 3, y, start),
+        6 => forward_body(l, 6, y, start),
+        9 => forward_body(l, 9, y, start),
+        12 => forward_body(l, 12, y, start),
+        _ => forward_body(l, n, y, start),
+    }
+}
+
+#[inline(always)]
+fn forward_body(l: &[f64], n: usize, y: &mut [f64], start: usize) {
     for k in start..n {
         let col = &l[k * n..(k + 1) * n];
         let yk = y[k] / col[k];
@@ -114,6 +162,17 @@ pub(crate) fn forward_solve(l: &[f64], n: usize, y: &mut [f64], start: usize) {
 
 /// Solve Lᵀ x = y in place (`x` holds y on entry).
 pub(crate) fn backward_solve(l: &[f64], n: usize, x: &mut [f64]) {
+    match n {
+        3 => backward_body(l, 3, x),
+        6 => backward_body(l, 6, x),
+        9 => backward_body(l, 9, x),
+        12 => backward_body(l, 12, x),
+        _ => backward_body(l, n, x),
+    }
+}
+
+#[inline(always)]
+fn backward_body(l: &[f64], n: usize, x: &mut [f64]) {
     for i in (0..n).rev() {
         let col = &l[i * n..(i + 1) * n];
         let s = dot(&col[i + 1..], &x[i + 1..n]);

@@ -214,10 +214,10 @@ impl QpSolver {
         if m_in > self.m_in_max || p.a_in.len() != m_in * n {
             return Err(QpStatus::BadInput(QpArg::AIn));
         }
-        if !(p.lb.is_empty() || p.lb.len() == m_in) || p.lb.iter().any(|v| v.is_nan()) {
+        if !(p.lb.is_empty() || p.lb.len() == m_in) {
             return Err(QpStatus::BadInput(QpArg::Lb));
         }
-        if !(p.ub.is_empty() || p.ub.len() == m_in) || p.ub.iter().any(|v| v.is_nan()) {
+        if !(p.ub.is_empty() || p.ub.len() == m_in) {
             return Err(QpStatus::BadInput(QpArg::Ub));
         }
         if p.g.len() != n || p.g.iter().any(|v| !v.is_finite()) {
@@ -230,18 +230,36 @@ impl QpSolver {
         self.m_in = m_in;
         // row spans and norms: the first and last non-zero bound the span (NaN and ±∞ count as
         // non-zero, so they fall inside it and make the norm non-finite)
-        for r in 0..m_eq + m_in {
-            let row = if r < m_eq { &p.a_eq[r * n..(r + 1) * n] } else { &p.a_in[(r - m_eq) * n..(r - m_eq + 1) * n] };
-            let (start, end) = nonzero_span(row);
-            let nrm = dot(&row[start..end], &row[start..end]);
-            if !nrm.is_finite() && row.iter().any(|a| !a.is_finite()) {
-                return Err(QpStatus::BadInput(if r < m_eq { QpArg::AEq } else { QpArg::AIn }));
-            }
-            self.span[r] = (start, end);
+        for r in 0..m_eq {
+            let row = &p.a_eq[r * n..(r + 1) * n];
+            let (span, nrm) = span_and_norm2(row).ok_or(QpStatus::BadInput(QpArg::AEq))?;
+            self.span[r] = span;
             self.norm2[r] = nrm;
+        }
+        // inequality rows, with their bounds in the same pass: NaN bounds are bad input; crossed
+        // bounds, or bounds that exclude 0 on an all-zero row, are infeasible (reported after
+        // every row has been checked for bad input)
+        let tol = self.settings.feas_tol;
+        let mut infeasible = false;
+        for j in 0..m_in {
+            let row = &p.a_in[j * n..(j + 1) * n];
+            let (span, nrm) = span_and_norm2(row).ok_or(QpStatus::BadInput(QpArg::AIn))?;
+            self.span[m_eq + j] = span;
+            self.norm2[m_eq + j] = nrm;
+            let (lo, hi) = (bound(p.lb, j, f64::NEG_INFINITY), bound(p.ub, j, f64::INFINITY));
+            if lo.is_nan() {
+                return Err(QpStatus::BadInput(QpArg::Lb));
+            }
+            if hi.is_nan() {
+                return Err(QpStatus::BadInput(QpArg::Ub));
+            }
+            infeasible |= lo > hi || lo == f64::INFINITY || hi == f64::NEG_INFINITY || (span.1 == 0 && (lo > tol || hi < -tol));
         }
         for f in &mut self.active_flag[..m_eq + 2 * m_in] {
             *f = false;
+        }
+        if infeasible {
+            return Err(QpStatus::Infeasible);
         }
         Ok(())
     }
@@ -256,16 +274,6 @@ impl QpSolver {
         }
         let n = self.n;
         let (m_eq, m_in) = (self.m_eq, self.m_in);
-        // infeasible bounds and rows that are all zero
-        for j in 0..m_in {
-            let (lo, hi) = (bound(p.lb, j, f64::NEG_INFINITY), bound(p.ub, j, f64::INFINITY));
-            if lo > hi || lo == f64::INFINITY || hi == f64::NEG_INFINITY {
-                return QpStatus::Infeasible;
-            }
-            if self.span[m_eq + j].1 == 0 && (lo > self.settings.feas_tol || hi < -self.settings.feas_tol) {
-                return QpStatus::Infeasible;
-            }
-        }
         // x0 = −H⁻¹g
         for i in 0..n {
             self.x0[i] = -p.g[i];
@@ -583,6 +591,17 @@ impl QpSolver {
         }
         self.objective = 0.5 * quad + gx;
     }
+}
+
+/// Non-zero span and squared norm of a constraint row; `None` if an entry is NaN or ±∞.
+#[inline]
+fn span_and_norm2(row: &[f64]) -> Option<((usize, usize), f64)> {
+    let (start, end) = nonzero_span(row);
+    let nrm = dot(&row[start..end], &row[start..end]);
+    if !nrm.is_finite() && row.iter().any(|a| !a.is_finite()) {
+        return None;
+    }
+    Some(((start, end), nrm))
 }
 
 #[inline]
