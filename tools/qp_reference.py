@@ -24,12 +24,17 @@ after setup; Clarabel: no warm start). hilo's warm start is the active set its c
 (the previous solve's), see the dump.
 
 Python call overhead: for each solver and mode, the same call on a 1-variable, 1-row QP
-(min 1/2 x^2 s.t. -1 <= x <= 1, optimum inside, no iteration) is timed the same way; its median
-is subtracted ("net"). Raw medians are reported too, and DAQP's own clock (info setup_time +
-solve_time) as a cross-check.
+(min 1/2 x^2 s.t. -1 <= x <= 1, optimum inside, no iteration) is timed in batches alternating
+with those of each measurement (so both see the same machine load); its median is subtracted
+("net"). This removes the binding, argument conversion and fixed set-up cost of a call, and also
+the solver's own work on a trivial problem (well under a microsecond for DAQP). Raw medians are
+in the JSON too, and DAQP's own clock (info setup_time + solve_time, median of 201 calls) is
+printed as a cross-check.
 
 Timing: median over batches of the per-call mean (batch sized to ~2 ms, up to --budget seconds
-per measurement, at least 21 batches), garbage collector off.
+per measurement, 21 to 201 batches), garbage collector off. hilo's own bench uses batches of at
+least ~2 ms too, and runs before and after the Python timings; the mean of the two medians is
+reported (both are in the JSON).
 """
 
 import argparse
@@ -52,12 +57,17 @@ import osqp
 from proxsuite import proxqp
 
 # Tolerances chosen for comparable accuracy: hilo's primal tolerance is 1e-9 (row-scaled) and its
-# active-set solution is exact up to rounding; each solver is asked for ~1e-9 where it can.
+# active-set solution is exact up to rounding; each solver is asked for the accuracy at which its
+# x agrees with hilo's (the agreement table shows what each reached).
 TOL = {
+    # active-set solvers: exact active set, primal tolerance as hilo's (1e-9)
     "daqp": dict(primal_tol=1e-9),  # dual_tol 1e-12 (default)
-    "proxsuite": dict(eps_abs=1e-9, eps_rel=0.0),
+    # proxsuite and Clarabel: asked for 1e-12, where their x agrees with hilo's to <= 1e-7 on
+    # these ill-conditioned Hessians (force weight 1e-5); at 1e-9 it was 1e-5 off (10-20 % faster)
+    "proxsuite": dict(eps_abs=1e-12, eps_rel=0.0),
+    # OSQP: 1e-9 with solution polishing (polishing recovers the active-set solution)
     "osqp": dict(eps_abs=1e-9, eps_rel=1e-9, polishing=True, max_iter=200000, verbose=False),
-    "clarabel": dict(tol_gap_abs=1e-10, tol_gap_rel=1e-10, tol_feas=1e-10, tol_ktratio=1e-8),
+    "clarabel": dict(tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12, tol_ktratio=1e-10),
 }
 
 

@@ -195,9 +195,20 @@ pub fn grf_problems() -> [(&'static str, &'static str, GrfProblem); 2] {
 }
 
 /// Time `QpSolver::solve` warm (from `warm`) and cold on exactly the buffers of `p`, with a
-/// copy of the solver the wrapper used, and record them with the cold solution.
+/// copy of the solver the wrapper used, and record them with the cold solution. Batches are
+/// `opts.batch` calls or ~2 ms, whichever is more.
 fn dump_case(opts: &BenchOptions, name: &str, description: &str, p: &QpProblem<'_>, warm: &[ConstraintSide], solver: &QpSolver, wrapper_us: f64) -> QpDump {
     let mut s = solver.clone();
+    // batches of at least ~2 ms (as tools/qp_reference.py times the Python solvers), so a
+    // 1 µs solve is not timed over a few tens of µs
+    let t = Instant::now();
+    let mut calls = 0usize;
+    while calls < 3 || t.elapsed().as_secs_f64() < 2e-3 {
+        black_box(s.solve(black_box(p), &[]));
+        calls += 1;
+    }
+    let per_call = t.elapsed().as_secs_f64() / calls as f64;
+    let opts = &BenchOptions { batch: opts.batch.max((2e-3 / per_call).round() as usize).min(100_000), ..*opts };
     let warm_t = time(opts, || {
         black_box(s.solve(black_box(p), black_box(warm)));
     });

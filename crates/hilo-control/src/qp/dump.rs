@@ -103,7 +103,7 @@ pub struct DumpTiming {
     pub wrapper_warm_median_us: f64,
     /// Timed batches.
     pub samples: usize,
-    /// Calls per batch.
+    /// Calls per batch (at least ~2 ms of solves).
     pub batch: usize,
 }
 
