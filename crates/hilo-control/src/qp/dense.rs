@@ -61,7 +61,7 @@ pub(crate) fn cholesky_in_place(a: &mut [f64], n: usize, min_pivot: f64) -> bool
         max_diag = max_diag.max(a[j * n + j].abs());
     }
     let floor = min_pivot * max_diag.max(f64::MIN_POSITIVE);
-    // the GRF and WBC QPs have 3 per stance foot, ≤ 12 variables: fully unrolled at those sizes
+    // the GRF and WBC QPs have 3 variables per stance foot, ≤ 12: fully unrolled at those sizes
     match n {
         3 => return cholesky_fixed::<3>(a, floor),
         6 => return cholesky_fixed::<6>(a, floor),
@@ -220,6 +220,31 @@ mod tests {
         for i in 0..n {
             let s: f64 = (0..n).map(|j| h[j * n + i] * x[j]).sum();
             assert!((s - r[i]).abs() < 1e-11);
+        }
+    }
+
+    #[test]
+    fn unrolled_and_general_sizes_reconstruct_h() {
+        let mut rng = Rng::new(5);
+        for n in [3usize, 6, 9, 11, 12, 13] {
+            let b: Vec<f64> = (0..n * n).map(|_| rng.range(-1.0, 1.0)).collect();
+            let mut h = vec![f64::NAN; n * n]; // the strict upper triangle must not be read
+            for j in 0..n {
+                for i in j..n {
+                    h[j * n + i] = (0..n).map(|k| b[k * n + i] * b[k * n + j]).sum::<f64>() + if i == j { 0.5 } else { 0.0 };
+                }
+            }
+            let mut l = h.clone();
+            assert!(cholesky_in_place(&mut l, n, 1e-14), "n {n}");
+            for j in 0..n {
+                for i in j..n {
+                    let s: f64 = (0..=j).map(|k| l[k * n + i] * l[k * n + j]).sum();
+                    assert!((s - h[j * n + i]).abs() < 1e-12, "n {n} ({i}, {j})");
+                }
+            }
+            let mut ind = h.clone();
+            ind[0] = -1.0;
+            assert!(!cholesky_in_place(&mut ind, n, 1e-14), "n {n}: indefinite accepted");
         }
     }
 

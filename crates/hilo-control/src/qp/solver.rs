@@ -120,18 +120,14 @@ impl QpSolver {
             return Err(QpStatus::BadInput(QpArg::H));
         }
         let l = &mut self.l[..n * n];
-        // branch-free finiteness test of the lower triangle (the part read), then the copy
-        let mut finite = true;
         for j in 0..n {
-            let col = &h[j * n + j..(j + 1) * n];
-            finite &= col.iter().fold(true, |ok, v| ok & v.is_finite());
-            l[j * n + j..(j + 1) * n].copy_from_slice(col);
-        }
-        if !finite {
-            return Err(QpStatus::BadInput(QpArg::H));
+            l[j * n + j..(j + 1) * n].copy_from_slice(&h[j * n + j..(j + 1) * n]);
         }
         if !cholesky_in_place(l, n, self.settings.min_pivot) {
-            return Err(QpStatus::NotConvex);
+            // a NaN or ±∞ anywhere in the lower triangle reaches some pivot and fails the
+            // factorisation, so finiteness needs checking only here
+            let finite = (0..n).all(|j| h[j * n + j..(j + 1) * n].iter().all(|v| v.is_finite()));
+            return Err(if finite { QpStatus::NotConvex } else { QpStatus::BadInput(QpArg::H) });
         }
         self.n = n;
         self.factored = true;

@@ -259,3 +259,44 @@ fn hand_computed_box_case() {
     act.sort();
     assert_eq!(act, vec![1, 2]);
 }
+
+#[test]
+fn a_non_finite_hessian_entry_is_bad_input_wherever_it_is_read() {
+    // sizes 3 and 12 take the unrolled factorisation, 5 the general one; the factorisation is
+    // trusted to fail on any non-finite lower-triangle entry, and only then is H scanned
+    for n in [3usize, 5, 12] {
+        let mut rng = Rng::new(n as u64);
+        let p = random_qp(&mut rng, n, 0, 2 * n, true);
+        let mut solver = QpSolver::new(n, 0, 2 * n);
+        for (i, j) in [(0, 0), (n - 1, 0), (n - 1, n - 1), (n / 2, n / 3), (n - 1, n - 2)] {
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                let mut h = p.h.clone();
+                h[j * n + i] = bad; // lower triangle (i ≥ j): read
+                let q = QpProblem { h: &h, ..p.problem() };
+                assert_eq!(solver.solve(&q, &[]), QpStatus::BadInput(QpArg::H), "n {n} ({i}, {j}) = {bad}");
+                if i != j {
+                    let mut h = p.h.clone();
+                    h[i * n + j] = bad; // strict upper triangle: never read
+                    let q = QpProblem { h: &h, ..p.problem() };
+                    assert_eq!(solver.solve(&q, &[]), QpStatus::Solved, "n {n} upper ({j}, {i}) = {bad}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn nan_bounds_are_bad_input_even_when_another_row_is_infeasible() {
+    let h = [1.0, 0.0, 0.0, 1.0];
+    let a_in = [1.0, 0.0, 0.0, 1.0];
+    let mut solver = QpSolver::new(2, 0, 2);
+    let p = QpProblem { n: 2, h: &h, g: &[0.0; 2], a_eq: &[], b_eq: &[], a_in: &a_in, lb: &[1.0, f64::NAN], ub: &[0.0, 1.0] };
+    assert_eq!(solver.solve(&p, &[]), QpStatus::BadInput(QpArg::Lb));
+    let p = QpProblem { ub: &[0.0, f64::NAN], lb: &[1.0, 0.0], ..p };
+    assert_eq!(solver.solve(&p, &[]), QpStatus::BadInput(QpArg::Ub));
+    let p = QpProblem { ub: &[0.0, 2.0], ..p };
+    assert_eq!(solver.solve(&p, &[]), QpStatus::Infeasible);
+    // an all-zero row whose bounds exclude 0
+    let p = QpProblem { a_in: &[0.0, 0.0, 0.0, 1.0], lb: &[0.5, 0.0], ub: &[1.0, 1.0], ..p };
+    assert_eq!(solver.solve(&p, &[]), QpStatus::Infeasible);
+}
