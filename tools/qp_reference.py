@@ -156,6 +156,7 @@ def timeit(fn, budget, base=None):
         bmeans.sort()
         out["overhead_us"] = bmeans[len(bmeans) // 2]
         out["net_us"] = out["median_us"] - out["overhead_us"]
+        out["net_min_us"] = out["min_us"] - bmeans[0]
     return out
 
 
@@ -388,6 +389,7 @@ def measure(args, report, dump_dir, load_before):
             entry["cold_raw_us"] = t["median_us"]
             entry["cold_overhead_us"] = t["overhead_us"]
             entry["cold_us"] = t["net_us"]
+            entry["cold_min_us"] = t["net_min_us"]
             entry["cold_calls"] = t["calls"]
             overhead[s.name]["cold"].append(t["overhead_us"])
             if isinstance(s, Daqp):
@@ -403,6 +405,7 @@ def measure(args, report, dump_dir, load_before):
                 entry["warm_raw_us"] = t["median_us"]
                 entry["warm_overhead_us"] = t["overhead_us"]
                 entry["warm_us"] = t["net_us"]
+                entry["warm_min_us"] = t["net_min_us"]
                 entry["warm_calls"] = t["calls"]
                 overhead[s.name]["warm"].append(t["overhead_us"])
                 if isinstance(s, Daqp):
@@ -423,9 +426,13 @@ def measure(args, report, dump_dir, load_before):
         h["cold_after_us"], h["warm_after_us"] = q["timing"]["cold_median_us"], q["timing"]["warm_median_us"]
         h["cold_us"] = 0.5 * (h["cold_before_us"] + h["cold_after_us"])
         h["warm_us"] = 0.5 * (h["warm_before_us"] + h["warm_after_us"])
+        h["cold_fastest_us"] = min(h["cold_min_us"], q["timing"]["cold_min_us"])
+        h["warm_fastest_us"] = min(h["warm_min_us"], q["timing"]["warm_min_us"])
         d = row["solvers"]["DAQP"]
         row["ratio_hilo_daqp_cold"] = h["cold_us"] / d["cold_us"]
         row["ratio_hilo_daqp_warm"] = h["warm_us"] / d["warm_us"]
+        row["ratio_hilo_daqp_cold_fastest"] = h["cold_fastest_us"] / d["cold_min_us"]
+        row["ratio_hilo_daqp_warm_fastest"] = h["warm_fastest_us"] / d["warm_min_us"]
     out = dict(
         cpu=cpu_name(), load_average_before=load_before, load_average_after=os.getloadavg(), python=platform.python_version(),
         versions=dict(daqp=_ver("daqp"), proxsuite=_ver("proxsuite"), osqp=_ver("osqp"), clarabel=_ver("clarabel"), numpy=np.__version__),
@@ -466,6 +473,16 @@ def print_table(out):
         print(
             f"{r['name']:<24} {r['n']:>4} {r['m_in']:>4} {r['active']:>4} | {h['cold_us']:>6.1f} / {h['warm_us']:<6.1f} | {cw(s['DAQP'])} | {cw(s['proxsuite'])} | {cw(s['OSQP'], 17)} | {cw(s['Clarabel'], 8)} | {r['ratio_hilo_daqp_cold']:.2f} / {r['ratio_hilo_daqp_warm']:.2f}"
         )
+    print()
+    print("fastest batch mean, µs (cold / warm; less sensitive to other load on the machine): hilo | DAQP | proxsuite | OSQP | Clarabel | hilo/DAQP")
+    for r in out["problems"]:
+        h, sv = r["hilo"], r["solvers"]
+        cells = [f"{h['cold_fastest_us']:.1f} / {h['warm_fastest_us']:.1f}"]
+        for k in ("DAQP", "proxsuite", "OSQP", "Clarabel"):
+            e = sv[k]
+            cells.append(f"{e['cold_min_us']:.1f}" + (f" / {e['warm_min_us']:.1f}" if "warm_min_us" in e else ""))
+        cells.append(f"{r['ratio_hilo_daqp_cold_fastest']:.2f} / {r['ratio_hilo_daqp_warm_fastest']:.2f}")
+        print(f"{r['name']:<24} " + " | ".join(cells))
     print()
     print("agreement with hilo's optimum: objective relative difference, max |x - x_hilo|, KKT residual (scaled), iterations cold/warm")
     for r in out["problems"]:
