@@ -19,6 +19,10 @@
 //!   dropping one is a Givens sweep over R only.
 //! - Constraint rows are scanned for their non-zero span once per solve, so the sparse rows of the
 //!   GRF and MPC problems (2–3 non-zeros) cost O(span), not O(n), per evaluation.
+//! - At n = 3, 6, 9, 12 (3 variables per stance foot: the GRF and WBC QPs) the Cholesky
+//!   factorisation and the triangular solves are compiled for the fixed size; above, the
+//!   left-looking Cholesky updates a column with four previous columns per pass.
+//! - At the solution the objective is ½(gᵀx + Σ u_j n_jᵀx) (stationarity), O(n + q).
 //! - Warm start: a previous active set is imposed as equalities, constraints with negative
 //!   multipliers are released until the point is dual feasible, then the dual iteration proceeds.
 //! - Nothing is allocated per solve: all workspaces are sized at construction.

@@ -346,6 +346,9 @@ impl QpSolver {
                 // that can be the most violated
                 if ax - lo < 0.0 || hi - ax < 0.0 {
                     let norm = self.norm2[r].sqrt();
+                    if norm == 0.0 {
+                        continue; // entries so small that ‖a‖² underflows: ignored, as before
+                    }
                     let sl = (ax - lo) / norm;
                     if sl < best_s && !self.active_flag[id_lo] {
                         best_s = sl;
