@@ -607,6 +607,28 @@ mod tests {
         }
     }
 
+    /// A tree whose ancestor sets are not two ranges (dof 5 above 3, 1, 0 but not 2, 4) takes
+    /// the index-list loops; they must still solve exactly.
+    #[test]
+    fn tree_ldl_without_contiguous_ancestors_uses_the_index_lists_and_solves() {
+        let parent = [NONE, 0, 0, 1, 2, 3];
+        let n = parent.len();
+        let mut rng = hilo_model::config::SplitMix64::new(4);
+        let mut l = DMatrix::identity(n, n);
+        for k in 0..n {
+            let mut i = parent[k];
+            while i != NONE {
+                l[(k, i)] = rng.uniform(-1.0, 1.0);
+                i = parent[i];
+            }
+        }
+        let d = DMatrix::from_diagonal(&DVector::from_fn(n, |_, _| rng.uniform(0.5, 2.0)));
+        let a = l.transpose() * d * &l;
+        let mut f = TreeLdl::new(&parent);
+        assert!(f.segments.is_none() && !f.base6);
+        check_solves(&mut f, &a, 13);
+    }
+
     #[test]
     fn tree_ldl_on_a_chain_is_a_dense_ldl_and_rejects_indefinite_matrices() {
         let n = 9;
