@@ -281,7 +281,7 @@ def main():
             entry["baseline_2t_steps_per_second"] = b2["steps_per_second"]
             entry["hilo_over_baseline_1t"] = h1["steps_per_second"] / b1["steps_per_second"]
         bench[scenario] = entry
-    if a.scenarios and "trot_rough" in a.scenarios:
+    if "trot_rough" in a.scenarios.split(","):
         out["rough_probe_height_errors_m"] = rough_probe_errors(xml, h["rough"])
     out["bench"] = bench
     text = json.dumps(out, indent=1)

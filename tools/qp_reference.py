@@ -385,15 +385,20 @@ def measure(args, report, dump_dir, load_before):
             entry["max_rel_dx"] = float(entry["max_abs_dx"] / max(1.0, np.abs(p["x"]).max()))
             entry["kkt"] = kkt(p, x, lam, lam_eq)
             ts, tr = tstate[s.name], tres[s.name]
-            t = timeit(lambda: s.cold(st), args.budget, base=lambda: s.cold(ts))
-            entry["cold_raw_us"] = t["median_us"]
-            entry["cold_overhead_us"] = t["overhead_us"]
-            entry["cold_us"] = t["net_us"]
-            entry["cold_min_us"] = t["net_min_us"]
-            entry["cold_calls"] = t["calls"]
-            overhead[s.name]["cold"].append(t["overhead_us"])
-            if isinstance(s, Daqp):
-                entry["cold_internal_us"] = s.internal_us(lambda: s.cold(st))
+
+            def record(mode, call, base):
+                """Times `call` net of `base` (the trivial QP) into entry[mode + "_..."]."""
+                t = timeit(call, args.budget, base=base)
+                entry[f"{mode}_raw_us"] = t["median_us"]
+                entry[f"{mode}_overhead_us"] = t["overhead_us"]
+                entry[f"{mode}_us"] = t["net_us"]
+                entry[f"{mode}_min_us"] = t["net_min_us"]
+                entry[f"{mode}_calls"] = t["calls"]
+                overhead[s.name][mode].append(t["overhead_us"])
+                if isinstance(s, Daqp):
+                    entry[f"{mode}_internal_us"] = s.internal_us(call)
+
+            record("cold", lambda: s.cold(st), lambda: s.cold(ts))
             if s.warm is not None:
                 rw = s.warm(st, rc)
                 xw, lamw, lamw_eq, itw, okw = s.result(st, rw)
@@ -401,15 +406,7 @@ def measure(args, report, dump_dir, load_before):
                 entry["warm_ok"] = bool(okw)
                 entry["warm_max_abs_dx"] = float(np.abs(xw - p["x"]).max())
                 entry["warm_kkt"] = kkt(p, xw, lamw, lamw_eq)["kkt"]
-                t = timeit(lambda: s.warm(st, rc), args.budget, base=lambda: s.warm(ts, tr))
-                entry["warm_raw_us"] = t["median_us"]
-                entry["warm_overhead_us"] = t["overhead_us"]
-                entry["warm_us"] = t["net_us"]
-                entry["warm_min_us"] = t["net_min_us"]
-                entry["warm_calls"] = t["calls"]
-                overhead[s.name]["warm"].append(t["overhead_us"])
-                if isinstance(s, Daqp):
-                    entry["warm_internal_us"] = s.internal_us(lambda: s.warm(st, rc))
+                record("warm", lambda: s.warm(st, rc), lambda: s.warm(ts, tr))
             row["solvers"][s.name] = entry
         results.append(row)
         print(f"  {name}: done", file=sys.stderr)

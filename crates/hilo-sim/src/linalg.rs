@@ -551,6 +551,23 @@ mod tests {
         }
     }
 
+    /// `M = Lᵀ D L` with a random unit lower-triangular `L` that is non-zero only between a dof
+    /// and its ancestors in `parent`, and a random positive `D`.
+    fn tree_sparse_spd(parent: &[usize], seed: u64) -> DMatrix<f64> {
+        let n = parent.len();
+        let mut rng = hilo_model::config::SplitMix64::new(seed);
+        let mut l = DMatrix::identity(n, n);
+        for k in 0..n {
+            let mut i = parent[k];
+            while i != NONE {
+                l[(k, i)] = rng.uniform(-1.0, 1.0);
+                i = parent[i];
+            }
+        }
+        let d = DMatrix::from_diagonal(&DVector::from_fn(n, |_, _| rng.uniform(0.5, 2.0)));
+        l.transpose() * d * &l
+    }
+
     #[test]
     fn tree_ldl_solves_match_a_dense_cholesky_on_go1_and_a1_mass_matrices() {
         for (seed, m) in [(3, hilo_model::robots::go1()), (7, hilo_model::robots::a1())] {
@@ -612,18 +629,7 @@ mod tests {
     #[test]
     fn tree_ldl_without_contiguous_ancestors_uses_the_index_lists_and_solves() {
         let parent = [NONE, 0, 0, 1, 2, 3];
-        let n = parent.len();
-        let mut rng = hilo_model::config::SplitMix64::new(4);
-        let mut l = DMatrix::identity(n, n);
-        for k in 0..n {
-            let mut i = parent[k];
-            while i != NONE {
-                l[(k, i)] = rng.uniform(-1.0, 1.0);
-                i = parent[i];
-            }
-        }
-        let d = DMatrix::from_diagonal(&DVector::from_fn(n, |_, _| rng.uniform(0.5, 2.0)));
-        let a = l.transpose() * d * &l;
+        let a = tree_sparse_spd(&parent, 4);
         let mut f = TreeLdl::new(&parent);
         assert!(f.segments.is_none() && !f.base6);
         check_solves(&mut f, &a, 13);
@@ -649,18 +655,7 @@ mod tests {
     fn tree_ldl_on_a_branched_tree_with_tree_sparsity() {
         // two branches {1, 2} and {3, 4} below root 0: M = Lᵀ D L with random tree-sparse L
         let parent = [NONE, 0, 1, 0, 3];
-        let n = parent.len();
-        let mut rng = hilo_model::config::SplitMix64::new(2);
-        let mut l = DMatrix::identity(n, n);
-        for k in 0..n {
-            let mut i = parent[k];
-            while i != NONE {
-                l[(k, i)] = rng.uniform(-1.0, 1.0);
-                i = parent[i];
-            }
-        }
-        let d = DMatrix::from_diagonal(&DVector::from_fn(n, |_, _| rng.uniform(0.5, 2.0)));
-        let a = l.transpose() * d * &l;
+        let a = tree_sparse_spd(&parent, 2);
         assert_eq!(a[(2, 4)], 0.0);
         let mut f = TreeLdl::new(&parent);
         check_solves(&mut f, &a, 9);
