@@ -423,28 +423,33 @@ fn factor_segmented(n: usize, h: &mut [f64], dinv: &mut [f64], seg: &[(usize, us
         let row_k = &mut hi[..n];
         let (ak, sk) = seg[k];
         for i in (sk..k).rev().chain((0..ak).rev()) {
-            let hki = row_k[i];
-            let a = hki * inv;
-            let row_i = &mut lo[i * n..(i + 1) * n];
-            row_i[i] -= a * hki;
-            // the ancestors of i are exactly the rest of k's ancestors
-            let (ai, si) = seg[i];
-            for (x, y) in row_i[si..i].iter_mut().zip(&row_k[si..i]) {
-                *x -= a * y;
-            }
-            if let (Ok(x6), Ok(y6)) = (<&mut [f64; 6]>::try_from(&mut row_i[..ai]), <&[f64; 6]>::try_from(&row_k[..ai])) {
-                for j in 0..6 {
-                    x6[j] -= a * y6[j];
-                }
-            } else {
-                for (x, y) in row_i[..ai].iter_mut().zip(&row_k[..ai]) {
-                    *x -= a * y;
-                }
-            }
-            row_k[i] = a;
+            eliminate_into_ancestor(&mut lo[i * n..(i + 1) * n], row_k, i, seg[i], inv);
         }
     }
     true
+}
+
+/// One elimination step of the factor: dof k (row `row_k`, pivot `1 / inv`) updates the row of
+/// its ancestor `i`, whose own ancestors are `0..a ∪ s..i` (the rest of k's), then stores
+/// `L[k][i]` in `row_k[i]`.
+#[inline(always)]
+fn eliminate_into_ancestor(row_i: &mut [f64], row_k: &mut [f64], i: usize, (ai, si): (usize, usize), inv: f64) {
+    let hki = row_k[i];
+    let a = hki * inv;
+    row_i[i] -= a * hki;
+    for (x, y) in row_i[si..i].iter_mut().zip(&row_k[si..i]) {
+        *x -= a * y;
+    }
+    if let (Ok(x6), Ok(y6)) = (<&mut [f64; 6]>::try_from(&mut row_i[..ai]), <&[f64; 6]>::try_from(&row_k[..ai])) {
+        for j in 0..6 {
+            x6[j] -= a * y6[j];
+        }
+    } else {
+        for (x, y) in row_i[..ai].iter_mut().zip(&row_k[..ai]) {
+            *x -= a * y;
+        }
+    }
+    row_k[i] = a;
 }
 
 /// [`factor_segmented`] for a floating base: the 6 × 6 base block lives in a local array while
@@ -467,19 +472,7 @@ fn factor_base6(n: usize, h: &mut [f64], dinv: &mut [f64], seg: &[(usize, usize)
         let row_k = &mut hi[..n];
         // ancestors on k's own branch, nearest first
         for i in (seg[k].1..k).rev() {
-            let hki = row_k[i];
-            let a = hki * inv;
-            let row_i = &mut lo[i * n..(i + 1) * n];
-            row_i[i] -= a * hki;
-            let si = seg[i].1;
-            for (x, y) in row_i[si..i].iter_mut().zip(&row_k[si..i]) {
-                *x -= a * y;
-            }
-            let (x6, y6): (&mut [f64; 6], &[f64; 6]) = ((&mut row_i[..6]).try_into().expect("n >= 6"), row_k[..6].try_into().expect("n >= 6"));
-            for j in 0..6 {
-                x6[j] -= a * y6[j];
-            }
-            row_k[i] = a;
+            eliminate_into_ancestor(&mut lo[i * n..(i + 1) * n], row_k, i, seg[i], inv);
         }
         // then the base dofs 5..0: a rank-1 update of the base block
         let r6: [f64; 6] = row_k[..6].try_into().expect("n >= 6");
