@@ -10,6 +10,7 @@ pub mod config;
 #[macro_use]
 pub mod config_struct;
 pub mod core;
+pub mod dyn_env;
 pub mod error;
 pub mod cajun;
 pub mod gait_transition;

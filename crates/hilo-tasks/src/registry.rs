@@ -3,6 +3,8 @@
 //! The CLI and the Python package reach tasks only through here.
 
 use crate::config;
+use crate::dyn_env::DynTaskEnv;
+use crate::vec_env::TaskVecEnv;
 use crate::error::TaskError;
 use crate::run::{self, Progress, RunConfig, TrainReport, TrainSettings};
 use crate::task::{Task, TaskConfig};
@@ -83,6 +85,9 @@ pub trait TaskEntry: Sync {
     fn eval(&self, checkpoint: &Path, o: &RunOptions) -> Result<(serde_json::Value, String), TaskError>;
     /// Runs a checkpoint once for rendering.
     fn play(&self, checkpoint: &Path, o: &RunOptions) -> Result<Recording, TaskError>;
+    /// `num_envs` environments of this task from a run config made by [`resolve`] (its
+    /// `[task]` table; `[train]` is not read), environment `i` seeded with `i`.
+    fn make_env(&self, t: toml::Table, num_envs: usize) -> Result<Box<dyn DynTaskEnv>, TaskError>;
 }
 
 /// A [`Task`] trained by [`run::train`] (PPO, CMA-ES or ARS), with its eval and play functions.
@@ -130,6 +135,11 @@ impl<T: Task> TaskEntry for PpoTask<T> {
     }
     fn play(&self, checkpoint: &Path, o: &RunOptions) -> Result<Recording, TaskError> {
         (self.play)(&run::load_policy::<T>(checkpoint)?, o)
+    }
+    fn make_env(&self, t: toml::Table, num_envs: usize) -> Result<Box<dyn DynTaskEnv>, TaskError> {
+        let cfg: RunConfig<T::Config> = config::decode(t)?;
+        cfg.task.validate()?;
+        Ok(Box::new(TaskVecEnv::new(std::sync::Arc::new(T::new(cfg.task)?), num_envs)?))
     }
 }
 

@@ -39,6 +39,7 @@ pub struct Slot<T: Task> {
     obs: Vec<f32>,
     critic: Vec<f32>,
     final_critic: Vec<f32>,
+    final_obs: Vec<f32>,
     terms: Vec<f32>,
     metrics: Vec<f32>,
 }
@@ -64,6 +65,7 @@ impl<T: Task> Slot<T> {
             obs: vec![0.0; os.policy_dim()],
             critic: vec![0.0; os.critic_dim()],
             final_critic: vec![0.0; os.critic_dim()],
+            final_obs: vec![0.0; os.policy_dim()],
             terms: Vec::new(),
             metrics: vec![0.0; task.metric_names().len()],
         };
@@ -76,6 +78,12 @@ impl<T: Task> Slot<T> {
     /// Policy observation of the current state.
     pub fn obs(&self) -> &[f32] {
         &self.obs
+    }
+
+    /// Policy observation that ended the last episode (set when a step of
+    /// [`Slot::step_auto_reset`] ends one, before the reset).
+    pub fn final_obs(&self) -> &[f32] {
+        &self.final_obs
     }
 
     /// Reward terms of the last step (weighted, scaled).
@@ -137,6 +145,7 @@ impl<T: Task> Slot<T> {
         self.step(task, action);
         if let Some(end) = self.end {
             self.final_critic.copy_from_slice(&self.critic);
+            self.final_obs.copy_from_slice(&self.obs);
             self.level = task.next_level(&self.core, &self.state, self.level, end, &mut self.rng).min(task.num_levels().saturating_sub(1));
             if self.reset(task).is_err() {
                 self.level = 0;

@@ -359,3 +359,49 @@ fn platform_pieces_match_hand_computed_cases() {
     fixed.reset(&CommandRanges { heading_command: true, ..r.clone() }, 0.02, 1.0, &mut rng);
     assert_eq!(fixed.command, [0.7, 0.0, 0.2]);
 }
+
+#[test]
+fn the_final_observation_of_an_ended_episode_is_the_one_a_longer_episode_sees_then() {
+    // same seed and actions; one env's episode is cut at step 5, the other's goes on: the cut
+    // one's final_obs must be the other's observation after step 5, and differ from its own
+    // (reset) observation
+    let run = |episode_s: f64| {
+        let cfg = VelocityConfig { episode_s, ..VelocityConfig::default() };
+        let mut env = TaskVecEnv::new(task(cfg), 1).unwrap();
+        let mut out = StepBuffers::new(env.spec());
+        env.reset(3, &mut out);
+        let act: Vec<f32> = (0..12).map(|k| 0.3 * (k as f32).sin()).collect();
+        for _ in 0..5 {
+            env.step(&act, &mut out);
+        }
+        (out.clone(), env.slots()[0].final_obs().to_vec())
+    };
+    let (short, final_obs) = run(0.1);
+    let (long, _) = run(0.2);
+    assert!(short.truncated[0] && !long.truncated[0]);
+    assert_eq!(final_obs, long.obs);
+    assert_ne!(final_obs, short.obs);
+}
+
+#[test]
+fn every_registered_task_makes_a_type_erased_env_with_its_layouts() {
+    use hilo_tasks::registry;
+    for entry in registry::tasks() {
+        let t = registry::resolve(*entry, None, &[]).unwrap();
+        let mut env = entry.make_env(t, 2).unwrap();
+        let (os, acts) = (env.obs_spec(), env.action_spec());
+        assert_eq!(env.spec().obs_dim, os.policy_dim(), "{}", entry.name());
+        assert_eq!(env.spec().act_dim, acts.dim(), "{}", entry.name());
+        assert_eq!(env.q(1).len(), env.model().nq(), "{}", entry.name());
+        assert!(env.policy_dt() > 0.0 && env.max_episode_steps() > 0);
+        let mut out = StepBuffers::new(env.spec());
+        env.reset(1, &mut out);
+        let mid: Vec<f32> = (0..2).flat_map(|_| acts.low.iter().zip(&acts.high).map(|(l, h)| 0.5 * (l + h))).collect();
+        env.step(&mid, &mut out);
+        assert!(out.obs.iter().all(|x| x.is_finite()), "{}", entry.name());
+        assert_eq!(env.episode_end(0).is_some(), out.terminated[0] || out.truncated[0]);
+    }
+    let e = registry::find("velocity-tracking").unwrap();
+    let bad = registry::resolve(e, None, &["task.no_such_key=1".into()]).unwrap_err().to_string();
+    assert!(bad.contains("no_such_key"), "{bad}");
+}
