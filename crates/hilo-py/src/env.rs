@@ -251,7 +251,7 @@ impl VecEnv {
     }
 
     /// Configuration of environment `env`: base position (m, world), base quaternion
-    /// (x, y, z, w), joint angles (rad).
+    /// (w, x, y, z), joint angles (rad).
     fn q<'py>(&self, py: Python<'py>, env: usize) -> PyResult<Bound<'py, PyArray1<f64>>> {
         self.check_env(env)?;
         Ok(PyArray1::from_slice(py, self.lock().env.q(env)))
@@ -314,6 +314,28 @@ impl VecEnv {
                 .expect("RGB canvas")
                 .into_pyarray(py),
         )
+    }
+
+    /// Seconds taken by each of `steps` policy steps with `actions` timed inside Rust alone
+    /// (no Python conversions): the baseline of the Python step-overhead measurement
+    /// (`tools/python_overhead.py`).
+    fn time_rust_steps(&self, py: Python<'_>, actions: PyReadonlyArray2<'_, f32>, steps: usize) -> PyResult<Vec<f64>> {
+        let a = actions.as_slice().map_err(|_| errors::config("actions must be a C-contiguous float32 array"))?;
+        if a.len() != self.num_envs * self.act_dim {
+            return Err(errors::config(format!("actions hold {} numbers, expected {} x {}", a.len(), self.num_envs, self.act_dim)));
+        }
+        let mut g = self.lock();
+        let inner = &mut *g;
+        inner.actions.copy_from_slice(a);
+        Ok(py.detach(|| {
+            (0..steps)
+                .map(|_| {
+                    let t = std::time::Instant::now();
+                    inner.env.step(&inner.actions, &mut inner.out);
+                    t.elapsed().as_secs_f64()
+                })
+                .collect()
+        }))
     }
 
     fn __repr__(&self) -> String {

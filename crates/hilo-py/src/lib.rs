@@ -8,8 +8,11 @@
 
 use pyo3::prelude::*;
 
+mod controller;
 mod env;
 mod errors;
+mod model;
+mod world;
 
 /// Names of the registered tasks.
 #[pyfunction]
@@ -41,5 +44,8 @@ fn _hilo(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(tasks, m)?)?;
     m.add_function(wrap_pyfunction!(task_config, m)?)?;
     m.add_class::<env::VecEnv>()?;
+    m.add_class::<model::Model>()?;
+    m.add_class::<world::World>()?;
+    m.add_class::<controller::LocomotionController>()?;
     Ok(())
 }

@@ -25,7 +25,7 @@ pub trait DynTaskEnv: VecEnv {
     /// Terrain of environment `env`.
     fn terrain(&self, env: usize) -> &Terrain;
     /// Configuration of environment `env` (model convention: base position, quaternion
-    /// x y z w, joint angles).
+    /// w x y z, joint angles).
     fn q(&self, env: usize) -> &[f64];
     /// Foot contacts of the first four legs of environment `env` after the last step.
     fn feet_in_contact(&self, env: usize) -> [bool; 4];

@@ -14,7 +14,7 @@ here); override keys with ``sets=["task.gait=bound"]``. Errors are the classes o
 """
 
 from . import _hilo
-from ._hilo import VecEnv, task_config, tasks
+from ._hilo import LocomotionController, Model, VecEnv, World, task_config, tasks
 from .envs import HiloEnv, HiloVectorEnv, make, make_vec, register_envs
 from .errors import ConfigError, ControllerError, HiloError, ModelError, SimulationError
 
@@ -24,6 +24,9 @@ register_envs()
 
 __all__ = [
     "VecEnv",
+    "Model",
+    "World",
+    "LocomotionController",
     "HiloEnv",
     "HiloVectorEnv",
     "make",
