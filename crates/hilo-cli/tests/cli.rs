@@ -28,7 +28,7 @@ fn export_urdf_and_mjcf_write_loadable_files() {
     let urdf = tmp("go1.urdf");
     let (ok, _, err) = hilo(&["export", "urdf", "--robot", "go1", "-o", urdf.to_str().unwrap()]);
     assert!(ok, "{err}");
-    let back = hilo_model::io::from_urdf_file(&urdf).unwrap();
+    let back = hilo_model::io::from_urdf_file(&urdf).unwrap().model;
     assert_eq!(back.nj(), 12);
     assert!((back.total_mass() - hilo_model::robots::go1().total_mass()).abs() < 1e-12);
     let mjcf = tmp("a1.xml");

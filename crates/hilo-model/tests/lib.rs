@@ -7,4 +7,5 @@ mod kinematics;
 mod leg_ik;
 mod robots;
 mod urdf;
+mod urdf_import;
 mod pinocchio;

@@ -36,7 +36,9 @@ fn assert_same_model(a: &Model, b: &Model) {
 fn export_import_round_trip_is_exact() {
     for model in models() {
         let text = to_urdf(&model);
-        let back = from_urdf_str(&text).unwrap_or_else(|e| panic!("{}: {e}", model.name));
+        let imported = from_urdf_str(&text, None).unwrap_or_else(|e| panic!("{}: {e}", model.name));
+        assert!(imported.warnings.is_empty(), "{:?}", imported.warnings);
+        let back = imported.model;
         assert_same_model(&model, &back);
         // and a second trip is textually stable
         assert_eq!(to_urdf(&back), text);
@@ -77,7 +79,7 @@ const SMALL_URDF: &str = r#"<?xml version="1.0"?>
 
 #[test]
 fn imports_a_unitree_style_urdf() {
-    let m = from_urdf_str(SMALL_URDF).unwrap();
+    let m = from_urdf_str(SMALL_URDF, None).unwrap().model;
     assert_eq!(m.nj(), 3);
     assert_eq!(m.bodies[0].name, "base");
     assert!((m.total_mass() - 6.75).abs() < 1e-12);
@@ -96,7 +98,7 @@ fn imports_a_unitree_style_urdf() {
 }
 
 fn urdf_error(text: &str) -> ModelError {
-    from_urdf_str(text).expect_err("should fail")
+    from_urdf_str(text, None).expect_err("should fail")
 }
 
 #[test]
@@ -182,7 +184,7 @@ fn go1_with_grippers() -> Model {
     let end = start + text[start..].find("/>\n").unwrap() + 3;
     text.replace_range(start..end, "");
     text = text.replace("</robot>", &format!("{extra}</robot>"));
-    from_urdf_str(&text).unwrap()
+    from_urdf_str(&text, None).unwrap().model
 }
 
 #[test]

@@ -122,7 +122,7 @@ fn fuzz_terrain_toml() {
 #[test]
 fn fuzz_urdf_import() {
     let n = fuzz("urdf", 3.0, |b| {
-        if let Ok(m) = hilo_model::io::from_urdf_str(&String::from_utf8_lossy(b)) {
+        if let Ok(hilo_model::io::UrdfImport { model: m, .. }) = hilo_model::io::from_urdf_str(&String::from_utf8_lossy(b), None) {
             let mut d = hilo_model::Data::new(&m);
             let q = m.standing_configuration();
             hilo_model::forward_kinematics(&m, &mut d, &q);

@@ -4,13 +4,14 @@
 //! pose, standing height) travels in elements of the `hilo` XML namespace, which other URDF
 //! parsers (urdfdom, Pinocchio) ignore.
 
+mod mesh;
 mod mjcf_export;
 mod urdf_export;
 mod urdf_import;
 
 pub use mjcf_export::{to_mjcf, MjcfOptions};
 pub use urdf_export::to_urdf;
-pub use urdf_import::{from_urdf_file, from_urdf_str};
+pub use urdf_import::{from_urdf_file, from_urdf_str, UrdfImport};
 
 /// XML namespace of hilo's URDF extension elements.
 pub const HILO_NS: &str = "https://github.com/hilo-robotics/hilo/urdf";

@@ -1,5 +1,10 @@
 //! URDF import: links, revolute/continuous/fixed joints, inertials, collisions, and hilo's
 //! extension elements. Fixed children are merged into their parent body and kept as frames.
+//!
+//! What the importer cannot take over exactly it approximates or leaves out, and says so in
+//! [`UrdfImport::warnings`] instead of printing: collision meshes become bounding primitives
+//! ([`super::mesh`]), meshes it cannot find or read are left out. What would make a wrong model
+//! (duplicate names) is an error.
 
 use super::HILO_NS;
 use crate::error::ModelError;
@@ -7,6 +12,19 @@ use crate::model::{Body, Collision, CollisionKind, Frame, FrameKind, Joint, Mode
 use crate::spatial::{Inertia, Se3, Vec3};
 use roxmltree::{Document, Node};
 use std::collections::HashMap;
+use std::path::Path;
+
+/// A model read from URDF, with what the importer had to approximate or leave out.
+#[derive(Clone, Debug)]
+#[non_exhaustive]
+pub struct UrdfImport {
+    /// The model.
+    pub model: Model,
+    /// One line per approximation or omission (a collision mesh replaced by a primitive, a mesh
+    /// not found), each naming the link or frame and the file; in
+    /// document order. Empty for URDFs that hilo exported.
+    pub warnings: Vec<String>,
+}
 
 struct Ctx<'a> {
     element: &'a str,
@@ -94,7 +112,7 @@ fn check_inertia(i: &crate::spatial::Mat3) -> Result<(), String> {
     Ok(())
 }
 
-fn parse_link(node: Node, name: &str) -> Result<LinkData, ModelError> {
+fn parse_link(node: Node, name: &str, base: Option<&Path>, warnings: &mut Vec<String>) -> Result<LinkData, ModelError> {
     let ctx = Ctx { element: "link", name: Some(name.to_string()) };
     let mut inertia = Inertia::zero();
     if let Some(inl) = child(node, "inertial") {
@@ -129,13 +147,64 @@ fn parse_link(node: Node, name: &str) -> Result<LinkData, ModelError> {
                 Shape::Box { size: Vec3::new(positive(size.x, "size")?, positive(size.y, "size")?, positive(size.z, "size")?) }
             }
             "cylinder" => Shape::Cylinder { radius: positive(num_attr(shape_node, &sc, "radius", None)?, "radius")?, length: positive(num_attr(shape_node, &sc, "length", None)?, "length")? },
-            // meshes carry no collision data hilo can use; they are skipped
-            "mesh" => continue,
+            "mesh" => {
+                let file = attr(shape_node, &sc, "filename")?;
+                let scale = vec3_attr(shape_node, &sc, "scale", Vec3::new(1.0, 1.0, 1.0))?;
+                let foot = frame_kind(name) == FrameKind::Foot || frame_kind(&cname) == FrameKind::Foot;
+                match mesh_primitive(file, scale, base, foot) {
+                    Ok((center, shape, what)) => {
+                        warnings.push(format!("link '{name}': collision mesh '{file}' replaced by {what}"));
+                        collisions.push((cname, o.compose(&Se3::from_translation(center)), shape));
+                    }
+                    Err(why) => warnings.push(format!("link '{name}': collision mesh '{file}' left out: {why}")),
+                }
+                continue;
+            }
             other => return Err(err(&sc, "-", format!("unsupported geometry <{other}>"))),
         };
         collisions.push((cname, o, shape));
     }
     Ok(LinkData { inertia, collisions })
+}
+
+/// The primitive that stands in for a collision mesh (hilo collides primitives only), as
+/// (centre in the collision frame, shape, description for the warning), or why there is none.
+///
+/// Trunks and limbs get the axis-aligned bounding box of the scaled vertices in the collision
+/// frame: it contains the mesh, so nothing that touched the mesh passes through the box, and its
+/// sides are the extents a reader can check against the mesh. Foot links get the sphere at that
+/// box's centre with half its largest side as radius, because hilo's contacts, contact classes
+/// and standing-height estimate expect feet to be spheres; for the round foot meshes of
+/// quadrupeds this is the foot's own radius.
+fn mesh_primitive(file: &str, scale: Vec3, base: Option<&Path>, foot: bool) -> Result<(Vec3, Shape, String), String> {
+    let candidates = super::mesh::candidates(file, base);
+    let Some(path) = candidates.iter().find(|p| p.is_file()) else {
+        if candidates.is_empty() {
+            return Err("not found: the URDF was read from text without its folder, so only absolute paths can be found".into());
+        }
+        let shown: Vec<String> = candidates.iter().take(4).map(|p| p.display().to_string()).collect();
+        let more = if candidates.len() > 4 { format!(" and {} more", candidates.len() - 4) } else { String::new() };
+        return Err(format!("not found (looked for {}{more})", shown.join(", ")));
+    };
+    let (lo, hi) = super::mesh::bounds(path).map_err(|why| format!("{}: {why}", path.display()))?;
+    // scale first (a negative factor mirrors, so the corners may swap), then measure
+    let (a, b) = (lo.component_mul(&scale), hi.component_mul(&scale));
+    let (lo, hi) = (a.inf(&b), a.sup(&b));
+    let (center, size) = ((lo + hi) * 0.5, hi - lo);
+    let fine = |x: f64| x.is_finite() && x > 0.0 && x < 100.0;
+    let c = format!("({} {} {})", super::num(center.x), super::num(center.y), super::num(center.z));
+    if foot {
+        let radius = 0.5 * size.max();
+        if !fine(radius) {
+            return Err(format!("{}: its extents {} give no sphere radius in (0, 100) m", path.display(), super::vec3(&size)));
+        }
+        Ok((center, Shape::Sphere { radius }, format!("a sphere of radius {} m at {c} (foot link: half the mesh's largest extent)", super::num(radius))))
+    } else {
+        if !size.iter().all(|&x| fine(x)) {
+            return Err(format!("{}: its extents {} m are not all in (0, 100) m (a flat or empty mesh has no bounding box)", path.display(), super::vec3(&size)));
+        }
+        Ok((center, Shape::Box { size }, format!("its bounding box {} × {} × {} m at {c}", super::num(size.x), super::num(size.y), super::num(size.z))))
+    }
 }
 
 struct JointData<'a, 'i> {
@@ -172,17 +241,25 @@ fn collision_kind(name: &str, body: usize, shape: &Shape) -> CollisionKind {
     }
 }
 
-/// Reads a URDF file (see [`from_urdf_str`]).
-pub fn from_urdf_file(path: &std::path::Path) -> Result<Model, ModelError> {
+/// Reads a URDF file (see [`from_urdf_str`]); meshes are looked for from the file's folder.
+pub fn from_urdf_file(path: &Path) -> Result<UrdfImport, ModelError> {
     let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io { path: path.display().to_string(), reason: e.to_string() })?;
-    from_urdf_str(&text)
+    // absolute, so that the mesh search can climb above the folder the caller named
+    let dir = std::fs::canonicalize(path).ok().and_then(|p| p.parent().map(Path::to_path_buf)).or_else(|| path.parent().map(Path::to_path_buf));
+    from_urdf_str(&text, dir.as_deref())
 }
 
 /// Builds a model from URDF text. The root link becomes the floating base; `revolute` and
 /// `continuous` joints become movable joints; `fixed` children are merged into their parent and
 /// kept as frames (a massless root with a fixed child, as in many Unitree URDFs, merges too).
-/// Errors name the element, its `name`, and the attribute at fault.
-pub fn from_urdf_str(text: &str) -> Result<Model, ModelError> {
+///
+/// `base` is the folder the URDF lives in: collision meshes (`package://`, relative paths) are
+/// looked for from there (see [`UrdfImport::warnings`] for what became of them); without it only
+/// absolute mesh paths can be read.
+///
+/// Errors name the element, its `name`, and the attribute at fault: malformed values, duplicate
+/// link or joint names.
+pub fn from_urdf_str(text: &str, base: Option<&Path>) -> Result<UrdfImport, ModelError> {
     let doc = Document::parse(text).map_err(|e| ModelError::Urdf { element: "robot".into(), name: None, attribute: "-".into(), reason: format!("not well-formed XML: {e}") })?;
     let root = doc.root_element();
     let rctx = Ctx { element: "robot", name: None };
@@ -193,6 +270,7 @@ pub fn from_urdf_str(text: &str) -> Result<Model, ModelError> {
     let mut links: HashMap<String, LinkData> = HashMap::new();
     let mut link_order = Vec::new();
     let mut joints: Vec<JointData> = Vec::new();
+    let mut warnings = Vec::new();
     for n in root.children().filter(|n| n.is_element() && n.tag_name().namespace().is_none()) {
         match n.tag_name().name() {
             "link" => {
@@ -200,12 +278,15 @@ pub fn from_urdf_str(text: &str) -> Result<Model, ModelError> {
                 if links.contains_key(&name) {
                     return Err(err(&Ctx { element: "link", name: Some(name.clone()) }, "name", "duplicate link name"));
                 }
-                links.insert(name.clone(), parse_link(n, &name)?);
+                links.insert(name.clone(), parse_link(n, &name, base, &mut warnings)?);
                 link_order.push(name);
             }
             "joint" => {
                 let name = attr(n, &Ctx { element: "joint", name: None }, "name")?.to_string();
                 let ctx = Ctx { element: "joint", name: Some(name.clone()) };
+                if joints.iter().any(|j| j.name == name) {
+                    return Err(err(&ctx, "name", "duplicate joint name"));
+                }
                 let kind = attr(n, &ctx, "type")?.to_string();
                 let link_of = |tag: &str| -> Result<String, ModelError> {
                     let c = child(n, tag).ok_or_else(|| err(&ctx, tag, format!("missing <{tag}>")))?;
@@ -272,7 +353,7 @@ pub fn from_urdf_str(text: &str) -> Result<Model, ModelError> {
         None => estimate_standing_height(&model),
     };
     model.validate()?;
-    Ok(model)
+    Ok(UrdfImport { model, warnings })
 }
 
 fn walk(link: &str, body: usize, in_body: Se3, links: &HashMap<String, LinkData>, joints: &[JointData], model: &mut Model, visited: &mut usize) -> Result<(), ModelError> {
