@@ -46,7 +46,7 @@ pub use algo::rnea::{gravity_torques, nonlinear_effects, nonlinear_effects_at_pl
 pub use data::Data;
 pub use error::{IkError, ModelError};
 pub use leg_ik::LegGeometry;
-pub use model::{Body, Collision, CollisionKind, Frame, FrameKind, Joint, Leg, Model, Motor, Shape, TorqueSpeedCurve, BASE};
+pub use model::{leg_from_name, Body, Collision, CollisionKind, Frame, FrameKind, Joint, Leg, Model, Motor, Shape, TorqueSpeedCurve, BASE, LEG_NAMES};
 pub use spatial::{Force, Inertia, Motion, Se3};
 
 #[cfg(test)]

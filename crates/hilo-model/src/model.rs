@@ -322,7 +322,9 @@ impl Model {
     }
 
     /// Fills [`Model::legs`] from foot frames: for each frame of kind [`FrameKind::Foot`], the
-    /// three joints above it, ordered FR, FL, RR, RL by the leg prefix of the foot name when present.
+    /// three joints above it, ordered FR, FL, RR, RL. The leg is named by [`leg_from_name`] of the
+    /// foot frame, else of the joints above it (hip first), else of their bodies; a leg no name
+    /// maps keeps its foot frame's name and sorts last (the URDF importer rejects such legs).
     pub fn infer_legs(&mut self) {
         let mut legs = Vec::new();
         for (fi, f) in self.frames.iter().enumerate() {
@@ -338,15 +340,85 @@ impl Model {
             if chain.len() != 3 {
                 continue;
             }
-            let name = ["FR", "FL", "RR", "RL"]
-                .iter()
-                .find(|p| f.name.contains(*p))
-                .map(|s| s.to_string())
+            let joints = [chain[2], chain[1], chain[0]];
+            let name = std::iter::once(f.name.as_str())
+                .chain(joints.iter().map(|&j| self.joints[j].name.as_str()))
+                .chain(joints.iter().map(|&j| self.bodies[j + 1].name.as_str()))
+                .find_map(leg_from_name)
+                .map(str::to_string)
                 .unwrap_or_else(|| f.name.clone());
-            legs.push(Leg { name, joints: [chain[2], chain[1], chain[0]], foot_frame: fi });
+            legs.push(Leg { name, joints, foot_frame: fi });
         }
-        let rank = |n: &str| ["FR", "FL", "RR", "RL"].iter().position(|p| *p == n).unwrap_or(4);
+        let rank = |n: &str| LEG_NAMES.iter().position(|p| *p == n).unwrap_or(LEG_NAMES.len());
         legs.sort_by_key(|l| rank(&l.name));
         self.legs = legs;
     }
+}
+
+/// hilo's leg names, in leg order.
+pub const LEG_NAMES: [&str; 4] = ["FR", "FL", "RR", "RL"];
+
+/// The leg (`FR`, `FL`, `RR` or `RL`) a frame, joint or link name belongs to, case-insensitively,
+/// or `None` when the name names no leg or more than one.
+///
+/// Two naming schemes are recognised. (1) A two-letter code as a whole word of the name (words
+/// split at `_`, `-`, `.`, spaces, lower-to-upper case changes and letter/digit changes): `FR`,
+/// `RF` → FR; `FL`, `LF` → FL; `RR`, `RH`, `HR`, `BR`, `RB` → RR; `RL`, `LR`, `LH`, `HL`, `BL`,
+/// `LB` → RL (Unitree `FR_hip_joint`, ANYmal `RF_HAA`/`LH_FOOT`, Mini Cheetah `toe_fr`/`abduct_hl`).
+/// (2) Otherwise, words anywhere in the name: one of front/fore and rear/back/hind together with
+/// one of left/right (`front_right_thigh`, Spot `front_left_hip_x`, `rightfront`, `RearLeftFoot`).
+pub fn leg_from_name(name: &str) -> Option<&'static str> {
+    let mut found: Option<&'static str> = None;
+    let mut ambiguous = false;
+    for w in words(name) {
+        let leg = match w.as_str() {
+            "fr" | "rf" => "FR",
+            "fl" | "lf" => "FL",
+            "rr" | "rh" | "hr" | "br" | "rb" => "RR",
+            "rl" | "lr" | "lh" | "hl" | "bl" | "lb" => "RL",
+            _ => continue,
+        };
+        ambiguous |= found.is_some_and(|f| f != leg);
+        found = Some(leg);
+    }
+    if found.is_some() && !ambiguous {
+        return found;
+    }
+    // spelled out: the words may run together ("rightfront"), so search substrings
+    let n = name.to_ascii_lowercase();
+    let has = |ws: &[&str]| ws.iter().any(|w| n.contains(w));
+    let (front, rear) = (has(&["front", "fore"]), has(&["rear", "back", "hind"]));
+    let (left, right) = (n.contains("left"), n.contains("right"));
+    match (front, rear, left, right) {
+        (true, false, false, true) => Some("FR"),
+        (true, false, true, false) => Some("FL"),
+        (false, true, false, true) => Some("RR"),
+        (false, true, true, false) => Some("RL"),
+        _ => None,
+    }
+}
+
+/// The words of a name, lower case: split at non-alphanumeric characters, at a lower-case letter
+/// followed by an upper-case one, and between letters and digits.
+fn words(name: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut cur = String::new();
+    let mut prev: Option<char> = None;
+    for c in name.chars() {
+        let boundary = match prev {
+            None => false,
+            Some(p) => !c.is_ascii_alphanumeric() || (p.is_ascii_lowercase() && c.is_ascii_uppercase()) || (p.is_ascii_alphabetic() != c.is_ascii_alphabetic()),
+        };
+        if boundary && !cur.is_empty() {
+            out.push(std::mem::take(&mut cur));
+        }
+        if c.is_ascii_alphanumeric() {
+            cur.push(c.to_ascii_lowercase());
+        }
+        prev = Some(c);
+    }
+    if !cur.is_empty() {
+        out.push(cur);
+    }
+    out
 }

@@ -1,9 +1,9 @@
 //! URDF import of files hilo did not write: collision meshes (bounding primitives from STL/OBJ
-//! files on disk, warnings for missing ones) and duplicate names.
+//! files on disk, warnings for missing ones), duplicate names, and leg naming schemes.
 
 use hilo_model::io::{from_urdf_file, from_urdf_str, UrdfImport};
 use hilo_model::spatial::Vec3;
-use hilo_model::{CollisionKind, ModelError, Shape};
+use hilo_model::{leg_from_name, CollisionKind, Model, ModelError, Shape};
 use std::path::PathBuf;
 
 /// A fresh folder under the system temp dir, unique to this process and test.
@@ -186,4 +186,157 @@ fn duplicate_joint_and_link_names_are_errors_naming_them() {
     let (msg, e) = small_error(&base.replace("</robot>", "<link name=\"FR_thigh\"/></robot>"));
     assert!(matches!(e, ModelError::Urdf { ref element, ref name, .. } if element == "link" && name.as_deref() == Some("FR_thigh")), "{e:?}");
     assert!(msg.contains("duplicate link name") && msg.contains("FR_thigh"), "{msg}");
+}
+
+/// A four-legged URDF, legs written in `order`, every name made by `names(leg, part)` with `leg`
+/// one of FR, FL, RR, RL and `part` one of hip_joint, thigh_joint, calf_joint, hip, thigh, calf,
+/// foot.
+fn quadruped(order: [&str; 4], names: impl Fn(&str, &str) -> String) -> String {
+    let mut s = String::from("<robot name=\"quad\">\n<link name=\"base\"><inertial><mass value=\"8\"/><inertia ixx=\"0.05\" iyy=\"0.1\" izz=\"0.12\"/></inertial></link>\n");
+    for leg in order {
+        let (sx, sy) = match leg {
+            "FR" => (1.0, -1.0),
+            "FL" => (1.0, 1.0),
+            "RR" => (-1.0, -1.0),
+            _ => (-1.0, 1.0),
+        };
+        let n = |part: &str| names(leg, part);
+        let inertial = "<inertial><mass value=\"0.5\"/><inertia ixx=\"0.001\" iyy=\"0.001\" izz=\"0.001\"/></inertial>";
+        s += &format!(
+            "<joint name=\"{}\" type=\"revolute\"><origin xyz=\"{} {} 0\"/><parent link=\"base\"/><child link=\"{}\"/><axis xyz=\"1 0 0\"/><limit lower=\"-0.8\" upper=\"0.8\" effort=\"20\" velocity=\"30\"/></joint>\n<link name=\"{}\">{inertial}</link>\n",
+            n("hip_joint"), 0.2 * sx, 0.05 * sy, n("hip"), n("hip")
+        );
+        s += &format!(
+            "<joint name=\"{}\" type=\"revolute\"><origin xyz=\"0 {} 0\"/><parent link=\"{}\"/><child link=\"{}\"/><axis xyz=\"0 1 0\"/><limit lower=\"-1\" upper=\"4\" effort=\"20\" velocity=\"30\"/></joint>\n<link name=\"{}\">{inertial}</link>\n",
+            n("thigh_joint"), 0.08 * sy, n("hip"), n("thigh"), n("thigh")
+        );
+        s += &format!(
+            "<joint name=\"{}\" type=\"revolute\"><origin xyz=\"0 0 -0.2\"/><parent link=\"{}\"/><child link=\"{}\"/><axis xyz=\"0 1 0\"/><limit lower=\"-2.7\" upper=\"-0.9\" effort=\"30\" velocity=\"20\"/></joint>\n<link name=\"{}\">{inertial}</link>\n",
+            n("calf_joint"), n("thigh"), n("calf"), n("calf")
+        );
+        s += &format!(
+            "<joint name=\"{}_fixed\" type=\"fixed\"><origin xyz=\"0 0 -0.2\"/><parent link=\"{}\"/><child link=\"{}\"/></joint>\n<link name=\"{}\"><collision><geometry><sphere radius=\"0.02\"/></geometry></collision></link>\n",
+            n("foot"), n("calf"), n("foot"), n("foot")
+        );
+    }
+    s + "</robot>\n"
+}
+
+/// Legs come out FR, FL, RR, RL, each with the joints and foot its names say.
+fn assert_legs(model: &Model, names: impl Fn(&str, &str) -> String) {
+    let got: Vec<&str> = model.legs.iter().map(|l| l.name.as_str()).collect();
+    assert_eq!(got, ["FR", "FL", "RR", "RL"]);
+    for leg in &model.legs {
+        assert_eq!(model.frames[leg.foot_frame].name, names(&leg.name, "foot"), "foot of {}", leg.name);
+        let joints: Vec<&str> = leg.joints.iter().map(|&j| model.joints[j].name.as_str()).collect();
+        assert_eq!(joints, [names(&leg.name, "hip_joint"), names(&leg.name, "thigh_joint"), names(&leg.name, "calf_joint")], "joints of {}", leg.name);
+        // the name matches the geometry: right legs at -y, front legs at +x
+        let hip = &model.bodies[leg.joints[0] + 1].placement.trans;
+        assert_eq!((hip.x > 0.0, hip.y < 0.0), (leg.name.starts_with('F'), leg.name.ends_with('R')), "{} at {hip}", leg.name);
+    }
+}
+
+#[test]
+fn leg_naming_schemes_map_onto_fr_fl_rr_rl() {
+    type Names = Box<dyn Fn(&str, &str) -> String>;
+    let code = |map: [&'static str; 4]| move |leg: &str| map[["FR", "FL", "RR", "RL"].iter().position(|l| *l == leg).unwrap()];
+    let anymal = code(["RF", "LF", "RH", "LH"]);
+    let spot = code(["front_right", "front_left", "rear_right", "rear_left"]);
+    let run_together = code(["rightfront", "leftfront", "rightback", "leftback"]);
+    let cheetah = code(["fr", "fl", "hr", "hl"]);
+    let schemes: Vec<(&str, Names)> = vec![
+        ("ANYmal", Box::new(move |leg, part| {
+            let p = match part { "hip_joint" => "HAA", "thigh_joint" => "HFE", "calf_joint" => "KFE", "hip" => "HIP", "thigh" => "THIGH", "calf" => "SHANK", _ => "FOOT" };
+            format!("{}_{p}", anymal(leg))
+        })),
+        // joints fr_hip, fr_thigh, fr_calf; links fr_hip_link, ...
+        ("lower case", Box::new(|leg, part| match part.strip_suffix("_joint") {
+            Some(p) => format!("{}_{p}", leg.to_lowercase()),
+            None => format!("{}_{part}_link", leg.to_lowercase()),
+        })),
+        ("Spot", Box::new(move |leg, part| {
+            let p = match part { "hip_joint" => "hip_x", "thigh_joint" => "hip_y", "calf_joint" => "knee", "hip" => "hip", "thigh" => "upper_leg", "calf" => "lower_leg", _ => "foot" };
+            format!("{}_{p}", spot(leg))
+        })),
+        ("run together", Box::new(move |leg, part| format!("{}_{part}", run_together(leg)))),
+        ("Mini Cheetah", Box::new(move |leg, part| {
+            let c = cheetah(leg);
+            match part {
+                "hip_joint" => format!("torso_to_abduct_{c}_j"),
+                "thigh_joint" => format!("abduct_{c}_to_thigh_{c}_j"),
+                "calf_joint" => format!("thigh_{c}_to_knee_{c}_j"),
+                "hip" => format!("abduct_{c}"),
+                "thigh" => format!("thigh_{c}"),
+                "calf" => format!("shank_{c}"),
+                _ => format!("toe_{c}"),
+            }
+        })),
+        // the foot names no leg: the joints above it do
+        ("anonymous feet", Box::new(|leg, part| if part == "foot" { format!("foot_{}", ["FR", "FL", "RR", "RL"].iter().position(|l| *l == leg).unwrap()) } else { format!("{leg}_{part}") })),
+    ];
+    for (scheme, names) in &schemes {
+        // written in ANYmal's order, so the importer has to sort
+        let text = quadruped(["FL", "FR", "RL", "RR"], names);
+        let imported = from_urdf_str(&text, None).unwrap_or_else(|e| panic!("{scheme}: {e}"));
+        assert!(imported.warnings.is_empty(), "{scheme}: {:?}", imported.warnings);
+        assert_legs(&imported.model, names);
+    }
+}
+
+#[test]
+fn leg_from_name_reads_words_and_rejects_the_rest() {
+    for (name, leg) in [
+        ("FR_hip_joint", Some("FR")),
+        ("fr_hip", Some("FR")),
+        ("RF_HAA", Some("FR")),
+        ("LF_FOOT", Some("FL")),
+        ("LH_KFE", Some("RL")),
+        ("RH_SHANK", Some("RR")),
+        ("FR_thigh", Some("FR")),
+        ("front_left_hip_x", Some("FL")),
+        ("rear_right_foot", Some("RR")),
+        ("rightfront", Some("FR")),
+        ("RearLeftFoot", Some("RL")),
+        ("hind_left_knee", Some("RL")),
+        ("toe_hr", Some("RR")),
+        ("abduct_fl_to_thigh_fl_j", Some("FL")),
+        ("BL_foot", Some("RL")),
+        ("trunk", None),
+        ("front_hip", None),
+        ("left_foot", None),
+        ("fr_to_rl_link", None),
+        ("frame", None),
+        ("leg3_foot", None),
+    ] {
+        assert_eq!(leg_from_name(name), leg, "{name}");
+    }
+}
+
+#[test]
+fn unmappable_or_repeated_legs_are_errors_naming_them() {
+    let numbered = |leg: &str, part: &str| {
+        let k = ["FR", "FL", "RR", "RL"].iter().position(|l| *l == leg).unwrap();
+        if k == 2 { format!("leg{k}_{part}") } else { format!("{leg}_{part}") }
+    };
+    let (msg, e) = small_error(&quadruped(["FR", "FL", "RR", "RL"], numbered));
+    assert!(matches!(e, ModelError::Urdf { .. }), "{e:?}");
+    assert!(msg.contains("foot frame 'leg2_foot'") && msg.contains("leg2_hip_joint, leg2_thigh_joint, leg2_calf_joint"), "{msg}");
+    assert!(!msg.contains("'FR_foot'"), "only the unmapped leg is named: {msg}");
+
+    // two feet that both claim FR
+    let twice = |leg: &str, part: &str| if leg == "RR" { format!("rf_{part}") } else { format!("{leg}_{part}") };
+    let (msg, _) = small_error(&quadruped(["FR", "FL", "RR", "RL"], twice));
+    assert!(msg.contains("'FR_foot'") && msg.contains("'rf_foot'") && msg.contains("both map onto leg FR"), "{msg}");
+}
+
+#[test]
+fn a_foot_without_three_joints_is_reported() {
+    let text = one_leg_urdf("", "", "").replace(
+        "</robot>",
+        "<joint name=\"tail_toe_fixed\" type=\"fixed\"><origin xyz=\"-0.3 0 0\"/><parent link=\"trunk\"/><child link=\"tail_toe\"/></joint><link name=\"tail_toe\"/></robot>",
+    );
+    let imported = from_urdf_str(&text, None).unwrap();
+    assert_eq!(imported.model.legs.len(), 1);
+    assert_eq!(imported.warnings.len(), 1, "{:?}", imported.warnings);
+    assert!(imported.warnings[0].contains("'tail_toe'") && imported.warnings[0].contains("0 movable joint(s)"), "{:?}", imported.warnings);
 }

@@ -3,12 +3,13 @@
 //!
 //! What the importer cannot take over exactly it approximates or leaves out, and says so in
 //! [`UrdfImport::warnings`] instead of printing: collision meshes become bounding primitives
-//! ([`super::mesh`]), meshes it cannot find or read are left out. What would make a wrong model
-//! (duplicate names) is an error.
+//! ([`super::mesh`]), meshes it cannot find or read are left out, foot frames that are not at the
+//! end of a three-joint leg are not made legs. What would make a wrong model (duplicate names,
+//! legs whose names map onto no leg or two onto the same one) is an error.
 
 use super::HILO_NS;
 use crate::error::ModelError;
-use crate::model::{Body, Collision, CollisionKind, Frame, FrameKind, Joint, Model, Motor, Shape, TorqueSpeedCurve};
+use crate::model::{Body, Collision, CollisionKind, Frame, FrameKind, Joint, Model, Motor, Shape, TorqueSpeedCurve, LEG_NAMES};
 use crate::spatial::{Inertia, Se3, Vec3};
 use roxmltree::{Document, Node};
 use std::collections::HashMap;
@@ -21,7 +22,7 @@ pub struct UrdfImport {
     /// The model.
     pub model: Model,
     /// One line per approximation or omission (a collision mesh replaced by a primitive, a mesh
-    /// not found), each naming the link or frame and the file; in
+    /// not found, a foot frame not made a leg), each naming the link or frame and the file; in
     /// document order. Empty for URDFs that hilo exported.
     pub warnings: Vec<String>,
 }
@@ -255,10 +256,11 @@ pub fn from_urdf_file(path: &Path) -> Result<UrdfImport, ModelError> {
 ///
 /// `base` is the folder the URDF lives in: collision meshes (`package://`, relative paths) are
 /// looked for from there (see [`UrdfImport::warnings`] for what became of them); without it only
-/// absolute mesh paths can be read.
+/// absolute mesh paths can be read. Legs are found from foot frames (fixed links named `*foot*`
+/// or `*toe*`) and named FR, FL, RR, RL by [`crate::model::leg_from_name`].
 ///
 /// Errors name the element, its `name`, and the attribute at fault: malformed values, duplicate
-/// link or joint names.
+/// link or joint names, and foot frames whose leg name cannot be mapped or is taken twice.
 pub fn from_urdf_str(text: &str, base: Option<&Path>) -> Result<UrdfImport, ModelError> {
     let doc = Document::parse(text).map_err(|e| ModelError::Urdf { element: "robot".into(), name: None, attribute: "-".into(), reason: format!("not well-formed XML: {e}") })?;
     let root = doc.root_element();
@@ -348,12 +350,60 @@ pub fn from_urdf_str(text: &str, base: Option<&Path>) -> Result<UrdfImport, Mode
         model.gravity = vec3_attr(d, &c, "gravity", model.gravity)?;
     }
     model.infer_legs();
+    check_legs(&model, &mut warnings)?;
     model.standing_height = match standing {
         Some(h) => h,
         None => estimate_standing_height(&model),
     };
     model.validate()?;
     Ok(UrdfImport { model, warnings })
+}
+
+/// Every leg [`Model::infer_legs`] found must have mapped onto its own one of FR, FL, RR, RL:
+/// the controllers index legs by that order, so a guessed or repeated leg would drive the wrong
+/// foot. Foot frames it could not make a leg (not three movable joints below the base) are
+/// reported as warnings.
+fn check_legs(model: &Model, warnings: &mut Vec<String>) -> Result<(), ModelError> {
+    let describe = |l: &crate::model::Leg| {
+        let joints: Vec<&str> = l.joints.iter().map(|&j| model.joints[j].name.as_str()).collect();
+        format!("foot frame '{}' (joints {})", model.frames[l.foot_frame].name, joints.join(", "))
+    };
+    let unmapped: Vec<String> = model.legs.iter().filter(|l| !LEG_NAMES.contains(&l.name.as_str())).map(describe).collect();
+    if !unmapped.is_empty() {
+        return Err(ModelError::Urdf {
+            element: "robot".into(),
+            name: Some(model.name.clone()),
+            attribute: "-".into(),
+            reason: format!(
+                "cannot tell which leg (FR, FL, RR, RL) {} belong{} to: name the foot, joint or link after its leg (e.g. FR_foot, RF_HAA, front_right_hip, toe_fr)",
+                unmapped.join("; "),
+                if unmapped.len() == 1 { "s" } else { "" }
+            ),
+        });
+    }
+    for (k, a) in model.legs.iter().enumerate() {
+        if let Some(b) = model.legs[k + 1..].iter().find(|b| b.name == a.name) {
+            return Err(ModelError::Urdf {
+                element: "robot".into(),
+                name: Some(model.name.clone()),
+                attribute: "-".into(),
+                reason: format!("{} and {} both map onto leg {}", describe(a), describe(b), a.name),
+            });
+        }
+    }
+    for f in model.frames.iter().enumerate().filter(|(i, f)| f.kind == FrameKind::Foot && !model.legs.iter().any(|l| l.foot_frame == *i)).map(|(_, f)| f) {
+        let mut n = 0;
+        let mut b = f.body;
+        while b != crate::model::BASE {
+            n += 1;
+            b = model.bodies[b].parent;
+        }
+        warnings.push(format!("foot frame '{}' is below {n} movable joint(s), not 3: it is not made a leg", f.name));
+    }
+    if model.legs.is_empty() && !model.joints.is_empty() {
+        warnings.push("no legs found: no fixed link named *foot* or *toe* ends a three-joint chain (walking controllers need them)".into());
+    }
+    Ok(())
 }
 
 fn walk(link: &str, body: usize, in_body: Se3, links: &HashMap<String, LinkData>, joints: &[JointData], model: &mut Model, visited: &mut usize) -> Result<(), ModelError> {
