@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Cross-check hilo-sim against MuJoCo on the model `hilo export mjcf` writes, and time both.
 
-Scenarios (same dt, same motor model: PD kp 100 kd 2 clipped by hilo's torque-speed curve):
+Scenarios on the MJCF exactly as exported (since issue 18: elliptic cones, impratio 100, the
+menagerie Go1's solver settings), same dt, same motor model (PD kp 100 kd 2 clipped by hilo's
+torque-speed curve):
   drop      Go1 dropped from base z 0.4 m, 3 s: settle height, joint torques at rest
   stand     Go1 started at its standing height, 5 s: height, torques
   open_loop Go1 in the air (z 2 m), tau_j = 2 sin(2 pi 3 t + j) for 0.5 s: joint trajectories
@@ -151,9 +153,26 @@ def rough_probe_errors(xml, rough):
     return out
 
 
+def set_options(xml, **attrs):
+    """`xml` with the given attributes of its `<option>` element set: replaced where the export
+    already writes them (it writes cone and impratio since issue 18), added otherwise. Setting
+    them explicitly keeps an option set's meaning independent of the export's defaults."""
+    def edit(m):
+        tag = m.group(0)
+        for k, v in attrs.items():
+            tag, n = re.subn(r'\b%s="[^"]*"' % k, '%s="%s"' % (k, v), tag)
+            if n == 0:
+                tag = tag.replace("<option ", '<option %s="%s" ' % (k, v), 1)
+        return tag
+    out, n = re.subn(r"<option [^>]*>", edit, xml, count=1)
+    if n != 1:
+        raise ValueError("no <option> element in the exported MJCF")
+    return out
+
+
 def menagerie_options(xml):
     """The menagerie Go1's solver settings (facts.md §1.4): elliptic cones, impratio 100, condim 6 feet."""
-    xml = re.sub(r'<option ', '<option cone="elliptic" impratio="100" ', xml, count=1)
+    xml = set_options(xml, cone="elliptic", impratio="100")
     return xml.replace('priority="1" condim="3"', 'priority="1" condim="6"')
 
 
@@ -180,17 +199,23 @@ def time_mujoco(xml, h, scenario, nstep, dt, warmup=500):
 
 
 def option_sets(xml):
-    """MuJoCo settings timed per scenario: as exported (pyramidal cone, impratio 1, Newton,
-    100 iterations, tolerance 1e-8), the menagerie Go1's (elliptic, impratio 100, condim 6 feet),
-    elliptic with impratio 100 and condim 3 (hilo's contact model: no torsional friction), and
-    the exported set with a looser solve (tolerance 1e-6, 10 iterations and line-search steps)."""
-    def opt(x, attrs):
-        return re.sub(r'<option ', '<option ' + attrs + ' ', x, count=1)
+    """MuJoCo settings timed per scenario, each set explicitly on the exported model:
+      exported          MuJoCo's defaults (pyramidal cone, impratio 1, Newton, 100 iterations,
+                        tolerance 1e-8). The name is the one the recorded tables use: until issue 18
+                        the export wrote these defaults; it now writes elliptic / impratio 100, so
+                        this set overrides cone and impratio back.
+      menagerie         the menagerie Go1's (elliptic, impratio 100, condim 6 feet)
+      elliptic_condim3  elliptic, impratio 100, condim 3 (hilo's contact model: no torsional
+                        friction); what `hilo export mjcf` now writes by default
+      exported_loose    the `exported` set (MuJoCo's defaults) with a looser solve (tolerance 1e-6,
+                        10 iterations and line-search steps)
+    The drop / stand / open-loop cross-checks in main() run the export as written (elliptic)."""
+    mujoco_defaults = set_options(xml, cone="pyramidal", impratio="1")
     return {
-        "exported": xml,
+        "exported": mujoco_defaults,
         "menagerie": menagerie_options(xml),
-        "elliptic_condim3": opt(xml, 'cone="elliptic" impratio="100"'),
-        "exported_loose": opt(xml, 'tolerance="1e-6" iterations="10" ls_iterations="10"'),
+        "elliptic_condim3": set_options(xml, cone="elliptic", impratio="100"),
+        "exported_loose": set_options(mujoco_defaults, tolerance="1e-6", iterations="10", ls_iterations="10"),
     }
 
 

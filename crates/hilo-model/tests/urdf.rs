@@ -1,7 +1,7 @@
 //! URDF import/export round trips and error messages; MJCF export structure.
 
 use crate::common::models;
-use hilo_model::io::{from_urdf_str, to_mjcf, to_urdf, MjcfOptions};
+use hilo_model::io::{from_urdf_str, to_mjcf, to_urdf, MjcfCone, MjcfOptions};
 use hilo_model::{Model, ModelError};
 
 fn assert_same_model(a: &Model, b: &Model) {
@@ -159,6 +159,28 @@ fn mjcf_export_has_every_body_joint_and_actuator() {
         assert_eq!(count("freejoint"), 1);
         let masses: f64 = doc.descendants().filter(|n| n.has_tag_name("inertial")).map(|n| n.attribute("mass").unwrap().parse::<f64>().unwrap()).sum();
         assert!((masses - model.total_mass()).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn mjcf_option_defaults_are_the_menagerie_solver_settings() {
+    let option = |o: &MjcfOptions| {
+        let x = to_mjcf(&hilo_model::robots::go1(), o);
+        let doc = roxmltree::Document::parse(&x).unwrap();
+        let n = doc.descendants().find(|n| n.has_tag_name("option")).expect("<option>");
+        (n.attribute("cone").map(str::to_string), n.attribute("impratio").map(str::to_string), n.attribute("timestep").map(str::to_string))
+    };
+    let d = MjcfOptions::default();
+    assert_eq!((d.cone, d.impratio), (MjcfCone::Elliptic, 100.0));
+    assert_eq!(option(&d), (Some("elliptic".into()), Some("100".into()), Some("0.001".into())));
+    // MuJoCo's own defaults can still be asked for, and are written out rather than omitted
+    let mujoco = MjcfOptions { cone: MjcfCone::Pyramidal, impratio: 1.0, ..MjcfOptions::default() };
+    assert!(mujoco.validate().is_ok());
+    assert_eq!(option(&mujoco), (Some("pyramidal".into()), Some("1".into()), Some("0.001".into())));
+    for bad in [0.5, 0.0, -3.0, f64::NAN, f64::INFINITY] {
+        let err = MjcfOptions { impratio: bad, ..MjcfOptions::default() }.validate().expect_err("impratio below 1 or not finite");
+        let msg = err.to_string();
+        assert!(msg.contains("impratio") && msg.contains(&format!("{bad}")), "{msg}");
     }
 }
 

@@ -6,7 +6,31 @@ use crate::model::{CollisionKind, Model, Shape};
 use crate::spatial::Se3;
 use std::fmt::Write;
 
+/// Friction cone of MuJoCo's contact constraints (`<option cone>`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MjcfCone {
+    /// Elliptic cones: the friction bound hilo's contact solver enforces.
+    Elliptic,
+    /// Pyramidal cones (MuJoCo's default), a linearised cone.
+    Pyramidal,
+}
+
+impl MjcfCone {
+    /// The MJCF attribute value.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            MjcfCone::Elliptic => "elliptic",
+            MjcfCone::Pyramidal => "pyramidal",
+        }
+    }
+}
+
 /// Options for [`to_mjcf`].
+///
+/// The solver defaults are the MuJoCo Menagerie Go1's, not MuJoCo's: with MuJoCo's own
+/// (`cone="pyramidal"`, `impratio="1"`) the soft friction constraint lets a standing robot creep
+/// down slopes where hilo and the Menagerie Go1 hold it, so the export would disagree with the
+/// model it describes; with `cone="elliptic"` and `impratio="100"` MuJoCo and hilo agree.
 #[derive(Clone, Debug)]
 pub struct MjcfOptions {
     /// Physics time step (s).
@@ -17,17 +41,24 @@ pub struct MjcfOptions {
     pub friction: f64,
     /// Initial base height (m) for the `home` keyframe; the model's standing height when `None`.
     pub spawn_height: Option<f64>,
+    /// Friction cone (`<option cone>`); elliptic by default, as the Menagerie Go1.
+    pub cone: MjcfCone,
+    /// Ratio of frictional to normal constraint impedance (`<option impratio>`, ≥ 1); 100 by
+    /// default, as the Menagerie Go1: a high ratio makes friction nearly hard, so feet stick
+    /// where hilo's contacts stick (MuJoCo's default 1 lets them slide slowly).
+    pub impratio: f64,
 }
 
 impl Default for MjcfOptions {
     fn default() -> Self {
-        Self { timestep: 0.001, floor: true, friction: 0.8, spawn_height: None }
+        Self { timestep: 0.001, floor: true, friction: 0.8, spawn_height: None, cone: MjcfCone::Elliptic, impratio: 100.0 }
     }
 }
 
 impl MjcfOptions {
     /// Checks the options: time step in (0, 0.1] s, friction in [0, 10], spawn height (if set)
-    /// in (0, 10] m; the error names the option and its value.
+    /// in (0, 10] m, impratio finite and ≥ 1 (MuJoCo rejects smaller ratios); the error names
+    /// the option and its value.
     pub fn validate(&self) -> Result<(), crate::ModelError> {
         let bad = |field: &str, v: f64, allowed: &str| Err(crate::ModelError::Invalid { field: field.into(), reason: format!("{v} is outside {allowed}") });
         if !(self.timestep > 0.0 && self.timestep <= 0.1) {
@@ -38,6 +69,9 @@ impl MjcfOptions {
         }
         if let Some(h) = self.spawn_height.filter(|h| !(*h > 0.0 && *h <= 10.0)) {
             return bad("spawn_height", h, "(0, 10] m");
+        }
+        if !(self.impratio >= 1.0 && self.impratio.is_finite()) {
+            return bad("impratio", self.impratio, "[1, ∞) (finite)");
         }
         Ok(())
     }
@@ -113,13 +147,14 @@ fn body(model: &Model, i: usize, depth: usize, s: &mut String) {
 /// The model as MJCF text: one body per hilo body with its exact inertia (`fullinertia`), hinge
 /// joints with damping/frictionloss/armature/range, collision geoms, frames as sites, and one
 /// torque motor per joint with `ctrlrange` = ±effort (torque-speed derating is hilo's motor
-/// model and must be applied by the caller).
+/// model and must be applied by the caller). `<option>` carries the time step, gravity, and the
+/// friction cone and impratio of [`MjcfOptions`] (elliptic, 100 unless changed).
 pub fn to_mjcf(model: &Model, opts: &MjcfOptions) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "<!-- written by hilo-model {} -->", env!("CARGO_PKG_VERSION"));
     let _ = writeln!(s, "<mujoco model=\"{}\">", model.name);
     let _ = writeln!(s, "  <compiler angle=\"radian\" inertiafromgeom=\"false\" autolimits=\"true\"/>");
-    let _ = writeln!(s, "  <option timestep=\"{}\" gravity=\"{}\"/>", num(opts.timestep), vec3(&model.gravity));
+    let _ = writeln!(s, "  <option timestep=\"{}\" gravity=\"{}\" cone=\"{}\" impratio=\"{}\"/>", num(opts.timestep), vec3(&model.gravity), opts.cone.as_str(), num(opts.impratio));
     let _ = writeln!(s, "  <default>\n    <geom friction=\"{} 0.005 0.0001\"/>\n  </default>", num(opts.friction));
     let _ = writeln!(s, "  <worldbody>");
     if opts.floor {

@@ -9,7 +9,7 @@ mod mjcf_export;
 mod urdf_export;
 mod urdf_import;
 
-pub use mjcf_export::{to_mjcf, MjcfOptions};
+pub use mjcf_export::{to_mjcf, MjcfCone, MjcfOptions};
 pub use urdf_export::to_urdf;
 pub use urdf_import::{from_urdf_file, from_urdf_str, UrdfImport};
 
