@@ -38,6 +38,43 @@ fn export_urdf_and_mjcf_write_loadable_files() {
 }
 
 #[test]
+fn urdf_flag_runs_an_imported_robot_exactly_like_the_built_in_one() {
+    let urdf = tmp("a1_walk.urdf");
+    let (ok, _, err) = hilo(&["export", "urdf", "--robot", "a1", "-o", urdf.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    let walk = |robot: &[&str]| {
+        let (ok, out, err) = hilo(&[&["walk", "--seconds", "2", "--json"], robot].concat());
+        assert!(ok, "{robot:?}: {err}");
+        let mut report: serde_json::Value = serde_json::from_str(&out).unwrap();
+        report.as_object_mut().unwrap().remove("wall_seconds");
+        (report, err)
+    };
+    let (imported, err) = walk(&["--urdf", urdf.to_str().unwrap()]);
+    assert!(!err.contains("warning"), "an exported URDF imports without warnings: {err}");
+    let (built_in, _) = walk(&["--robot", "a1"]);
+    assert_eq!(imported["robot"], "a1");
+    assert_eq!(imported, built_in, "the URDF round trip is exact, so the walk is too");
+    let (ok, out, _) = hilo(&["demo", "--urdf", urdf.to_str().unwrap(), "--seconds", "0.1"]);
+    assert!(ok && out.starts_with("a1: 16.223 kg, 12 joints"), "{out}");
+
+    let (ok, _, err) = hilo(&["walk", "--robot", "a1", "--urdf", urdf.to_str().unwrap()]);
+    assert!(!ok && err.contains("'--robot <ROBOT>' cannot be used with '--urdf <FILE>'"), "{err}");
+
+    // the importer's warnings reach stderr, naming file, link and mesh
+    let text = std::fs::read_to_string(&urdf).unwrap();
+    let meshy = tmp("a1_meshy.urdf");
+    std::fs::write(&meshy, text.replacen("<collision name=\"trunk_box\">", "<collision name=\"trunk_mesh\"><geometry><mesh filename=\"package://a1_description/meshes/trunk.stl\"/></geometry></collision><collision name=\"trunk_box\">", 1)).unwrap();
+    let (ok, out, err) = hilo(&["export", "urdf", "--urdf", meshy.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    assert!(out.contains("<robot name=\"a1\""), "the URDF still goes to stdout");
+    let line = err.lines().find(|l| l.starts_with("warning:")).unwrap_or_else(|| panic!("no warning in {err}"));
+    assert!(line.contains(meshy.to_str().unwrap()) && line.contains("link 'trunk'") && line.contains("package://a1_description/meshes/trunk.stl"), "{line}");
+
+    let (ok, _, err) = hilo(&["bench", "dynamics", "--urdf", "/nonexistent/robot.urdf"]);
+    assert!(!ok && err.contains("/nonexistent/robot.urdf"), "{err}");
+}
+
+#[test]
 fn errors_are_one_line_and_name_the_bad_value() {
     let (ok, _, err) = hilo(&["export", "urdf", "--robot", "spot"]);
     assert!(!ok);

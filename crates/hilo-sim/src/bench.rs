@@ -172,6 +172,12 @@ pub fn scenario_command(model: &Model, scenario: Scenario, t: f64, cmd: &mut Mot
 /// each (commands recomputed every step), in parallel on `threads` threads.
 pub fn bench_sim(opts: &SimBenchOptions) -> Result<SimBenchReport, SimError> {
     let model = hilo_model::robots::by_name(&opts.robot).map_err(|e| SimError::Config { field: "robot".into(), reason: e.to_string() })?;
+    bench_sim_model(opts, model)
+}
+
+/// [`bench_sim`] on a given model (e.g. imported from URDF) instead of the built-in robot
+/// `opts.robot`, which is not used; the report names the model.
+pub fn bench_sim_model(opts: &SimBenchOptions, model: hilo_model::Model) -> Result<SimBenchReport, SimError> {
     let mut config = SimConfig { dt: opts.dt, ..SimConfig::default() };
     config.iterations = opts.iterations.unwrap_or(config.iterations);
     config.tolerance = opts.tolerance.unwrap_or(config.tolerance);
@@ -220,7 +226,7 @@ pub fn bench_sim(opts: &SimBenchOptions) -> Result<SimBenchReport, SimError> {
     let diverged = (0..n).filter(|&i| batch.status(i).is_some()).count();
     let final_base_height = (0..n).map(|i| batch.world(i).q()[2]).sum::<f64>() / n as f64;
     Ok(SimBenchReport {
-        robot: opts.robot.clone(),
+        robot: model.name.clone(),
         scenario,
         threads: opts.threads,
         worlds: n,

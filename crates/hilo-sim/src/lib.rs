@@ -33,7 +33,7 @@ pub mod terrain;
 pub mod world;
 
 pub use batch::BatchSim;
-pub use bench::{bench_sim, scenario_terrain, Scenario, SimBenchOptions, SimBenchReport, ROUGH_AMPLITUDE};
+pub use bench::{bench_sim, bench_sim_model, scenario_terrain, Scenario, SimBenchOptions, SimBenchReport, ROUGH_AMPLITUDE};
 pub use config::SimConfig;
 pub use contact::Contact;
 pub use error::{Divergence, SimError};

@@ -53,8 +53,11 @@ pub struct Push {
 /// One controller run.
 #[derive(Debug, Clone, Serialize)]
 pub struct WalkConfig {
-    /// Built-in robot name.
+    /// Built-in robot name (unused when `model` is set).
     pub robot: String,
+    /// A model to run instead of the built-in `robot`, e.g. one imported from URDF.
+    #[serde(skip)]
+    pub model: Option<hilo_model::Model>,
     /// Gait preset.
     #[serde(skip)]
     pub gait: GaitPreset,
@@ -106,6 +109,7 @@ impl Default for WalkConfig {
     fn default() -> Self {
         WalkConfig {
             robot: "go1".into(),
+            model: None,
             gait: GaitPreset::SlowTrot,
             solver: StanceSolver::Qp,
             speed: 0.5,
@@ -279,7 +283,11 @@ pub fn run_walk(cfg: &WalkConfig, frame_dt: Option<f64>, mut on_frame: impl FnMu
     let sensor_noise = if cfg.noise { SensorNoise { gyro: 0.005, accel: 0.005, orientation: 0.003, ..SensorNoise::default() } } else { SensorNoise::default() };
     // the model as built (joint damping and friction: hilo walk measures the robot, not a reference sim)
     let core_cfg = CoreConfig { robot: cfg.robot.clone(), joint_dissipation: 1.0, sim_dt: cfg.sim_dt, control_every: substeps, policy_every: 1, sensor_noise, controller: true, ..CoreConfig::default() };
-    let mut core = EnvCore::new(&core_cfg, cfg.terrain.clone(), Some(ccfg)).map_err(|e| task_error(e, 0.0))?;
+    let core = match &cfg.model {
+        Some(m) => EnvCore::with_model(&core_cfg, m.clone(), cfg.terrain.clone(), Some(ccfg)),
+        None => EnvCore::new(&core_cfg, cfg.terrain.clone(), Some(ccfg)),
+    };
+    let mut core = core.map_err(|e| task_error(e, 0.0))?;
     // the noise stream is seeded with `seed` itself (as before the env core), so runs keep their numbers
     core.set_noise_seed(Some(cfg.seed));
     core.reset_standing(cfg.seed, [0.0; 3]).map_err(|e| task_error(e, 0.0))?;

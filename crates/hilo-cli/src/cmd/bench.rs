@@ -20,9 +20,8 @@ pub struct BenchArgs {
 enum BenchWhat {
     /// Rigid-body dynamics: FK + foot Jacobians, RNEA, CRBA, ABA (median µs per call).
     Dynamics {
-        /// Built-in robot.
-        #[arg(long, default_value = "go1")]
-        robot: String,
+        #[command(flatten)]
+        robot: super::RobotArgs,
         /// Print JSON instead of a table.
         #[arg(long)]
         json: bool,
@@ -32,9 +31,8 @@ enum BenchWhat {
     },
     /// Simulator: physics steps per second (stand, trot, pronk or trot_rough scenario, N threads).
     Sim {
-        /// Built-in robot.
-        #[arg(long, default_value = "go1")]
-        robot: String,
+        #[command(flatten)]
+        robot: super::RobotArgs,
         /// Scenario: stand (PD hold), trot (gait-like periodic PD command, contacts changing),
         /// pronk (all legs crouch and kick together: flight phases and four-foot impacts, the
         /// CAJun jump's pattern) or trot_rough (trot on 5 cm rough ground).
@@ -142,7 +140,7 @@ pub fn run(a: &BenchArgs) -> Result<()> {
                 anyhow::bail!("--iterations must be >= 1 and --tolerance finite and >= 0 (got {iterations:?}, {tolerance:?})");
             }
             let opts = hilo_sim::SimBenchOptions {
-                robot: robot.clone(),
+                robot: robot.robot.clone(),
                 scenario,
                 threads: *threads,
                 worlds: *worlds,
@@ -152,7 +150,10 @@ pub fn run(a: &BenchArgs) -> Result<()> {
                 tolerance: *tolerance,
                 ..Default::default()
             };
-            let r = hilo_sim::bench_sim(&opts)?;
+            let r = match &robot.urdf {
+                Some(_) => hilo_sim::bench_sim_model(&opts, robot.model()?)?,
+                None => hilo_sim::bench_sim(&opts)?,
+            };
             if *json {
                 println!("{}", serde_json::to_string_pretty(&r)?);
             } else {
@@ -285,8 +286,8 @@ fn print_cases(value: &serde_json::Value) {
     }
 }
 
-fn bench_dynamics(robot: &str, batches: usize) -> Result<DynamicsBench> {
-    let model = super::robot(robot)?;
+fn bench_dynamics(robot: &super::RobotArgs, batches: usize) -> Result<DynamicsBench> {
+    let model = robot.model()?;
     let mut data = Data::new(&model);
     let mut rng = SplitMix64::new(7);
     let n = 64;

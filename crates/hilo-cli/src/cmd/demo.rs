@@ -16,9 +16,8 @@ use std::time::Instant;
 /// Arguments of `hilo demo`.
 #[derive(Args, Debug)]
 pub struct DemoArgs {
-    /// Built-in robot.
-    #[arg(long, default_value = "go1")]
-    robot: String,
+    #[command(flatten)]
+    robot: super::RobotArgs,
     /// Duration of the free-floating swing (s).
     #[arg(long, default_value_t = 2.0)]
     seconds: f64,
@@ -35,7 +34,7 @@ pub fn run(a: &DemoArgs) -> Result<()> {
     if !(a.seconds > 0.0 && a.seconds <= 600.0) {
         bail!("--seconds {} is outside (0, 600]", a.seconds);
     }
-    let model = super::robot(&a.robot)?;
+    let model = a.robot.model()?;
     println!("{}: {:.3} kg, {} joints, standing height {:.4} m", model.name, model.total_mass(), model.nj(), model.standing_height);
     standing(&model);
     swing(&model, a.seconds, a.dt)

@@ -19,9 +19,8 @@ pub enum Format {
 pub struct ExportArgs {
     /// Output format.
     format: Format,
-    /// Built-in robot (go1, a1).
-    #[arg(long, default_value = "go1")]
-    robot: String,
+    #[command(flatten)]
+    robot: super::RobotArgs,
     /// Output file; `-` for standard output.
     #[arg(short, long, default_value = "-")]
     output: PathBuf,
@@ -32,7 +31,7 @@ pub struct ExportArgs {
 
 /// Writes the file.
 pub fn run(a: &ExportArgs) -> Result<()> {
-    let model = super::robot(&a.robot)?;
+    let model = a.robot.model()?;
     let text = match a.format {
         Format::Urdf => to_urdf(&model),
         Format::Mjcf => {

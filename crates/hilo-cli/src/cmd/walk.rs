@@ -13,9 +13,8 @@ use std::path::PathBuf;
 /// Arguments of `hilo walk`.
 #[derive(Args, Debug)]
 pub struct WalkArgs {
-    /// Built-in robot (go1, a1).
-    #[arg(long, default_value = "go1")]
-    robot: String,
+    #[command(flatten)]
+    robot: super::RobotArgs,
     /// Gait: walk, crawl, slow-trot, rapid-trot, fly-trot, pace, pronk, bound.
     #[arg(long, default_value = "slow-trot")]
     gait: String,
@@ -68,11 +67,11 @@ pub fn run(a: &WalkArgs) -> Result<()> {
     let solver = a.solver;
     // runs shorter than 8 s are scored after a quarter of their length (default: after 2 s)
     let settle = WalkConfig::default().settle.min(a.seconds / 4.0);
-    let mut cfg = WalkConfig { robot: a.robot.clone(), gait, solver, speed: a.speed, lateral: a.lateral, yaw_rate: a.yaw_rate, seconds: a.seconds, settle, terrain: terrain.clone(), use_truth: a.truth, ..WalkConfig::default() };
+    let model = a.robot.model()?;
+    let mut cfg = WalkConfig { robot: a.robot.robot.clone(), model: a.robot.urdf.is_some().then(|| model.clone()), gait, solver, speed: a.speed, lateral: a.lateral, yaw_rate: a.yaw_rate, seconds: a.seconds, settle, terrain: terrain.clone(), use_truth: a.truth, ..WalkConfig::default() };
     if !a.preset_params && use_tuned_in_place_gait(&mut cfg) {
         eprintln!("note: {} uses the tuned in-place settings of docs/control.md (--preset-params for the raw preset)", a.gait);
     }
-    let model = super::robot(&a.robot)?;
     let mut gif = match &a.gif {
         Some(p) => Some(RobotGif::create(p, &model, 640, 360, 30.0).with_context(|| format!("cannot create {}", p.display()))?),
         None => None,

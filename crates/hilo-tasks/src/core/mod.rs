@@ -101,8 +101,13 @@ impl CoreConfig {
 
     /// Checks the values; errors name the key (`core.<field>`).
     pub fn validate(&self) -> Result<(), TaskError> {
-        let bad = |k: &str, why: String| Err(TaskError::Invalid(format!("core.{k} {why}")));
         hilo_model::robots::by_name(&self.robot)?;
+        self.validate_except_robot()
+    }
+
+    /// [`CoreConfig::validate`] without the robot name, for a core built on a given model.
+    fn validate_except_robot(&self) -> Result<(), TaskError> {
+        let bad = |k: &str, why: String| Err(TaskError::Invalid(format!("core.{k} {why}")));
         if !(self.sim_dt > 0.0 && self.sim_dt <= 0.01) {
             return bad("sim_dt", format!("{} is outside (0, 0.01] s", self.sim_dt));
         }
@@ -154,7 +159,19 @@ impl EnvCore {
     /// configured, a controller with `controller` settings.
     pub fn new(cfg: &CoreConfig, terrain: Terrain, controller: Option<ControllerConfig>) -> Result<Self, TaskError> {
         cfg.validate()?;
-        let mut model = hilo_model::robots::by_name(&cfg.robot)?;
+        Self::build(cfg.clone(), hilo_model::robots::by_name(&cfg.robot)?, terrain, controller)
+    }
+
+    /// [`EnvCore::new`] on a given model (e.g. imported from URDF) instead of the built-in robot
+    /// `cfg.robot`, which is neither used nor checked; [`EnvCore::config`] then reports the
+    /// model's name as `robot`.
+    pub fn with_model(cfg: &CoreConfig, model: Model, terrain: Terrain, controller: Option<ControllerConfig>) -> Result<Self, TaskError> {
+        cfg.validate_except_robot()?;
+        let cfg = CoreConfig { robot: model.name.clone(), ..cfg.clone() };
+        Self::build(cfg, model, terrain, controller)
+    }
+
+    fn build(cfg: CoreConfig, mut model: Model, terrain: Terrain, controller: Option<ControllerConfig>) -> Result<Self, TaskError> {
         crate::joints::scale_dissipation(&mut model, cfg.joint_dissipation);
         let ctrl = match (cfg.controller, controller) {
             (true, c) => Some(Box::new(LocomotionController::new(&model, c.unwrap_or_default())?)),
@@ -170,7 +187,7 @@ impl EnvCore {
         hold_pose(&model, &mut cmd);
         let data = Data::new(&model);
         let snap = Snapshot::new(model.legs.len(), nj);
-        let mut core = EnvCore { model, world, ctrl, cfg: cfg.clone(), classes, data, cmd, sm: SplitMix64::new(0), noise_seed: None, snapshot_on: true, next_push: f64::INFINITY, contacts: ContactSummary::default(), last_contacts: ContactSummary::default(), snap };
+        let mut core = EnvCore { model, world, ctrl, cfg, classes, data, cmd, sm: SplitMix64::new(0), noise_seed: None, snapshot_on: true, next_push: f64::INFINITY, contacts: ContactSummary::default(), last_contacts: ContactSummary::default(), snap };
         core.reset_standing(0, [0.0; 3])?;
         Ok(core)
     }
