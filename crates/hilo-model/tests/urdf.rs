@@ -1,7 +1,7 @@
 //! URDF import/export round trips and error messages; MJCF export structure.
 
 use crate::common::models;
-use hilo_model::io::{from_urdf_str, to_mjcf, to_urdf, MjcfOptions};
+use hilo_model::io::{from_urdf_str, to_mjcf, to_urdf, MjcfCone, MjcfOptions};
 use hilo_model::{Model, ModelError};
 
 fn assert_same_model(a: &Model, b: &Model) {
@@ -36,7 +36,9 @@ fn assert_same_model(a: &Model, b: &Model) {
 fn export_import_round_trip_is_exact() {
     for model in models() {
         let text = to_urdf(&model);
-        let back = from_urdf_str(&text).unwrap_or_else(|e| panic!("{}: {e}", model.name));
+        let imported = from_urdf_str(&text, None).unwrap_or_else(|e| panic!("{}: {e}", model.name));
+        assert!(imported.warnings.is_empty(), "{:?}", imported.warnings);
+        let back = imported.model;
         assert_same_model(&model, &back);
         // and a second trip is textually stable
         assert_eq!(to_urdf(&back), text);
@@ -77,7 +79,7 @@ const SMALL_URDF: &str = r#"<?xml version="1.0"?>
 
 #[test]
 fn imports_a_unitree_style_urdf() {
-    let m = from_urdf_str(SMALL_URDF).unwrap();
+    let m = from_urdf_str(SMALL_URDF, None).unwrap().model;
     assert_eq!(m.nj(), 3);
     assert_eq!(m.bodies[0].name, "base");
     assert!((m.total_mass() - 6.75).abs() < 1e-12);
@@ -96,7 +98,7 @@ fn imports_a_unitree_style_urdf() {
 }
 
 fn urdf_error(text: &str) -> ModelError {
-    from_urdf_str(text).expect_err("should fail")
+    from_urdf_str(text, None).expect_err("should fail")
 }
 
 #[test]
@@ -160,6 +162,28 @@ fn mjcf_export_has_every_body_joint_and_actuator() {
     }
 }
 
+#[test]
+fn mjcf_option_defaults_are_the_menagerie_solver_settings() {
+    let option = |o: &MjcfOptions| {
+        let x = to_mjcf(&hilo_model::robots::go1(), o);
+        let doc = roxmltree::Document::parse(&x).unwrap();
+        let n = doc.descendants().find(|n| n.has_tag_name("option")).expect("<option>");
+        (n.attribute("cone").map(str::to_string), n.attribute("impratio").map(str::to_string), n.attribute("timestep").map(str::to_string))
+    };
+    let d = MjcfOptions::default();
+    assert_eq!((d.cone, d.impratio), (MjcfCone::Elliptic, 100.0));
+    assert_eq!(option(&d), (Some("elliptic".into()), Some("100".into()), Some("0.001".into())));
+    // MuJoCo's own defaults can still be asked for, and are written out rather than omitted
+    let mujoco = MjcfOptions { cone: MjcfCone::Pyramidal, impratio: 1.0, ..MjcfOptions::default() };
+    assert!(mujoco.validate().is_ok());
+    assert_eq!(option(&mujoco), (Some("pyramidal".into()), Some("1".into()), Some("0.001".into())));
+    for bad in [0.5, 0.0, -3.0, f64::NAN, f64::INFINITY] {
+        let err = MjcfOptions { impratio: bad, ..MjcfOptions::default() }.validate().expect_err("impratio below 1 or not finite");
+        let msg = err.to_string();
+        assert!(msg.contains("impratio") && msg.contains(&format!("{bad}")), "{msg}");
+    }
+}
+
 /// A Go1 with a 3-DoF arm and a one-joint gripper on each front calf (LocoMan layout:
 /// 12 leg joints + 2 × (3 + 1)): the tree, leg inference and dynamics stay general.
 fn go1_with_grippers() -> Model {
@@ -182,7 +206,7 @@ fn go1_with_grippers() -> Model {
     let end = start + text[start..].find("/>\n").unwrap() + 3;
     text.replace_range(start..end, "");
     text = text.replace("</robot>", &format!("{extra}</robot>"));
-    from_urdf_str(&text).unwrap()
+    from_urdf_str(&text, None).unwrap().model
 }
 
 #[test]
