@@ -21,10 +21,17 @@ impl Model {
         Ok(Model { inner: hilo_model::robots::by_name(name).map_err(errors::model)? })
     }
 
-    /// A robot imported from a URDF file (legs detected from link and joint names).
+    /// A robot imported from a URDF file (legs detected from link and joint names). What the
+    /// importer approximated or left out (a collision mesh replaced by its bounding box, a mesh
+    /// not found) is reported as Python `UserWarning`s naming the link and file.
     #[staticmethod]
-    fn from_urdf(path: std::path::PathBuf) -> PyResult<Self> {
-        Ok(Model { inner: hilo_model::io::from_urdf_file(&path).map_err(errors::model)? })
+    fn from_urdf(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
+        let import = hilo_model::io::from_urdf_file(&path).map_err(errors::model)?;
+        for w in &import.warnings {
+            let msg = std::ffi::CString::new(format!("{}: {w}", path.display())).unwrap_or_default();
+            PyErr::warn(py, &py.get_type::<pyo3::exceptions::PyUserWarning>(), &msg, 1)?;
+        }
+        Ok(Model { inner: import.model })
     }
 
     /// Name.

@@ -18,6 +18,12 @@ def test_builtin_models_and_a_urdf_round_trip(tmp_path):
     assert back.joint_names == go1.joint_names
     assert back.mass == pytest.approx(go1.mass, rel=1e-12)
     assert "<mujoco" in go1.to_mjcf()
+    # a collision mesh that cannot be found is left out with a warning naming it
+    meshy = go1.to_urdf().replace('<box size="0.3762 0.0935 0.114"/>', '<mesh filename="package://go1/meshes/missing_trunk.stl"/>', 1)
+    assert "missing_trunk.stl" in meshy
+    (tmp_path / "meshy.urdf").write_text(meshy)
+    with pytest.warns(UserWarning, match="missing_trunk.stl"):
+        _hilo.Model.from_urdf(tmp_path / "meshy.urdf")
     with pytest.raises(hilo.ModelError, match="nope"):
         _hilo.Model("nope")
     with pytest.raises(hilo.ModelError):
