@@ -13,6 +13,7 @@
 //! - [`imitation`]: dataset buffer, behaviour cloning and DAgger (Ross et al. 2011);
 //! - [`runner`]: the training loop, JSONL metrics, progress bar, checkpoints and resume;
 //! - [`checkpoint`]: safetensors + TOML, written atomically;
+//! - [`onnx`]: ONNX export of a deterministic policy (hand-written protobuf, no extra crate);
 //! - [`stats`]: running mean/variance with merge;
 //! - [`mod@bench`]: the `hilo bench learn` measurement ([`bench::bench_learn`]).
 //!
@@ -38,6 +39,7 @@ pub mod error;
 pub mod es;
 pub mod imitation;
 pub mod nn;
+pub mod onnx;
 pub mod policy;
 pub mod ppo;
 pub mod presets;

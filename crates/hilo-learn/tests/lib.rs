@@ -7,5 +7,6 @@ mod envs;
 mod es;
 mod imitation;
 mod mlp;
+mod onnx;
 mod ppo;
 mod runner;
