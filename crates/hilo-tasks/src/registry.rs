@@ -5,9 +5,9 @@
 use crate::config;
 use crate::error::TaskError;
 use crate::run::{self, Progress, RunConfig, TrainReport, TrainSettings};
-use crate::task::{Task, TaskConfig};
+use crate::task::{ActionSpec, ObsGroup, Task, TaskConfig};
 use hilo_model::Model;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Options of [`TaskEntry::eval`] and [`TaskEntry::play`] that every task understands.
 #[derive(Debug, Clone, Default)]
@@ -63,6 +63,22 @@ pub struct Recording {
     pub terrain: Option<hilo_sim::Terrain>,
 }
 
+/// A checkpoint's deterministic policy with its task's observation and action layout
+/// ([`TaskEntry::load_policy`]; what `hilo export onnx` writes).
+#[derive(Debug, Clone)]
+pub struct TaskPolicy {
+    /// The networks (and the ES observation normaliser, if any).
+    pub policy: run::Policy,
+    /// The policy's observation groups, concatenated in this order.
+    pub obs: Vec<ObsGroup>,
+    /// The action layout.
+    pub actions: ActionSpec,
+    /// Iterations it was trained for.
+    pub iteration: usize,
+    /// The checkpoint stem it was read from.
+    pub source: PathBuf,
+}
+
 /// One registered task.
 pub trait TaskEntry: Sync {
     /// Name on the command line (`velocity-tracking`).
@@ -83,6 +99,9 @@ pub trait TaskEntry: Sync {
     fn eval(&self, checkpoint: &Path, o: &RunOptions) -> Result<(serde_json::Value, String), TaskError>;
     /// Runs a checkpoint once for rendering.
     fn play(&self, checkpoint: &Path, o: &RunOptions) -> Result<Recording, TaskError>;
+    /// Loads a checkpoint's policy with the observation and action layout of the task built
+    /// from the config the checkpoint records (an error if that config is not this task's).
+    fn load_policy(&self, checkpoint: &Path) -> Result<TaskPolicy, TaskError>;
 }
 
 /// A [`Task`] trained by [`run::train`] (PPO, CMA-ES or ARS), with its eval and play functions.
@@ -131,6 +150,11 @@ impl<T: Task> TaskEntry for PpoTask<T> {
     fn play(&self, checkpoint: &Path, o: &RunOptions) -> Result<Recording, TaskError> {
         (self.play)(&run::load_policy::<T>(checkpoint)?, o)
     }
+    fn load_policy(&self, checkpoint: &Path) -> Result<TaskPolicy, TaskError> {
+        let p = run::load_policy::<T>(checkpoint)?;
+        let task = T::new(p.config.task.clone())?;
+        Ok(TaskPolicy { policy: p.policy, obs: task.obs_spec().policy, actions: task.action_spec(), iteration: p.iteration, source: p.source })
+    }
 }
 
 /// Every registered task.
@@ -174,6 +198,29 @@ pub fn tasks() -> &'static [&'static dyn TaskEntry] {
 /// The task called `name`.
 pub fn find(name: &str) -> Result<&'static dyn TaskEntry, TaskError> {
     tasks().iter().copied().find(|t| t.name() == name).ok_or_else(|| TaskError::Invalid(format!("unknown task `{name}` (registered: {})", tasks().iter().map(|t| t.name()).collect::<Vec<_>>().join(", "))))
+}
+
+/// The task whose config a checkpoint records, with its policy: every registered task's
+/// config is decoded strictly (unknown keys are errors), so exactly one task reads a task
+/// checkpoint. The error lists why each task refused it.
+pub fn detect(checkpoint: &Path) -> Result<(&'static dyn TaskEntry, TaskPolicy), TaskError> {
+    let toml = run::checkpoint_stem(checkpoint).with_extension("toml");
+    if !toml.is_file() {
+        return Err(TaskError::Invalid(format!("no checkpoint at {} (no {})", checkpoint.display(), toml.display())));
+    }
+    let mut found = Vec::new();
+    let mut refused = Vec::new();
+    for t in tasks() {
+        match t.load_policy(checkpoint) {
+            Ok(p) => found.push((*t, p)),
+            Err(e) => refused.push(format!("{}: {e}", t.name())),
+        }
+    }
+    match found.len() {
+        1 => Ok(found.remove(0)),
+        0 => Err(TaskError::Invalid(format!("no registered task reads the checkpoint {} ({})", toml.display(), refused.join("; ")))),
+        _ => Err(TaskError::Invalid(format!("the checkpoint {} fits several tasks ({}): name one", toml.display(), found.iter().map(|(t, _)| t.name()).collect::<Vec<_>>().join(", ")))),
+    }
 }
 
 /// The run config of `entry` from defaults, an optional file and `--set` overrides, validated.

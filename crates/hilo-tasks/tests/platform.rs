@@ -359,3 +359,44 @@ fn platform_pieces_match_hand_computed_cases() {
     fixed.reset(&CommandRanges { heading_command: true, ..r.clone() }, 0.02, 1.0, &mut rng);
     assert_eq!(fixed.command, [0.7, 0.0, 0.2]);
 }
+
+#[test]
+fn every_pretrained_checkpoint_is_detected_as_its_task_with_its_layouts() {
+    // `hilo export onnx` finds the task from the checkpoint alone; the three versatile-jumping
+    // ablations are not in the registry's pretrained list but are that task's checkpoints too
+    use hilo_tasks::registry::{detect, find};
+    use hilo_tasks::run::Policy;
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../../checkpoints");
+    // (folder, task, PPO, observation normaliser: ARS normalises, CMA-ES and PPO do not here)
+    let cases = [
+        ("cajun/pronk", "cajun", true, false),
+        ("cajun/bound", "cajun", true, false),
+        ("gait_transition", "gait-transition", false, false),
+        ("velocity_tracking/flat", "velocity-tracking", true, false),
+        ("velocity_tracking/rough", "velocity-tracking", true, false),
+        ("versatile_jumping/residual", "versatile-jumping", false, true),
+        ("versatile_jumping/policy_only", "versatile-jumping", false, true),
+        ("versatile_jumping/end_to_end", "versatile-jumping", false, true),
+    ];
+    for (dir, name, ppo, normalised) in cases {
+        let path = std::path::Path::new(root).join(dir);
+        let (entry, p) = detect(&path).unwrap_or_else(|e| panic!("{dir}: {e}"));
+        assert_eq!(entry.name(), name, "{dir}");
+        let od: usize = p.obs.iter().map(|g| g.len()).sum();
+        let (net_in, net_out) = match &p.policy {
+            Policy::Ppo(ac) => (ac.actor.spec.input(), ac.act_dim()),
+            Policy::Es { shape, norm, .. } => {
+                assert_eq!(norm.is_some(), normalised, "{dir}: normaliser");
+                assert!(norm.as_ref().is_none_or(|(m, s)| m.len() == od && s.len() == od), "{dir}: normaliser width");
+                (shape.obs_dim(), shape.act_dim())
+            }
+        };
+        assert_eq!((matches!(p.policy, Policy::Ppo(_)), net_in, net_out), (ppo, od, p.actions.dim()), "{dir}");
+        assert!(p.obs.iter().all(|g| !g.name.is_empty()) && p.actions.names.iter().all(|n| !n.is_empty()), "{dir}: named layouts");
+    }
+    // a checkpoint of another task is refused naming the key that does not fit
+    let e = find("cajun").unwrap().load_policy(&std::path::Path::new(root).join("velocity_tracking/flat")).unwrap_err().to_string();
+    assert!(e.contains("env_config") && e.contains("model_latest.toml"), "{e}");
+    let e = detect(std::path::Path::new(root)).err().expect("no checkpoint in the checkpoints folder itself").to_string();
+    assert!(e.contains("no checkpoint at"), "{e}");
+}
