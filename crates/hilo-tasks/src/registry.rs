@@ -209,17 +209,19 @@ pub fn detect(checkpoint: &Path) -> Result<(&'static dyn TaskEntry, TaskPolicy),
         return Err(TaskError::Invalid(format!("no checkpoint at {} (no {})", checkpoint.display(), toml.display())));
     }
     let mut found = Vec::new();
-    let mut refused = Vec::new();
+    let mut refused: Vec<(&str, TaskError)> = Vec::new();
     for t in tasks() {
         match t.load_policy(checkpoint) {
             Ok(p) => found.push((*t, p)),
-            Err(e) => refused.push(format!("{}: {e}", t.name())),
+            Err(e) => refused.push((t.name(), e)),
         }
     }
     match found.len() {
         1 => Ok(found.remove(0)),
-        0 => Err(TaskError::Invalid(format!("no registered task reads the checkpoint {} ({})", toml.display(), refused.join("; ")))),
-        _ => Err(TaskError::Invalid(format!("the checkpoint {} fits several tasks ({}): name one", toml.display(), found.iter().map(|(t, _)| t.name()).collect::<Vec<_>>().join(", ")))),
+        // the same error from every task (an unreadable file) is about the file, not the task
+        0 if refused.windows(2).all(|w| w[0].1.to_string() == w[1].1.to_string()) && !refused.is_empty() => Err(refused.remove(0).1),
+        0 => Err(TaskError::Invalid(format!("no registered task reads the checkpoint {} ({})", toml.display(), refused.iter().map(|(t, e)| format!("{t}: {e}")).collect::<Vec<_>>().join("; ")))),
+        _ => Err(TaskError::Invalid(format!("the checkpoint {} fits several tasks ({}): name one (--task)", toml.display(), found.iter().map(|(t, _)| t.name()).collect::<Vec<_>>().join(", ")))),
     }
 }
 

@@ -9,7 +9,7 @@ mod ppo;
 
 pub use es::{es_initial_params, TaskObjective};
 pub use ppo::init_from_checkpoint;
-pub use policy::{checkpoint_stem, load_policy, record, rollout, LoadedPolicy, Policy, PolicyRunner};
+pub use policy::{checkpoint_stem, load_policy, record, rollout, LoadedPolicy, Policy, PolicyRunner, ES_OBS_CLIP};
 
 use crate::error::TaskError;
 use crate::task::{Task, TaskConfig};

@@ -11,6 +11,10 @@ use hilo_learn::policy::{ActorCritic, PolicyInference};
 use hilo_learn::runner::CheckpointMeta;
 use std::path::{Path, PathBuf};
 
+/// Bound of an ES policy's normalised observation entries, `((x - mean) * inv_std)` clamped to
+/// `±ES_OBS_CLIP` (the value training normalises with).
+pub const ES_OBS_CLIP: f32 = 10.0;
+
 /// The networks of a checkpoint.
 #[derive(Debug, Clone)]
 pub enum Policy {
@@ -160,7 +164,7 @@ impl PolicyRunner {
                     self.obs.copy_from_slice(&obs[r * od..(r + 1) * od]);
                     if let Some((m, inv)) = norm {
                         for k in 0..od {
-                            self.obs[k] = ((self.obs[k] - m[k]) * inv[k]).clamp(-10.0, 10.0);
+                            self.obs[k] = ((self.obs[k] - m[k]) * inv[k]).clamp(-ES_OBS_CLIP, ES_OBS_CLIP);
                         }
                     }
                     shape.act(params, &self.obs, &mut self.act[r * ad..(r + 1) * ad], scratch);
