@@ -26,8 +26,8 @@ enum Command {
     /// Rigid-body dynamics demo: standing torques and a free-floating swing with momentum check.
     #[command(after_help = "Example:\n  hilo demo --robot a1 --seconds 2")]
     Demo(cmd::demo::DemoArgs),
-    /// Write a built-in robot as URDF or MJCF.
-    #[command(after_help = "Examples:\n  hilo export urdf --robot go1 -o go1.urdf\n  hilo export mjcf --robot a1 -o a1.xml")]
+    /// Write a built-in robot as URDF or MJCF, or a checkpoint's policy as ONNX.
+    #[command(after_help = "Examples:\n  hilo export urdf --robot go1 -o go1.urdf\n  hilo export mjcf --robot a1 -o a1.xml\n  hilo export onnx --checkpoint checkpoints/cajun/pronk -o pronk.onnx")]
     Export(cmd::export::ExportArgs),
     /// Run a trained policy and render it.
     #[command(after_help = "Example:\n  hilo play --task gait-transition --checkpoint checkpoints/gait_transition --gif play.gif")]

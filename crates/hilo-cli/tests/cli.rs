@@ -328,3 +328,48 @@ fn bench_control_dump_qp_writes_problems_hilo_resolves_to_the_dumped_x() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn export_onnx_detects_the_task_and_writes_the_model_and_exact_reference_actions() {
+    use hilo_tasks::run::{Policy, PolicyRunner};
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../../checkpoints");
+    for (dir, task) in [("versatile_jumping/residual", "versatile-jumping"), ("velocity_tracking/flat", "velocity-tracking")] {
+        let ckpt = format!("{root}/{dir}");
+        let (model, refj) = (tmp(&format!("{}.onnx", dir.replace('/', "_"))), tmp(&format!("{}.json", dir.replace('/', "_"))));
+        let (ok, _, err) = hilo(&["export", "onnx", "--checkpoint", &ckpt, "-o", model.to_str().unwrap(), "--reference-out", refj.to_str().unwrap(), "--reference-samples", "12", "--reference-seed", "7"]);
+        assert!(ok, "{dir}: {err}");
+        let bytes = std::fs::read(&model).unwrap();
+        // ModelProto field 1 (ir_version) = 8 comes first; the metadata names the task and layouts
+        assert_eq!(&bytes[..2], [0x08, 0x08], "{dir}");
+        let text = String::from_utf8_lossy(&bytes);
+        for key in ["hilo_version", "obs_groups", "action_names", "checkpoint", "Gemm"] {
+            assert!(text.contains(key), "{dir}: no {key} in the model");
+        }
+        assert!(text.contains(task), "{dir}: the detected task is recorded");
+        let (_, p) = hilo_tasks::registry::detect(std::path::Path::new(&ckpt)).unwrap();
+        // the first layer's weights are in the file bit for bit
+        let w0: Vec<u8> = match &p.policy {
+            Policy::Ppo(ac) => ac.actor.params[..ac.actor.spec.sizes[0] * ac.actor.spec.sizes[1]].iter().flat_map(|x| x.to_le_bytes()).collect(),
+            Policy::Es { params, .. } => params[..64].iter().flat_map(|x| x.to_le_bytes()).collect(),
+        };
+        assert!(bytes.windows(w0.len()).any(|w| w == w0), "{dir}: first-layer weights not found verbatim");
+        // the reference actions are hilo's inference on the reference observations, exactly
+        let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&refj).unwrap()).unwrap();
+        let rows = |k: &str| -> Vec<f32> { j[k].as_array().unwrap().iter().flat_map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap() as f32)).collect() };
+        let (obs, act) = (rows("obs"), rows("actions"));
+        assert_eq!((j["task"].as_str(), j["obs"].as_array().unwrap().len(), obs.len() % 12), (Some(task), 12, 0));
+        assert!(obs.iter().any(|x| x.abs() > 100.0), "{dir}: large-magnitude rows");
+        let mut runner = PolicyRunner::new(&p.policy, 12);
+        let want = runner.act(&obs, 12);
+        assert_eq!(act.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), want.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), "{dir}");
+    }
+    // --task overrides detection, and a wrong one names the checkpoint's config
+    let (ok, _, err) = hilo(&["export", "onnx", "--checkpoint", &format!("{root}/cajun/pronk"), "--task", "gait-transition", "-o", tmp("x.onnx").to_str().unwrap()]);
+    assert!(!ok && err.contains("gait-transition") && err.contains("env_config"), "{err}");
+    let (ok, _, err) = hilo(&["export", "onnx", "--checkpoint", "/nonexistent/ckpt", "-o", tmp("x.onnx").to_str().unwrap()]);
+    assert!(!ok && err.contains("/nonexistent/ckpt"), "{err}");
+    let (ok, _, err) = hilo(&["export", "onnx", "-o", tmp("x.onnx").to_str().unwrap()]);
+    assert!(!ok && err.contains("--checkpoint"), "{err}");
+    let (ok, _, err) = hilo(&["export", "urdf", "--checkpoint", &format!("{root}/cajun/pronk")]);
+    assert!(!ok && err.contains("export onnx"), "{err}");
+}

@@ -1,4 +1,5 @@
-//! `hilo export urdf|mjcf`: write a built-in robot to a file.
+//! `hilo export urdf|mjcf`: write a built-in robot to a file; `hilo export onnx` (in
+//! [`super::export_onnx`]): a checkpoint's policy.
 
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
@@ -12,6 +13,8 @@ pub enum Format {
     Urdf,
     /// MuJoCo MJCF with a floor, torque motors and a `home` keyframe.
     Mjcf,
+    /// A task checkpoint's deterministic policy as an ONNX model (`--checkpoint DIR`).
+    Onnx,
 }
 
 /// Arguments of `hilo export`.
@@ -28,10 +31,16 @@ pub struct ExportArgs {
     /// MJCF physics time step (s).
     #[arg(long, default_value_t = 0.001)]
     timestep: f64,
+    #[command(flatten)]
+    onnx: super::export_onnx::OnnxArgs,
 }
 
 /// Writes the file.
 pub fn run(a: &ExportArgs) -> Result<()> {
+    if let Format::Onnx = a.format {
+        return super::export_onnx::run(&a.onnx, &a.output);
+    }
+    a.onnx.reject(&format!("{:?}", a.format).to_lowercase())?;
     let model = super::robot(&a.robot)?;
     let text = match a.format {
         Format::Urdf => to_urdf(&model),
@@ -40,6 +49,7 @@ pub fn run(a: &ExportArgs) -> Result<()> {
             o.validate().context("--timestep")?;
             to_mjcf(&model, &o)
         }
+        Format::Onnx => unreachable!("export onnx returned above"),
     };
     if a.output.as_os_str() == "-" {
         print!("{text}");

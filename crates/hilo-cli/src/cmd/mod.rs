@@ -4,6 +4,7 @@ pub mod bench;
 pub mod demo;
 pub mod eval;
 pub mod export;
+pub mod export_onnx;
 pub mod list;
 pub mod play;
 pub mod plot;
