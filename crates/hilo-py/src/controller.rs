@@ -6,6 +6,7 @@ use crate::errors;
 use crate::model::Model;
 use crate::world::World;
 use hilo_control::controller::{Command, ControllerConfig};
+use hilo_control::io::{BaseTruth, Joints, RobotState};
 use hilo_control::stance::StanceSolver;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -16,6 +17,8 @@ use std::sync::Mutex;
 pub struct LocomotionController {
     inner: Mutex<hilo_control::controller::LocomotionController>,
     sim_cmd: Mutex<hilo_sim::MotorCommand>,
+    nj: usize,
+    standing_height: f64,
 }
 
 #[pymethods]
@@ -31,7 +34,7 @@ impl LocomotionController {
         let mut cfg = ControllerConfig { gait: g.params(), use_truth, use_wbc: wbc, ..ControllerConfig::default() };
         cfg.stance.solver = solver.parse::<StanceSolver>().map_err(errors::config)?;
         let c = hilo_control::controller::LocomotionController::new(&model.inner, cfg).map_err(errors::controller)?;
-        Ok(LocomotionController { inner: Mutex::new(c), sim_cmd: Mutex::new(hilo_sim::MotorCommand::zeros(model.inner.nj())) })
+        Ok(LocomotionController { inner: Mutex::new(c), sim_cmd: Mutex::new(hilo_sim::MotorCommand::zeros(model.inner.nj())), nj: model.inner.nj(), standing_height: model.inner.standing_height })
     }
 
     /// Reads `world`'s sensors, computes the motor command for base velocity command (`vx`,
@@ -57,6 +60,52 @@ impl LocomotionController {
             (0..physics_steps).try_for_each(|_| w.step())
         })
         .map_err(errors::sim)
+    }
+
+    /// One control step from raw readings, for driving another simulator (e.g. MuJoCo) or a
+    /// robot: IMU quaternion (w, x, y, z), gyro (rad/s, body) and accelerometer (m/s², body,
+    /// gravity included: +9.81 up at rest), joint positions and velocities (nj), four foot
+    /// contact flags, and optionally the base truth (world position and linear velocity, used
+    /// only with `use_truth`). Returns the motor command as a dict of nj-arrays `q_des`,
+    /// `qd_des`, `kp`, `kd`, `tau_ff` (τ = kp (q_des − q) + kd (qd_des − q̇) + tau_ff).
+    #[pyo3(signature = (time, imu_quaternion, imu_gyro, imu_accel, joint_pos, joint_vel, foot_contact, vx = 0.0, vy = 0.0, yaw_rate = 0.0, height = None, dt = 0.002, base_position = None, base_velocity_world = None))]
+    fn compute<'py>(
+        &self,
+        py: Python<'py>,
+        time: f64,
+        imu_quaternion: [f64; 4],
+        imu_gyro: [f64; 3],
+        imu_accel: [f64; 3],
+        joint_pos: Vec<f64>,
+        joint_vel: Vec<f64>,
+        foot_contact: [bool; 4],
+        vx: f64,
+        vy: f64,
+        yaw_rate: f64,
+        height: Option<f64>,
+        dt: f64,
+        base_position: Option<[f64; 3]>,
+        base_velocity_world: Option<[f64; 3]>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        if joint_pos.len() != self.nj || joint_vel.len() != self.nj {
+            return Err(errors::config(format!("joint_pos and joint_vel have lengths {} and {}, expected {} (one per joint)", joint_pos.len(), joint_vel.len(), self.nj)));
+        }
+        if !(dt > 0.0 && dt <= 0.1) {
+            return Err(errors::config(format!("dt {dt} is outside (0, 0.1] s")));
+        }
+        let truth = match (base_position, base_velocity_world) {
+            (Some(p), Some(v)) => Some(BaseTruth { position_world: p.into(), linear_velocity_world: v.into() }),
+            (None, None) => None,
+            _ => return Err(errors::config("give both base_position and base_velocity_world, or neither")),
+        };
+        let state = RobotState { time, imu_quaternion, imu_gyro, imu_accel, joint_pos: Joints::from_slice(&joint_pos), joint_vel: Joints::from_slice(&joint_vel), foot_contact, truth };
+        let h = height.unwrap_or(self.standing_height - 0.02);
+        let out = self.inner.lock().unwrap_or_else(|p| p.into_inner()).step(&state, &Command::walk(vx, vy, yaw_rate, h), dt);
+        let d = PyDict::new(py);
+        for (k, v) in [("q_des", &out.q_des), ("qd_des", &out.qd_des), ("kp", &out.kp), ("kd", &out.kd), ("tau_ff", &out.tau_ff)] {
+            d.set_item(k, numpy::PyArray1::from_slice(py, &v[..self.nj]))?;
+        }
+        Ok(d)
     }
 
     /// The estimator's base state: position (m, world), linear velocity (m/s, world).

@@ -69,6 +69,16 @@ impl Model {
     fn joint_names(&self) -> Vec<String> {
         self.inner.joints.iter().map(|j| j.name.clone()).collect()
     }
+    /// Per joint: peak torque (N m), maximum speed (rad/s) and torque–speed curve (`"flat"`:
+    /// |τ| ≤ effort; `"linear"`: derated as effort (1 − |q̇| / velocity) when τ and q̇ share a
+    /// sign), the motor model hilo-sim applies.
+    fn motor_limits(&self) -> Vec<(f64, f64, &'static str)> {
+        self.inner.joints.iter().map(|j| (j.motor.effort, j.motor.velocity, match j.motor.curve {
+            hilo_model::TorqueSpeedCurve::Flat => "flat",
+            hilo_model::TorqueSpeedCurve::Linear => "linear",
+        })).collect()
+    }
+
     /// The standing configuration (nq).
     fn standing_configuration<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_vec(py, self.inner.standing_configuration())
