@@ -404,6 +404,7 @@ fn every_registered_task_makes_a_type_erased_env_with_its_layouts() {
     let e = registry::find("velocity-tracking").unwrap();
     let bad = registry::resolve(e, None, &["task.no_such_key=1".into()]).unwrap_err().to_string();
     assert!(bad.contains("no_such_key"), "{bad}");
+}
 
 #[test]
 fn every_pretrained_checkpoint_is_detected_as_its_task_with_its_layouts() {
