@@ -1,15 +1,21 @@
-"""Sim-to-sim (issue 18): hilo's low-level controller walking in hilo-sim and, unchanged, in
-MuJoCo on the model `hilo export mjcf` writes (elliptic cone, impratio 100). The controller is
-the same Rust code through the Python package; in MuJoCo it reads MuJoCo's state as a robot's
-sensors would be read (IMU quaternion, gyro, accelerometer from the velocity change, joint
-encoders, foot contacts from foot-floor contacts) and its PD command is applied at every physics
-step as torque, clipped by hilo's torque-speed curve. Prints a table and writes JSON.
+"""Sim-to-sim (issue 18), two parts, each printing a table (and JSON with --json):
 
-Usage (through tools/sim2sim.sh): sim2sim.py [--cases NAME,...] [--seconds S] [--json FILE]"""
+* `walk`: hilo's low-level controller (hilo walk presets) in hilo-sim and, unchanged, in MuJoCo
+  on the model `hilo export mjcf` writes (elliptic cone, impratio 100). In MuJoCo the controller
+  reads MuJoCo's state as a robot's sensors are read (IMU quaternion, gyro, accelerometer from
+  the velocity change, joint encoders, foot contacts from foot-floor contacts); its PD command
+  is applied at every physics step as torque, clipped by hilo's torque-speed curve.
+* `policies`: every pretrained policy through its task's own evaluation (what `hilo eval`
+  prints), once on hilo-sim and once with MuJoCo as the physics of the same env cores
+  (hilo.sim2sim.use_mujoco: observations, controllers, rewards and metrics stay hilo's code).
+
+Usage (through tools/sim2sim.sh): sim2sim.py walk|policies|all [--cases NAME,...] [--seconds S]
+[--json FILE] [--with-gait] [--substeps N]"""
 
 import argparse
 import json
 import math
+import time
 
 import mujoco
 import numpy as np
@@ -150,12 +156,59 @@ def run_mujoco(robot, gait, solver, vx, seconds):
     return score.result()
 
 
+# (checkpoint, headline metric name, how to read it from the eval JSON, eval options)
+POLICIES = [
+    ("checkpoints/cajun/pronk", "distance 6 x 1 m (m)", lambda j: j["distance_6x1m"], []),
+    ("checkpoints/cajun/bound", "distance 6 x 1 m (m)", lambda j: j["distance_6x1m"], []),
+    ("checkpoints/velocity_tracking/flat", "speed RMSE at 1 m/s (m/s), falls",
+     lambda j: (j["commands"][0]["speed_rmse"], sum(c["falls"] for c in j["commands"])), []),
+    ("checkpoints/versatile_jumping/residual", "mean success, 5 randomised trials", lambda j: sum(r["policy_all"] for r in j["table"]) / len(j["table"]), ["trials=5"]),
+]
+GAIT = ("checkpoints/gait_transition", "mean CoT over bins, falls, ramp fell",
+        lambda j: (j["learned_mean_cot"], j["learned_falls"], int(j["ramp"]["fell"])), [])
+
+
+def run_policies(a):
+    from hilo import sim2sim
+
+    rows = []
+    todo = POLICIES + ([GAIT] if a.with_gait else [])
+    print(f"{'checkpoint':40s} {'metric':34s} | {'hilo-sim':>18s} | {'MuJoCo':>18s} | wall s hilo / MuJoCo")
+    for ckpt, metric, read, sets in todo:
+        out = {}
+        for backend in ("hilo", "mujoco"):
+            if backend == "mujoco":
+                sim2sim.use_mujoco(substeps=a.substeps)
+            else:
+                sim2sim.use_hilo()
+            t = time.time()
+            j, text = sim2sim.evaluate(ckpt, sets=sets)
+            out[backend] = {"headline": read(j), "wall_s": time.time() - t, "report": j, "text": text}
+        sim2sim.use_hilo()
+        rows.append({"checkpoint": ckpt, "metric": metric, **{k: {"headline": v["headline"], "wall_s": v["wall_s"], "text": v["text"]} for k, v in out.items()}})
+        fmt = lambda h: (", ".join(f"{x:.3g}" for x in h) if isinstance(h, tuple) else f"{h:.3f}" if isinstance(h, float) else str(h))
+        print(f"{ckpt:40s} {metric:34s} | {fmt(out['hilo']['headline']):>18s} | {fmt(out['mujoco']['headline']):>18s} | "
+              f"{out['hilo']['wall_s']:.1f} / {out['mujoco']['wall_s']:.1f}", flush=True)
+    return rows
+
+
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--cases", default="", help="comma-separated case names (default: all)")
+    ap.add_argument("part", nargs="?", default="all", choices=["walk", "policies", "all"])
+    ap.add_argument("--cases", default="", help="comma-separated walk case names (default: all)")
     ap.add_argument("--seconds", type=float, default=10.0)
     ap.add_argument("--json", default="")
+    ap.add_argument("--with-gait", action="store_true", help="also the gait-transition evaluation (~30 min in MuJoCo)")
+    ap.add_argument("--substeps", type=int, default=1, help="MuJoCo steps per hilo physics step")
     a = ap.parse_args()
+    result = {"mujoco": mujoco.__version__, "dt": DT}
+    if a.part in ("policies", "all"):
+        result["policies"] = run_policies(a)
+    if a.part == "policies":
+        if a.json:
+            with open(a.json, "w") as f:
+                json.dump(result, f, indent=1)
+        return
     wanted = [c for c in a.cases.split(",") if c]
     rows = []
     print(f"{'case':24s} | {'hilo-sim: speed  rmse  fall':30s} | {'MuJoCo: speed  rmse  fall':30s}")
@@ -167,9 +220,10 @@ def main():
         rows.append({"case": name, "command": vx, "seconds": a.seconds, "hilo": h, "mujoco": mj})
         fmt = lambda r: f"{r['mean_speed']:5.2f} {r['speed_rmse']:6.3f}  {('%.1f s' % r['fell_at_s']) if r['fell_at_s'] is not None else 'no'}"
         print(f"{name:24s} | {fmt(h):30s} | {fmt(mj):30s}", flush=True)
+    result["walk"] = rows
     if a.json:
         with open(a.json, "w") as f:
-            json.dump({"mujoco": mujoco.__version__, "dt": DT, "rows": rows}, f, indent=1)
+            json.dump(result, f, indent=1)
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@
 
 use pyo3::prelude::*;
 
+mod backend;
 mod controller;
 mod env;
 mod errors;
@@ -43,6 +44,9 @@ fn _hilo(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(tasks, m)?)?;
     m.add_function(wrap_pyfunction!(task_config, m)?)?;
+    m.add_function(wrap_pyfunction!(backend::set_physics_backend, m)?)?;
+    m.add_function(wrap_pyfunction!(backend::evaluate, m)?)?;
+    m.add_class::<backend::Terrain>()?;
     m.add_class::<env::VecEnv>()?;
     m.add_class::<model::Model>()?;
     m.add_class::<world::World>()?;

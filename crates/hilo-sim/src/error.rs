@@ -26,6 +26,8 @@ pub enum Divergence {
     },
     /// The mass matrix was not positive definite (Cholesky failed).
     SingularMassMatrix,
+    /// The external physics engine stepping the world failed (its message).
+    External(String),
 }
 
 impl std::fmt::Display for Divergence {
@@ -35,6 +37,7 @@ impl std::fmt::Display for Divergence {
             Divergence::EnergyRunaway { kinetic_energy } => write!(f, "kinetic energy {kinetic_energy:.3e} J above bound"),
             Divergence::Penetration { depth, collision } => write!(f, "collision {collision} penetrates {depth:.4} m"),
             Divergence::SingularMassMatrix => write!(f, "mass matrix not positive definite"),
+            Divergence::External(m) => write!(f, "external physics engine: {m}"),
         }
     }
 }

@@ -23,6 +23,7 @@ pub mod bench;
 pub mod config;
 pub mod contact;
 pub mod error;
+pub mod external;
 mod linalg;
 pub mod motor;
 pub mod randomize;
@@ -37,6 +38,7 @@ pub use bench::{bench_sim, bench_sim_model, scenario_terrain, Scenario, SimBench
 pub use config::SimConfig;
 pub use contact::Contact;
 pub use error::{Divergence, SimError};
+pub use external::{BaseInertia, ExternalHandle, ExternalPhysics, ExternalStep};
 pub use motor::MotorCommand;
 pub use randomize::{Randomization, RandomizationRanges};
 pub use sensors::{Imu, SensorNoise, Sensors};

@@ -22,6 +22,9 @@ impl World {
         if let Some(e) = &self.diverged {
             return Err(e.clone());
         }
+        if let Some(h) = self.external_physics.clone() {
+            return self.step_external(&h);
+        }
         let dt = self.config.dt;
         let (nv, nj) = (self.model.nv(), self.model.nj());
         self.delay.push(&self.pending);
@@ -153,7 +156,7 @@ impl World {
     }
 
     /// Fills the sensor struct after a step; `vel_old` is the base origin velocity (world) before.
-    fn update_sensors(&mut self, vel_old: Vec3, iters: usize) {
+    pub(crate) fn update_sensors(&mut self, vel_old: Vec3, iters: usize) {
         let dt = self.config.dt;
         let nj = self.model.nj();
         let r = base_rotation(&self.q);

@@ -157,6 +157,8 @@ pub struct World {
     pub(crate) rng: SplitMix64,
     pub(crate) sensors: Sensors,
     pub(crate) diverged: Option<SimError>,
+    /// Another engine stepping this world ([`crate::external`]), if any.
+    pub(crate) external_physics: Option<crate::external::ExternalHandle>,
 }
 
 impl World {
@@ -203,6 +205,7 @@ impl World {
             rng: SplitMix64::new(0),
             sensors: Sensors::new(nj, nlegs),
             diverged: None,
+            external_physics: None,
             model,
             terrain,
             config,
@@ -356,7 +359,7 @@ impl World {
             *s = r.motor_strength.get(j).copied().unwrap_or(1.0);
         }
         self.randomization = r.clone();
-        Ok(())
+        self.tell_external_randomization()
     }
 
     /// The randomisation in force.

@@ -4,6 +4,7 @@ mod batch;
 mod common;
 mod contact;
 mod dynamics;
+mod external;
 mod motor;
 mod safety;
 mod sensors;

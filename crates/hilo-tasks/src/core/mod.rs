@@ -8,6 +8,7 @@
 //! reset_standing`) and the inner loop (`robot_state → ctrl.step → sim_command → set_command →
 //! world.step`) live here and nowhere else in hilo-tasks.
 
+pub mod backend;
 mod commands;
 mod contacts;
 mod curriculum;
@@ -180,6 +181,7 @@ impl EnvCore {
         let max_delay = cfg.randomization.latency_steps[1].max(SimConfig::default().max_delay_steps);
         let sim = SimConfig { dt: cfg.sim_dt, max_delay_steps: max_delay, ..SimConfig::default() };
         let mut world = World::new(model.clone(), terrain, sim)?;
+        backend::attach(&mut world)?;
         world.set_sensor_noise(cfg.sensor_noise.clone());
         let classes = contacts::classify(&model);
         let nj = model.nj();
@@ -258,7 +260,12 @@ impl EnvCore {
 
     /// Replaces the terrain (curriculum level changes); call before a reset.
     pub fn set_terrain(&mut self, terrain: Terrain) -> Result<(), TaskError> {
-        Ok(self.world.set_terrain(terrain)?)
+        self.world.set_terrain(terrain)?;
+        if self.world.has_external_physics() {
+            // the engine models the ground too: a new terrain needs a new engine
+            backend::attach(&mut self.world)?;
+        }
+        Ok(())
     }
 
     /// Terrain height (m, world) at the point (`dx`, `dy`) m ahead/left of the base in its yaw

@@ -1,0 +1,147 @@
+"""Sim-to-sim: MuJoCo as the physics of hilo's tasks.
+
+``use_mujoco()`` makes every hilo environment built afterwards step its robot in MuJoCo instead
+of hilo-sim: the model is the one ``hilo export mjcf`` writes (elliptic cone, impratio 100),
+non-flat terrain becomes a height field sampled from hilo's terrain, and hilo's motor model
+(PD at the physics rate, motor strength, torque-speed limits; the command latency stays in
+hilo) is applied as joint torque. Everything above the physics -- controllers, observations,
+rewards, terminations, the tasks' own evaluations -- is hilo's unchanged code, so
+``hilo.evaluate(checkpoint)`` under ``use_mujoco()`` reports the same metrics as
+``hilo eval`` does in hilo-sim.
+
+Needs ``pip install mujoco``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import _hilo
+
+_LEGS = ("FR", "FL", "RR", "RL")
+
+
+def _rotation(quat_wxyz):
+    w, x, y, z = quat_wxyz
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+def _hfield_xml(xml: str, terrain, half_x: float, half_y: float, cell: float, center_x: float) -> str:
+    """The floor plane replaced by a height field sampled from hilo's terrain on a grid of
+    ``cell`` m (MuJoCo reads elevation rows from +y down to -y and normalises them to [0, 1])."""
+    nx, ny = int(round(2 * half_x / cell)) + 1, int(round(2 * half_y / cell)) + 1
+    h = terrain.heights(center_x - half_x, -half_y, cell, nx, ny)
+    lo, hi = float(h.min()), float(h.max())
+    span = max(hi - lo, 1e-6)
+    elev = " ".join(f"{(v - lo) / span:.6f}" for v in h[::-1].ravel())
+    base = max(0.05, 0.5 * span)
+    asset = f'<asset><hfield name="ground" nrow="{ny}" ncol="{nx}" size="{half_x} {half_y} {span} {base}" elevation="{elev}"/></asset>'
+    head, sep, tail = xml.partition("<worldbody>")
+    head = head.replace("</default>", "</default>\n  " + asset, 1)
+    floor = '<geom name="floor" type="plane" size="0 0 0.05"/>'
+    assert floor in tail, "the exported MJCF's floor plane was not found"
+    return head + sep + tail.replace(floor, f'<geom name="floor" type="hfield" hfield="ground" pos="{center_x} 0 {lo}"/>', 1)
+
+
+class MujocoEngine:
+    """One MuJoCo model and data stepping one hilo world (see the module docs).
+
+    ``substeps``: MuJoCo steps per hilo step (the torque is recomputed at each); ``extent``:
+    half sizes (m) of the height field for non-flat terrain, centred ``center_x`` ahead of the
+    origin; ``cell``: its grid spacing (m); ``contact_timeconst``: MuJoCo's contact solref time
+    constant (s; ``None`` keeps MuJoCo's 0.02, smaller is stiffer).
+    """
+
+    def __init__(self, model, terrain, substeps: int = 1, extent=(8.0, 2.0), center_x: float = 5.0, cell: float = 0.02, contact_timeconst=None):
+        import mujoco
+
+        self.mj = mujoco
+        xml = model.to_mjcf()
+        if not terrain.is_flat():
+            xml = _hfield_xml(xml, terrain, extent[0], extent[1], cell, center_x)
+        self.m = mujoco.MjModel.from_xml_string(xml)
+        if contact_timeconst is not None:
+            self.m.geom_solref[:, 0] = contact_timeconst
+        self.d = mujoco.MjData(self.m)
+        self.substeps = substeps
+        self.nj = model.nj
+        limits = model.motor_limits()
+        self.effort = np.array([l[0] for l in limits])
+        self.velocity = np.array([l[1] for l in limits])
+        self.linear = np.array([l[2] == "linear" for l in limits])
+        self.trunk = 1  # the floating base is body 1 (body 0 is the world)
+        self.feet = {mujoco.mj_name2id(self.m, mujoco.mjtObj.mjOBJ_GEOM, f"{leg}_foot"): i for i, leg in enumerate(_LEGS)}
+        self.feet.pop(-1, None)
+        self.force6 = np.zeros(6)
+        self.nominal_friction = self.m.geom_friction[:, 0].copy()
+
+    def _torque(self, q, qd, q_des, qd_des, kp, kd, tau_ff, strength):
+        tau = strength * (kp * (q_des - q) + kd * (qd_des - qd) + tau_ff)
+        hi = np.where(self.linear & (qd >= 0), np.maximum(self.effort * (1 - np.abs(qd) / self.velocity), 0), self.effort)
+        lo = np.where(self.linear & (qd < 0), -np.maximum(self.effort * (1 - np.abs(qd) / self.velocity), 0), -self.effort)
+        return np.clip(tau, strength * lo, strength * hi)
+
+    def step(self, q, v, q_des, qd_des, kp, kd, tau_ff, strength, force, torque, dt):
+        m, d, nj = self.m, self.d, self.nj
+        m.opt.timestep = dt / self.substeps
+        r = _rotation(q[3:7])
+        d.qpos[:] = q
+        d.qvel[:3] = r @ v[:3]  # hilo: base frame; MuJoCo free joint: world frame
+        d.qvel[3:] = v[3:]  # angular velocity (body frame) and joint rates: the same in both
+        d.xfrc_applied[self.trunk, :3] = force
+        d.xfrc_applied[self.trunk, 3:] = torque
+        tau = np.zeros(nj)
+        for _ in range(self.substeps):
+            tau = self._torque(d.qpos[7:7 + nj], d.qvel[6:6 + nj], q_des, qd_des, kp, kd, tau_ff, strength)
+            d.ctrl[:nj] = tau
+            self.mj.mj_step(m, d)
+        q_out = d.qpos.copy()
+        v_out = d.qvel.copy()
+        v_out[:3] = _rotation(q_out[3:7]).T @ d.qvel[:3]
+        feet = np.zeros((len(_LEGS), 3))
+        for i in range(d.ncon):
+            c = d.contact[i]
+            for g, sign in ((c.geom1, -1.0), (c.geom2, 1.0)):
+                leg = self.feet.get(g)
+                if leg is not None:
+                    # contact-frame force acts on geom2 (normal from geom1 to geom2)
+                    self.mj.mj_contactForce(m, d, i, self.force6)
+                    feet[leg] += sign * (c.frame.reshape(3, 3).T @ self.force6[:3])
+        return q_out, v_out, tau, feet
+
+    def randomize(self, mass, com, inertia, friction):
+        m, b = self.m, self.trunk
+        m.body_mass[b] = mass
+        m.body_ipos[b] = com
+        evals, evecs = np.linalg.eigh(np.asarray(inertia))
+        if np.linalg.det(evecs) < 0:
+            evecs[:, 0] = -evecs[:, 0]
+        quat = np.zeros(4)
+        self.mj.mju_mat2Quat(quat, evecs.ravel())
+        m.body_inertia[b] = evals
+        m.body_iquat[b] = quat
+        m.geom_friction[:, 0] = friction
+        self.mj.mj_setConst(m, self.d)
+
+
+def use_mujoco(**engine_options) -> None:
+    """Every hilo environment built from now on steps in MuJoCo (options as ``MujocoEngine``)."""
+    _hilo.set_physics_backend(lambda model, terrain: MujocoEngine(model, terrain, **engine_options))
+
+
+def use_hilo() -> None:
+    """Back to hilo-sim for environments built from now on."""
+    _hilo.set_physics_backend(None)
+
+
+def evaluate(checkpoint, task=None, sets=(), seconds=None, seed=0):
+    """The task's own evaluation of ``checkpoint`` (as ``hilo eval``) on the current physics
+    backend: ``(report_dict, report_text)``."""
+    import json
+
+    j, text = _hilo.evaluate(str(checkpoint), task, list(sets), seconds, seed)
+    return json.loads(j), text

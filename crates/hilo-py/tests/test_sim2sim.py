@@ -1,0 +1,89 @@
+"""Another physics engine under hilo's tasks: the plumbing with a hand-written engine (what it
+is given, what the task sees, errors), and MuJoCo against hilo-sim on a standing robot."""
+
+import numpy as np
+import pytest
+
+import hilo
+from hilo import _hilo, sim2sim
+
+
+class Frozen:
+    """Holds the robot where it is; counts steps and records what it is handed."""
+
+    def __init__(self, model, terrain):
+        self.steps, self.dts, self.mass, self.flat = 0, set(), None, terrain.is_flat()
+        self.fail = False
+
+    def step(self, q, v, q_des, qd_des, kp, kd, tau_ff, strength, force, torque, dt):
+        if self.fail:
+            raise RuntimeError("engine exploded")
+        self.steps += 1
+        self.dts.add(dt)
+        assert len(q) == 19 and len(v) == 18 and len(q_des) == 12 and len(strength) == 12
+        feet = np.zeros((4, 3))
+        feet[:, 2] = 30.0  # every foot carries 30 N
+        return q, np.zeros_like(v), kp * (q_des - q[7:]), feet
+
+    def randomize(self, mass, com, inertia, friction):
+        self.mass = mass
+
+
+@pytest.fixture
+def frozen_backend():
+    engines = []
+
+    def factory(model, terrain):
+        engines.append(Frozen(model, terrain))
+        return engines[-1]
+
+    _hilo.set_physics_backend(factory)
+    yield engines
+    sim2sim.use_hilo()
+
+
+def test_an_engine_steps_every_physics_step_and_the_task_sees_its_state(frozen_backend):
+    envs = hilo.make_vec("velocity-tracking", num_envs=1)
+    assert len(frozen_backend) == 1
+    e = frozen_backend[0]
+    assert e.flat and e.mass > 5.0  # told the (randomised) base mass at once
+    q0 = envs.core.q(0).copy()
+    envs.reset(seed=0)
+    act = np.full((1, envs.single_action_space.shape[0]), 0.5, np.float32)
+    n0 = e.steps
+    for _ in range(3):
+        envs.step(act)
+    # one engine step per physics step: policy_dt / dt of them per policy step
+    per_step = round(envs.core.policy_dt / min(e.dts))
+    assert e.steps - n0 == 3 * per_step
+    np.testing.assert_allclose(envs.core.q(0)[:3], q0[:3], atol=1e-12)  # frozen in place
+
+
+def test_an_engine_error_ends_the_episode_as_a_divergence(frozen_backend):
+    envs = hilo.make_vec("velocity-tracking", num_envs=1)
+    envs.reset(seed=0)
+    frozen_backend[0].fail = True
+    _, _, term, _, info = envs.step(np.zeros((1, 12), np.float32))
+    assert term[0] and info["end_reason"][0] == "diverged"
+    assert envs.core.diverged() == 1
+
+
+def test_mujoco_and_hilo_stand_the_robot_at_the_same_height():
+    pytest.importorskip("mujoco")
+
+    def stand_height():
+        envs = hilo.make_vec("velocity-tracking", num_envs=1)
+        envs.reset(seed=0)
+        for _ in range(50):  # 1 s of the zero action (the default pose under PD)
+            envs.step(np.zeros((1, 12), np.float32))
+        return envs.core.q(0)[2]
+
+    hilo_z = stand_height()
+    sim2sim.use_mujoco()
+    try:
+        mujoco_z = stand_height()
+    finally:
+        sim2sim.use_hilo()
+    assert 0.2 < hilo_z < 0.4
+    # soft (MuJoCo) against hard (hilo) contacts: a few millimetres of sink at most
+    assert mujoco_z == pytest.approx(hilo_z, abs=0.01)
