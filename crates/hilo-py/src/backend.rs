@@ -24,6 +24,11 @@ pub struct Terrain {
 
 #[pymethods]
 impl Terrain {
+    /// A terrain from hilo's TOML (`type = "flat" | "incline" | "stairs" | "rough" | ...`).
+    #[new]
+    fn new(toml: &str) -> PyResult<Self> {
+        Ok(Terrain { inner: hilo_sim::Terrain::from_toml(toml).map_err(errors::sim)? })
+    }
     /// True for flat ground at height 0.
     fn is_flat(&self) -> bool {
         matches!(self.inner, hilo_sim::Terrain::Flat { height } if height == 0.0)

@@ -9,6 +9,7 @@ use hilo_control::controller::{Command, ControllerConfig};
 use hilo_control::io::{BaseTruth, Joints, RobotState};
 use hilo_control::stance::StanceSolver;
 use pyo3::prelude::*;
+use pyo3::sync::MutexExt;
 use pyo3::types::PyDict;
 use std::sync::Mutex;
 
@@ -19,6 +20,13 @@ pub struct LocomotionController {
     sim_cmd: Mutex<hilo_sim::MotorCommand>,
     nj: usize,
     standing_height: f64,
+}
+
+impl LocomotionController {
+    /// The controller, the GIL released while waiting (see env.rs).
+    fn lock_ctrl(&self) -> std::sync::MutexGuard<'_, hilo_control::controller::LocomotionController> {
+        Python::attach(|py| self.inner.lock_py_attached(py).unwrap_or_else(|p| p.into_inner()))
+    }
 }
 
 #[pymethods]
@@ -46,8 +54,8 @@ impl LocomotionController {
         if physics_steps == 0 {
             return Err(errors::config("physics_steps must be at least 1"));
         }
-        let mut cg = self.inner.lock().unwrap_or_else(|p| p.into_inner());
-        let mut cmdg = self.sim_cmd.lock().unwrap_or_else(|p| p.into_inner());
+        let mut cg = self.lock_ctrl();
+        let mut cmdg = Python::attach(|py| self.sim_cmd.lock_py_attached(py).unwrap_or_else(|p| p.into_inner()));
         let mut wg = world.lock();
         let (c, cmd, w) = (&mut *cg, &mut *cmdg, &mut *wg);
         let h = height.unwrap_or(w.model().standing_height - 0.02);
@@ -100,7 +108,7 @@ impl LocomotionController {
         };
         let state = RobotState { time, imu_quaternion, imu_gyro, imu_accel, joint_pos: Joints::from_slice(&joint_pos), joint_vel: Joints::from_slice(&joint_vel), foot_contact, truth };
         let h = height.unwrap_or(self.standing_height - 0.02);
-        let out = self.inner.lock().unwrap_or_else(|p| p.into_inner()).step(&state, &Command::walk(vx, vy, yaw_rate, h), dt);
+        let out = self.lock_ctrl().step(&state, &Command::walk(vx, vy, yaw_rate, h), dt);
         let d = PyDict::new(py);
         for (k, v) in [("q_des", &out.q_des), ("qd_des", &out.qd_des), ("kp", &out.kp), ("kd", &out.kd), ("tau_ff", &out.tau_ff)] {
             d.set_item(k, numpy::PyArray1::from_slice(py, &v[..self.nj]))?;
@@ -110,7 +118,7 @@ impl LocomotionController {
 
     /// The estimator's base state: position (m, world), linear velocity (m/s, world).
     fn estimate<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let e = self.inner.lock().unwrap_or_else(|p| p.into_inner()).estimate();
+        let e = self.lock_ctrl().estimate();
         let d = PyDict::new(py);
         d.set_item("position", [e.position.x, e.position.y, e.position.z])?;
         d.set_item("velocity", [e.velocity.x, e.velocity.y, e.velocity.z])?;

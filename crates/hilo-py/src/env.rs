@@ -12,6 +12,7 @@ use hilo_viz::animation::{Ground, RobotView};
 use numpy::ndarray::{Array1, Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
+use pyo3::sync::MutexExt;
 use std::sync::Mutex;
 
 struct Inner {
@@ -81,7 +82,9 @@ pub struct VecEnv {
 impl VecEnv {
     fn lock(&self) -> std::sync::MutexGuard<'_, Inner> {
         // a panic inside a step poisons the lock; the buffers are still whole arrays
-        self.inner.lock().unwrap_or_else(|p| p.into_inner())
+        // with the GIL released while waiting: a thread stepping (GIL released, lock held) may
+        // need the GIL for a Python physics engine
+        Python::attach(|py| self.inner.lock_py_attached(py).unwrap_or_else(|p| p.into_inner()))
     }
 }
 
@@ -103,6 +106,7 @@ impl VecEnv {
     #[new]
     #[pyo3(signature = (task, num_envs = 1, sets = Vec::new(), config = None))]
     fn new(
+        py: Python<'_>,
         task: &str,
         num_envs: usize,
         sets: Vec<String>,
@@ -111,7 +115,9 @@ impl VecEnv {
         let entry = registry::find(task).map_err(errors::task)?;
         let table = registry::resolve(entry, config.as_deref(), &sets).map_err(errors::task)?;
         let text = toml::to_string(&table).map_err(|e| errors::config(e.to_string()))?;
-        let env = entry.make_env(table, num_envs).map_err(errors::task)?;
+        // the GIL released: environments are built on rayon's threads, and a Python physics
+        // backend is called from them
+        let env = py.detach(|| entry.make_env(table, num_envs)).map_err(errors::task)?;
         let spec = env.spec().clone();
         let (os, acts) = (env.obs_spec(), env.action_spec());
         let groups = |g: &[hilo_tasks::task::ObsGroup]| {
@@ -172,7 +178,8 @@ impl VecEnv {
     /// observation that ended the episode (zero for rows that did not end).
     ///
     /// Returns `(obs, reward, terminated, truncated, final_obs, critic_obs, reward_terms,
-    /// metrics)`.
+    /// metrics, final_critic_obs)`; `final_critic_obs` is, like `final_obs`, the critic
+    /// observation that ended an episode (zero for rows that did not end).
     #[allow(clippy::type_complexity)]
     fn step<'py>(
         &self,
@@ -203,9 +210,12 @@ impl VecEnv {
         py.detach(|| inner.env.step(&inner.actions, &mut inner.out));
         let (n, od) = (self.num_envs, self.obs_dim);
         let out = &inner.out;
+        let cd = self.critic_obs_dim;
         let mut final_obs = vec![0.0f32; n * od];
+        let mut final_critic = vec![0.0f32; n * cd];
         for i in (0..n).filter(|&i| out.done(i)) {
             final_obs[i * od..(i + 1) * od].copy_from_slice(inner.env.final_obs(i));
+            final_critic[i * cd..(i + 1) * cd].copy_from_slice(&out.final_critic_obs[i * cd..(i + 1) * cd]);
         }
         let items: Vec<Py<PyAny>> = vec![
             rows(py, &out.obs, n, od).into_any().unbind(),
@@ -233,6 +243,11 @@ impl VecEnv {
                 .into_any()
                 .unbind(),
             rows(py, &out.metrics, n, self.metrics.len())
+                .into_any()
+                .unbind(),
+            Array2::from_shape_vec((n, cd), final_critic)
+                .expect("n × cd")
+                .into_pyarray(py)
                 .into_any()
                 .unbind(),
         ];

@@ -5,6 +5,7 @@ use crate::errors;
 use crate::model::Model;
 use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
+use pyo3::sync::MutexExt;
 use pyo3::types::PyDict;
 use std::sync::Mutex;
 
@@ -16,7 +17,8 @@ pub struct World {
 
 impl World {
     pub(crate) fn lock(&self) -> std::sync::MutexGuard<'_, hilo_sim::World> {
-        self.inner.lock().unwrap_or_else(|p| p.into_inner())
+        // GIL released while waiting (see env.rs)
+        Python::attach(|py| self.inner.lock_py_attached(py).unwrap_or_else(|p| p.into_inner()))
     }
 }
 

@@ -84,9 +84,12 @@ def test_same_step_autoreset_reports_the_final_observation():
     assert envs.metadata["autoreset_mode"] == gym.vector.AutoresetMode.SAME_STEP
     assert trunc.all() and not term.any()
     assert info["_final_obs"].all() and list(info["end_reason"]) == ["truncated", "truncated"]
-    _, (longer_obs, *_rest) = run(0.2, 5)
+    _, (longer_obs, _, _, _, longer_info) = run(0.2, 5)
     np.testing.assert_array_equal(info["final_obs"], longer_obs)
     assert not np.array_equal(info["final_obs"], obs)
+    # the critic observation that ended it, likewise (critic_obs is the new episode's)
+    np.testing.assert_array_equal(info["final_critic_obs"], longer_info["critic_obs"])
+    assert not np.array_equal(info["final_critic_obs"], info["critic_obs"])
 
 
 def test_single_env_returns_the_last_observation_at_an_episode_end():

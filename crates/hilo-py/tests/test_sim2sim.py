@@ -59,6 +59,15 @@ def test_an_engine_steps_every_physics_step_and_the_task_sees_its_state(frozen_b
     np.testing.assert_allclose(envs.core.q(0)[:3], q0[:3], atol=1e-12)  # frozen in place
 
 
+def test_several_environments_each_get_their_own_engine(frozen_backend):
+    # built on rayon's threads, each calling the Python factory (the GIL must be free)
+    envs = hilo.make_vec("cajun", num_envs=3)
+    assert len(frozen_backend) == 3 and len({id(e) for e in frozen_backend}) == 3
+    envs.reset(seed=0)
+    envs.step(np.zeros((3, envs.single_action_space.shape[0]), np.float32))
+    assert all(e.steps > 0 for e in frozen_backend)
+
+
 def test_an_engine_error_ends_the_episode_as_a_divergence(frozen_backend):
     envs = hilo.make_vec("velocity-tracking", num_envs=1)
     envs.reset(seed=0)
@@ -87,3 +96,24 @@ def test_mujoco_and_hilo_stand_the_robot_at_the_same_height():
     assert 0.2 < hilo_z < 0.4
     # soft (MuJoCo) against hard (hilo) contacts: a few millimetres of sink at most
     assert mujoco_z == pytest.approx(hilo_z, abs=0.01)
+
+
+def test_the_mujoco_height_field_follows_hilos_terrain_in_x_and_y():
+    mujoco = pytest.importorskip("mujoco")
+    # value-noise ground varies along both axes; at the field's vertices (2 cm grid from
+    # x = -3, y = -2) MuJoCo's ray heights must equal hilo's (MuJoCo's elevation rows run from
+    # +y to -y: a flip would show errors of the amplitude's size)
+    terrain = _hilo.Terrain('type = "rough"\namplitude = 0.08\nseed = 3')
+    assert not terrain.is_flat()
+    e = sim2sim.MujocoEngine(_hilo.Model("go1"), terrain)
+    d = mujoco.MjData(e.m)
+    mujoco.mj_forward(e.m, d)
+    floor = mujoco.mj_name2id(e.m, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+    gid = np.zeros(1, dtype=np.int32)
+    errors = []
+    for i, j in [(10, 7), (150, 40), (151, 160), (400, 33), (620, 199), (799, 1)]:
+        x, y = -3.0 + 0.02 * i, -2.0 + 0.02 * j
+        dist = mujoco.mj_ray(e.m, d, np.array([x, y, 1.0]), np.array([0.0, 0.0, -1.0]), None, 1, -1, gid)
+        assert gid[0] == floor
+        errors.append(abs((1.0 - dist) - terrain.height(x, y)))
+    assert max(errors) < 1e-5, errors

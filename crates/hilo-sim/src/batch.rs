@@ -46,6 +46,10 @@ pub struct BatchSim {
 impl BatchSim {
     /// `n` copies of `world`; `threads` = size of an owned rayon pool (`None`: the global pool).
     pub fn new(world: World, n: usize, threads: Option<usize>) -> Result<Self, SimError> {
+        if world.has_external_physics() {
+            // its clones would all drive the one engine
+            return Err(SimError::Config { field: "world".into(), reason: "a world stepped by an external physics engine cannot be batched".into() });
+        }
         let obs_dim = observation_dim(world.model().nj(), world.model().legs.len());
         let pool = match threads {
             Some(t) => Some(

@@ -54,7 +54,8 @@ pub trait ExternalPhysics: Send {
     fn randomize(&mut self, base: BaseInertia, friction: f64) -> Result<(), String>;
 }
 
-/// A shared handle to an engine (worlds cloned from one another share it).
+/// A shared handle to an engine. Worlds cloned from one another share it, so one engine must
+/// not step two worlds: [`crate::BatchSim`] refuses a world that has one.
 #[derive(Clone)]
 pub struct ExternalHandle(pub Arc<Mutex<dyn ExternalPhysics>>);
 
@@ -131,12 +132,14 @@ impl World {
         self.time += dt;
         self.steps += 1;
         self.update_sensors(vel_old, 0);
+        // contact flags as hilo-sim sets them: the force along the terrain normal under the
+        // foot (the geometric contact's normal; world z where the check found none)
         let thr = self.config.contact_force_threshold;
         for (l, f) in feet.iter().take(nlegs).enumerate() {
+            let n = self.ws.contacts.iter().find(|c| self.collision_leg[c.collision] == Some(l)).map(|c| Vec3::new(c.frame[(0, 0)], c.frame[(0, 1)], c.frame[(0, 2)])).unwrap_or_else(Vec3::z);
             self.sensors.foot_force[l] = *f;
-            self.sensors.foot_contact[l] = f.z > thr;
+            self.sensors.foot_contact[l] = f.dot(&n) > thr;
         }
-        self.sensors.joint_torque_measured.copy_from_slice(&self.sensors.joint_torque);
         Ok(())
     }
 }

@@ -8,7 +8,8 @@ the observation that ended it. ``HiloEnv`` is the single-environment ``gymnasium
 
 Beside the observation, ``infos`` carries ``critic_obs`` (the privileged critic observation),
 ``reward_terms`` and ``metrics`` (dicts of per-environment arrays, named as in hilo) and, for
-ended episodes, ``end_reason`` (``"truncated"``, ``"fall"``, ...).
+ended episodes, ``end_reason`` (``"truncated"``, ``"fall"``, ...) and ``final_critic_obs`` (the
+critic observation that ended it; ``critic_obs`` is already the new episode's).
 """
 
 from __future__ import annotations
@@ -88,7 +89,7 @@ class HiloVectorEnv(gym.vector.VectorEnv):
 
     def step(self, actions):
         a = np.ascontiguousarray(actions, dtype=np.float32).reshape(self.num_envs, self.core.act_dim)
-        obs, reward, terminated, truncated, final_obs, critic, terms, metrics = self.core.step(a)
+        obs, reward, terminated, truncated, final_obs, critic, terms, metrics, final_critic = self.core.step(a)
         infos: dict[str, Any] = {
             "critic_obs": critic,
             "reward_terms": {k: terms[:, i] for i, k in enumerate(self.core.reward_terms)},
@@ -98,6 +99,8 @@ class HiloVectorEnv(gym.vector.VectorEnv):
         if done.any():
             infos["final_obs"] = final_obs
             infos["_final_obs"] = done
+            infos["final_critic_obs"] = final_critic
+            infos["_final_critic_obs"] = done
             infos["end_reason"] = np.array([self.core.end_reason(i) if d else None for i, d in enumerate(done)], dtype=object)
             infos["_end_reason"] = done
         return obs, reward.astype(np.float64), terminated, truncated, infos
@@ -139,7 +142,7 @@ class HiloEnv(gym.Env):
 
     def step(self, action):
         a = np.ascontiguousarray(action, dtype=np.float32).reshape(1, self.core.act_dim)
-        obs, reward, terminated, truncated, final_obs, critic, terms, metrics = self.core.step(a)
+        obs, reward, terminated, truncated, final_obs, critic, terms, metrics, final_critic = self.core.step(a)
         info: dict[str, Any] = {
             "critic_obs": critic[0],
             "reward_terms": {k: float(terms[0, i]) for i, k in enumerate(self.core.reward_terms)},
@@ -150,6 +153,7 @@ class HiloEnv(gym.Env):
             # hilo has already started the next episode; Gymnasium's Env returns the last
             # observation and waits for reset()
             info["end_reason"] = self.core.end_reason(0)
+            info["critic_obs"] = final_critic[0]
             return final_obs[0], float(reward[0]), bool(terminated[0]), bool(truncated[0]), info
         return obs[0], float(reward[0]), False, False, info
 

@@ -34,6 +34,7 @@ def _hfield_xml(xml: str, terrain, half_x: float, half_y: float, cell: float, ce
     """The floor plane replaced by a height field sampled from hilo's terrain on a grid of
     ``cell`` m (MuJoCo reads elevation rows from +y down to -y and normalises them to [0, 1])."""
     nx, ny = int(round(2 * half_x / cell)) + 1, int(round(2 * half_y / cell)) + 1
+    half_x, half_y = 0.5 * (nx - 1) * cell, 0.5 * (ny - 1) * cell  # the grid's spacing is exactly `cell`
     h = terrain.heights(center_x - half_x, -half_y, cell, nx, ny)
     lo, hi = float(h.min()), float(h.max())
     span = max(hi - lo, 1e-6)
@@ -44,7 +45,11 @@ def _hfield_xml(xml: str, terrain, half_x: float, half_y: float, cell: float, ce
     head = head.replace("</default>", "</default>\n  " + asset, 1)
     floor = '<geom name="floor" type="plane" size="0 0 0.05"/>'
     assert floor in tail, "the exported MJCF's floor plane was not found"
-    return head + sep + tail.replace(floor, f'<geom name="floor" type="hfield" hfield="ground" pos="{center_x} 0 {lo}"/>', 1)
+    # a plane 1 mm under the field's lowest point catches a robot that leaves the field, so it
+    # is scored as landing there rather than falling forever
+    ground = (f'<geom name="floor" type="hfield" hfield="ground" pos="{center_x} 0 {lo}"/>'
+              f'<geom name="floor_beyond" type="plane" size="0 0 0.05" pos="0 0 {lo - 0.001}"/>')
+    return head + sep + tail.replace(floor, ground, 1)
 
 
 class MujocoEngine:
@@ -75,7 +80,11 @@ class MujocoEngine:
         self.linear = np.array([l[2] == "linear" for l in limits])
         self.trunk = 1  # the floating base is body 1 (body 0 is the world)
         self.feet = {mujoco.mj_name2id(self.m, mujoco.mjtObj.mjOBJ_GEOM, f"{leg}_foot"): i for i, leg in enumerate(_LEGS)}
-        self.feet.pop(-1, None)
+        if -1 in self.feet:
+            raise ValueError(f"the exported MJCF of {model.name} lacks foot geoms named {', '.join(l + '_foot' for l in _LEGS)}")
+        # hilo's torque (strength x limits) is applied as is; the export's ctrlrange (+-effort)
+        # would clip a motor strength above 1 silently
+        self.m.actuator_ctrllimited[:] = 0
         self.force6 = np.zeros(6)
         self.nominal_friction = self.m.geom_friction[:, 0].copy()
 

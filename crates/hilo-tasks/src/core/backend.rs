@@ -24,12 +24,14 @@ pub fn external_backend_set() -> bool {
     BACKEND.read().unwrap_or_else(|p| p.into_inner()).is_some()
 }
 
-/// Gives `world` an engine from the registered factory, if one is set.
+/// Gives `world` an engine from the registered factory, or hilo-sim's own physics when none
+/// is set (also dropping an engine it had: a terrain change after the backend was unset).
 pub(crate) fn attach(world: &mut World) -> Result<(), crate::TaskError> {
     let factory = BACKEND.read().unwrap_or_else(|p| p.into_inner()).clone();
-    if let Some(f) = factory {
-        let h = f(world.model(), world.terrain()).map_err(|e| crate::TaskError::Invalid(format!("external physics backend: {e}")))?;
-        world.set_external_physics(Some(h))?;
-    }
+    let engine = match factory {
+        Some(f) => Some(f(world.model(), world.terrain()).map_err(|e| crate::TaskError::Invalid(format!("external physics backend: {e}")))?),
+        None => None,
+    };
+    world.set_external_physics(engine)?;
     Ok(())
 }
