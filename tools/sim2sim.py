@@ -161,6 +161,8 @@ POLICIES = [
     ("checkpoints/cajun/pronk", "distance 6 x 1 m (m)", lambda j: j["distance_6x1m"], []),
     ("checkpoints/cajun/bound", "distance 6 x 1 m (m)", lambda j: j["distance_6x1m"], []),
     ("checkpoints/cajun/bound_randomized", "distance 6 x 1 m (m)", lambda j: j["distance_6x1m"], []),
+    ("checkpoints/cajun/e2e_pronk", "distance 6 x 1 m (m)", lambda j: j["distance_6x1m"], []),
+    ("checkpoints/cajun/e2e_bound", "distance 6 x 1 m (m)", lambda j: j["distance_6x1m"], []),
     ("checkpoints/velocity_tracking/flat", "speed RMSE at 1 m/s (m/s), falls",
      lambda j: (j["commands"][0]["speed_rmse"], sum(c["falls"] for c in j["commands"])), []),
     ("checkpoints/versatile_jumping/residual", "mean success, 5 randomised trials", lambda j: sum(r["policy_all"] for r in j["table"]) / len(j["table"]), ["trials=5"]),

@@ -180,7 +180,7 @@ pub fn tasks() -> &'static [&'static dyn TaskEntry] {
     static CAJUN: PpoTask<crate::cajun::CajunTask> = PpoTask {
         name: "cajun",
         summary: "CAJun continuous jumping (thesis ch. 5): PPO centroidal policy (100 Hz) over the closed-form GRF leg controller, Go1 pronk/bound",
-        pretrained: &["checkpoints/cajun/pronk", "checkpoints/cajun/bound", "checkpoints/cajun/bound_randomized"],
+        pretrained: &["checkpoints/cajun/pronk", "checkpoints/cajun/bound", "checkpoints/cajun/bound_randomized", "checkpoints/cajun/e2e_pronk", "checkpoints/cajun/e2e_bound"],
         train: crate::cajun::train::train_settings,
         eval: crate::cajun::entry::registry_eval,
         play: crate::cajun::entry::registry_play,

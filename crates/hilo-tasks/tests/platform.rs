@@ -418,6 +418,8 @@ fn every_pretrained_checkpoint_is_detected_as_its_task_with_its_layouts() {
         ("cajun/pronk", "cajun", true, false),
         ("cajun/bound", "cajun", true, false),
         ("cajun/bound_randomized", "cajun", true, false),
+        ("cajun/e2e_pronk", "cajun", true, false),
+        ("cajun/e2e_bound", "cajun", true, false),
         ("gait_transition", "gait-transition", false, false),
         ("velocity_tracking/flat", "velocity-tracking", true, false),
         ("velocity_tracking/rough", "velocity-tracking", true, false),
