@@ -165,6 +165,8 @@ POLICIES = [
     ("checkpoints/cajun/e2e_bound", "distance 6 x 1 m (m)", lambda j: j["distance_6x1m"], []),
     ("checkpoints/velocity_tracking/flat", "speed RMSE at 1 m/s (m/s), falls",
      lambda j: (j["commands"][0]["speed_rmse"], sum(c["falls"] for c in j["commands"])), []),
+    ("checkpoints/velocity_tracking/rough", "worst speed RMSE over 6 terrains (m/s), falls",
+     lambda j: (max(c["speed_rmse"] for c in j["commands"]), sum(c["falls"] for c in j["commands"])), ["terrain=rough"]),
     ("checkpoints/versatile_jumping/residual", "mean success, 5 randomised trials", lambda j: sum(r["policy_all"] for r in j["table"]) / len(j["table"]), ["trials=5"]),
 ]
 GAIT = ("checkpoints/gait_transition", "mean CoT over bins, falls, ramp fell",

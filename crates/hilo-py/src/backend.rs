@@ -123,7 +123,7 @@ pub fn set_physics_backend(factory: Option<Py<PyAny>>) {
 /// when `None`) on the current physics backend; returns `(json_text, report_text)`. `sets`
 /// are the task's eval options (`hilo eval TASK --set`), `seconds` and `seed` as on the CLI.
 #[pyfunction]
-#[pyo3(signature = (checkpoint, task = None, sets = Vec::new(), seconds = None, seed = 0))]
+#[pyo3(signature = (checkpoint, task = None, sets = Vec::new(), seconds = None, seed = 1000))]
 pub fn evaluate(py: Python<'_>, checkpoint: std::path::PathBuf, task: Option<&str>, sets: Vec<String>, seconds: Option<f64>, seed: u64) -> PyResult<(String, String)> {
     let entry = match task {
         Some(t) => hilo_tasks::registry::find(t).map_err(errors::task)?,

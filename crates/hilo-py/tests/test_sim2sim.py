@@ -100,20 +100,35 @@ def test_mujoco_and_hilo_stand_the_robot_at_the_same_height():
 
 def test_the_mujoco_height_field_follows_hilos_terrain_in_x_and_y():
     mujoco = pytest.importorskip("mujoco")
-    # value-noise ground varies along both axes; at the field's vertices (2 cm grid from
-    # x = -3, y = -2) MuJoCo's ray heights must equal hilo's (MuJoCo's elevation rows run from
-    # +y to -y: a flip would show errors of the amplitude's size)
+    # value-noise ground varies along both axes; at the field's vertices (a 2 cm grid from its
+    # corner) MuJoCo's ray heights must equal hilo's (MuJoCo's elevation rows run from +y to
+    # -y: a flip would show errors of the amplitude's size)
     terrain = _hilo.Terrain('type = "rough"\namplitude = 0.08\nseed = 3')
     assert not terrain.is_flat()
-    e = sim2sim.MujocoEngine(_hilo.Model("go1"), terrain)
-    d = mujoco.MjData(e.m)
-    mujoco.mj_forward(e.m, d)
-    floor = mujoco.mj_name2id(e.m, mujoco.mjtObj.mjOBJ_GEOM, "floor")
-    gid = np.zeros(1, dtype=np.int32)
-    errors = []
-    for i, j in [(10, 7), (150, 40), (151, 160), (400, 33), (620, 199), (799, 1)]:
-        x, y = -3.0 + 0.02 * i, -2.0 + 0.02 * j
-        dist = mujoco.mj_ray(e.m, d, np.array([x, y, 1.0]), np.array([0.0, 0.0, -1.0]), None, 1, -1, gid)
-        assert gid[0] == floor
-        errors.append(abs((1.0 - dist) - terrain.height(x, y)))
-    assert max(errors) < 1e-5, errors
+    model = _hilo.Model("go1")
+    e = sim2sim.MujocoEngine(model, terrain)
+
+    def worst_vertex_error():
+        d = mujoco.MjData(e.m)
+        mujoco.mj_forward(e.m, d)
+        floor = mujoco.mj_name2id(e.m, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+        gid = np.zeros(1, dtype=np.int32)
+        (cx, cy), (hx, hy) = e.center, e.extent
+        errors = []
+        for i, j in [(10, 7), (150, 40), (151, 160), (400, 33), (620, 199), (799, 1), (512, 390)]:
+            x, y = cx - hx + 0.02 * i, cy - hy + 0.02 * j
+            dist = mujoco.mj_ray(e.m, d, np.array([x, y, 1.0]), np.array([0.0, 0.0, -1.0]), None, 1, -1, gid)
+            assert gid[0] == floor
+            errors.append(abs((1.0 - dist) - terrain.height(x, y)))
+        return max(errors)
+
+    assert worst_vertex_error() < 1e-5
+    # a robot that walks towards the field's edge gets a field rebuilt around it
+    before = e.center
+    q = model.standing_configuration()
+    q[0], q[1] = before[0] + e.extent[0] - 1.0, 2.5
+    q[2] += terrain.height(q[0], q[1])
+    cmd = np.zeros(12)
+    e.step(q, np.zeros(18), q[7:], cmd, cmd, cmd, cmd, np.ones(12), [0, 0, 0], [0, 0, 0], 0.002)
+    assert e.center != before and abs(e.center[1] - 2.5) < 1e-9
+    assert worst_vertex_error() < 1e-5

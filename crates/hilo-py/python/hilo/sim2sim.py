@@ -30,12 +30,12 @@ def _rotation(quat_wxyz):
     ])
 
 
-def _hfield_xml(xml: str, terrain, half_x: float, half_y: float, cell: float, center_x: float) -> str:
+def _hfield_xml(xml: str, terrain, half_x: float, half_y: float, cell: float, center_x: float, center_y: float = 0.0) -> str:
     """The floor plane replaced by a height field sampled from hilo's terrain on a grid of
     ``cell`` m (MuJoCo reads elevation rows from +y down to -y and normalises them to [0, 1])."""
     nx, ny = int(round(2 * half_x / cell)) + 1, int(round(2 * half_y / cell)) + 1
     half_x, half_y = 0.5 * (nx - 1) * cell, 0.5 * (ny - 1) * cell  # the grid's spacing is exactly `cell`
-    h = terrain.heights(center_x - half_x, -half_y, cell, nx, ny)
+    h = terrain.heights(center_x - half_x, center_y - half_y, cell, nx, ny)
     lo, hi = float(h.min()), float(h.max())
     span = max(hi - lo, 1e-6)
     elev = " ".join(f"{(v - lo) / span:.6f}" for v in h[::-1].ravel())
@@ -47,7 +47,7 @@ def _hfield_xml(xml: str, terrain, half_x: float, half_y: float, cell: float, ce
     assert floor in tail, "the exported MJCF's floor plane was not found"
     # a plane 1 mm under the field's lowest point catches a robot that leaves the field, so it
     # is scored as landing there rather than falling forever
-    ground = (f'<geom name="floor" type="hfield" hfield="ground" pos="{center_x} 0 {lo}"/>'
+    ground = (f'<geom name="floor" type="hfield" hfield="ground" pos="{center_x} {center_y} {lo}"/>'
               f'<geom name="floor_beyond" type="plane" size="0 0 0.05" pos="0 0 {lo - 0.001}"/>')
     return head + sep + tail.replace(floor, ground, 1)
 
@@ -56,37 +56,58 @@ class MujocoEngine:
     """One MuJoCo model and data stepping one hilo world (see the module docs).
 
     ``substeps``: MuJoCo steps per hilo step (the torque is recomputed at each); ``extent``:
-    half sizes (m) of the height field for non-flat terrain, centred ``center_x`` ahead of the
-    origin; ``cell``: its grid spacing (m); ``contact_timeconst``: MuJoCo's contact solref time
-    constant (s; ``None`` keeps MuJoCo's 0.02, smaller is stiffer).
+    half sizes (m) of the height field for non-flat terrain, built around the robot and rebuilt
+    around it whenever it comes within ``margin`` m of the field's edge (the engine sets
+    MuJoCo's whole state every step, so a new model takes over seamlessly); ``cell``: the grid
+    spacing (m); ``contact_timeconst``: MuJoCo's contact solref time constant (s; ``None``
+    keeps MuJoCo's 0.02, smaller is stiffer).
     """
 
-    def __init__(self, model, terrain, substeps: int = 1, extent=(8.0, 2.0), center_x: float = 5.0, cell: float = 0.02, contact_timeconst=None):
+    def __init__(self, model, terrain, substeps: int = 1, extent=(8.0, 4.0), margin: float = 2.0, cell: float = 0.02, contact_timeconst=None):
         import mujoco
 
         self.mj = mujoco
-        xml = model.to_mjcf()
-        if not terrain.is_flat():
-            xml = _hfield_xml(xml, terrain, extent[0], extent[1], cell, center_x)
-        self.m = mujoco.MjModel.from_xml_string(xml)
-        if contact_timeconst is not None:
-            self.m.geom_solref[:, 0] = contact_timeconst
-        self.d = mujoco.MjData(self.m)
+        self.xml, self.terrain = model.to_mjcf(), terrain
+        self.extent, self.margin, self.cell, self.timeconst = extent, margin, cell, contact_timeconst
+        self.center = None  # of the height field; None: flat ground, or not built yet
+        self.randomization = None
         self.substeps = substeps
         self.nj = model.nj
+        self.name = model.name
         limits = model.motor_limits()
         self.effort = np.array([l[0] for l in limits])
         self.velocity = np.array([l[1] for l in limits])
         self.linear = np.array([l[2] == "linear" for l in limits])
         self.trunk = 1  # the floating base is body 1 (body 0 is the world)
+        self.force6 = np.zeros(6)
+        self._build(0.0, 0.0)
+
+    def _build(self, x, y):
+        """(Re)builds the MuJoCo model, the height field (if any) centred ahead of (x, y)."""
+        mujoco = self.mj
+        xml = self.xml
+        if not self.terrain.is_flat():
+            # centred half a field ahead (+x, where the tasks walk), so one build lasts longest
+            self.center = (x + self.extent[0] - 2 * self.margin, y)
+            xml = _hfield_xml(xml, self.terrain, self.extent[0], self.extent[1], self.cell, *self.center)
+        self.m = mujoco.MjModel.from_xml_string(xml)
+        if self.timeconst is not None:
+            self.m.geom_solref[:, 0] = self.timeconst
+        self.d = mujoco.MjData(self.m)
         self.feet = {mujoco.mj_name2id(self.m, mujoco.mjtObj.mjOBJ_GEOM, f"{leg}_foot"): i for i, leg in enumerate(_LEGS)}
         if -1 in self.feet:
-            raise ValueError(f"the exported MJCF of {model.name} lacks foot geoms named {', '.join(l + '_foot' for l in _LEGS)}")
+            raise ValueError(f"the exported MJCF of {self.name} lacks foot geoms named {', '.join(l + '_foot' for l in _LEGS)}")
         # hilo's torque (strength x limits) is applied as is; the export's ctrlrange (+-effort)
         # would clip a motor strength above 1 silently
         self.m.actuator_ctrllimited[:] = 0
-        self.force6 = np.zeros(6)
-        self.nominal_friction = self.m.geom_friction[:, 0].copy()
+        if self.randomization is not None:
+            self.randomize(*self.randomization)
+
+    def _near_edge(self, x, y):
+        if self.center is None:
+            return False
+        (cx, cy), (hx, hy) = self.center, self.extent
+        return abs(x - cx) > hx - self.margin or abs(y - cy) > hy - self.margin
 
     def _torque(self, q, qd, q_des, qd_des, kp, kd, tau_ff, strength):
         tau = strength * (kp * (q_des - q) + kd * (qd_des - qd) + tau_ff)
@@ -95,6 +116,8 @@ class MujocoEngine:
         return np.clip(tau, strength * lo, strength * hi)
 
     def step(self, q, v, q_des, qd_des, kp, kd, tau_ff, strength, force, torque, dt):
+        if self._near_edge(q[0], q[1]):
+            self._build(q[0], q[1])
         m, d, nj = self.m, self.d, self.nj
         m.opt.timestep = dt / self.substeps
         r = _rotation(q[3:7])
@@ -123,6 +146,7 @@ class MujocoEngine:
         return q_out, v_out, tau, feet
 
     def randomize(self, mass, com, inertia, friction):
+        self.randomization = (mass, com, inertia, friction)
         m, b = self.m, self.trunk
         m.body_mass[b] = mass
         m.body_ipos[b] = com
@@ -147,9 +171,9 @@ def use_hilo() -> None:
     _hilo.set_physics_backend(None)
 
 
-def evaluate(checkpoint, task=None, sets=(), seconds=None, seed=0):
-    """The task's own evaluation of ``checkpoint`` (as ``hilo eval``) on the current physics
-    backend: ``(report_dict, report_text)``."""
+def evaluate(checkpoint, task=None, sets=(), seconds=None, seed=1000):
+    """The task's own evaluation of ``checkpoint`` (as ``hilo eval``, whose default seed is
+    also 1000) on the current physics backend: ``(report_dict, report_text)``."""
     import json
 
     j, text = _hilo.evaluate(str(checkpoint), task, list(sets), seconds, seed)
