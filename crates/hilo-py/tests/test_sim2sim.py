@@ -132,3 +132,25 @@ def test_the_mujoco_height_field_follows_hilos_terrain_in_x_and_y():
     e.step(q, np.zeros(18), q[7:], cmd, cmd, cmd, cmd, np.ones(12), [0, 0, 0], [0, 0, 0], 0.002)
     assert e.center != before and abs(e.center[1] - 2.5) < 1e-9
     assert worst_vertex_error() < 1e-5
+
+
+@pytest.mark.parametrize("toml", [
+    'type = "incline"\nangle = 0.2618',
+    'type = "incline"\nangle = -0.2618',
+    'type = "pyramid_stairs"\nstep_height = 0.1\nstep_depth = 0.3\nplatform = 0.6\nnum_steps = 12',
+    'type = "pyramid_stairs"\nstep_height = -0.1\nstep_depth = 0.3\nplatform = 0.6\nnum_steps = 12',
+])
+def test_inclines_and_pyramid_stairs_are_built_exactly(toml):
+    # planes and boxes instead of a height field: MuJoCo's ground equals hilo's everywhere
+    mujoco = pytest.importorskip("mujoco")
+    terrain = _hilo.Terrain(toml)
+    e = sim2sim.MujocoEngine(_hilo.Model("go1"), terrain)
+    assert e.center is None  # no height field
+    d = mujoco.MjData(e.m)
+    mujoco.mj_forward(e.m, d)
+    trunk = 1
+    worst = 0.0
+    for x, y in np.random.default_rng(0).uniform(-5.0, 5.0, (200, 2)):
+        dist = mujoco.mj_ray(e.m, d, np.array([x, y, 6.0]), np.array([0.0, 0.0, -1.0]), None, 1, trunk, np.zeros(1, dtype=np.int32))
+        worst = max(worst, abs((6.0 - dist) - terrain.height(x, y)))
+    assert worst < 1e-9, worst

@@ -2,7 +2,8 @@
 
 ``use_mujoco()`` makes every hilo environment built afterwards step its robot in MuJoCo instead
 of hilo-sim: the model is the one ``hilo export mjcf`` writes (elliptic cone, impratio 100),
-non-flat terrain becomes a height field sampled from hilo's terrain, and hilo's motor model
+an incline becomes a tilted plane and pyramid stairs boxes (both exact), other non-flat terrain
+a height field sampled from hilo's terrain, and hilo's motor model
 (PD at the physics rate, motor strength, torque-speed limits; the command latency stays in
 hilo) is applied as joint torque. Everything above the physics -- controllers, observations,
 rewards, terminations, the tasks' own evaluations -- is hilo's unchanged code, so
@@ -13,6 +14,8 @@ Needs ``pip install mujoco``.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -52,6 +55,64 @@ def _hfield_xml(xml: str, terrain, half_x: float, half_y: float, cell: float, ce
     return head + sep + tail.replace(floor, ground, 1)
 
 
+def _terrain_fields(terrain) -> dict:
+    """The terrain's TOML keys (type without quotes, numbers as floats)."""
+    out = {}
+    for line in terrain.to_toml().splitlines():
+        if " = " in line:
+            k, v = line.split(" = ", 1)
+            out[k] = v.strip('"') if v.startswith('"') else float(v)
+    return out
+
+
+def _incline_angle(terrain):
+    """hilo's ``Incline`` angle (rad) if ``terrain`` is one, else None."""
+    f = _terrain_fields(terrain)
+    return f["angle"] if f.get("type") == "incline" else None
+
+
+def _pyramid_stairs_xml(xml: str, f: dict, reach: float = 40.0) -> str:
+    """hilo's ``PyramidStairs`` built from boxes -- exact edges, unlike a height field. Up
+    (rise h > 0): the floor at 0 and, for ring j = 1..n, a square frame of boxes outside the
+    half-width platform + (j - 1) depth with its top at j h. Down (h < 0): the floor at n h and,
+    for j = 0..n-1, a square box inside the half-width platform + j depth with its top at j h.
+    The highest top over a point is then the terrain's height there."""
+    h, d, p, n = f["step_height"], f["step_depth"], f["platform"], int(f["num_steps"])
+    boxes = []
+
+    def box(x0, x1, y0, y1, z0, z1):
+        boxes.append(f'<geom type="box" pos="{(x0 + x1) / 2} {(y0 + y1) / 2} {(z0 + z1) / 2}" '
+                     f'size="{(x1 - x0) / 2} {(y1 - y0) / 2} {(z1 - z0) / 2}"/>')
+
+    if h > 0:
+        floor_z = 0.0
+        for j in range(1, n + 1):
+            s, top = p + (j - 1) * d, j * h
+            box(s, reach, -reach, reach, -0.5, top)
+            box(-reach, -s, -reach, reach, -0.5, top)
+            box(-s, s, s, reach, -0.5, top)
+            box(-s, s, -reach, -s, -0.5, top)
+    else:
+        floor_z = n * h
+        for j in range(n):
+            s = p + j * d
+            box(-s, s, -s, s, floor_z - 0.5, j * h)
+    floor = '<geom name="floor" type="plane" size="0 0 0.05"/>'
+    assert floor in xml, "the exported MJCF's floor plane was not found"
+    ground = f'<geom name="floor" type="plane" size="0 0 0.05" pos="0 0 {floor_z}"/>' + "".join(boxes)
+    return xml.replace(floor, ground, 1)
+
+
+def _incline_xml(xml: str, angle: float) -> str:
+    """The floor plane tilted by ``angle`` about the y axis through the origin (hilo's
+    ``Incline``: z = x tan(angle)) -- exact, unlike a height field."""
+    floor = '<geom name="floor" type="plane" size="0 0 0.05"/>'
+    assert floor in xml, "the exported MJCF's floor plane was not found"
+    # rotation about +y by -angle turns the plane's normal from +z to (-sin a, 0, cos a)
+    half = -0.5 * angle
+    return xml.replace(floor, f'<geom name="floor" type="plane" size="0 0 0.05" quat="{math.cos(half)} 0 {math.sin(half)} 0"/>', 1)
+
+
 class MujocoEngine:
     """One MuJoCo model and data stepping one hilo world (see the module docs).
 
@@ -86,7 +147,12 @@ class MujocoEngine:
         """(Re)builds the MuJoCo model, the height field (if any) centred ahead of (x, y)."""
         mujoco = self.mj
         xml = self.xml
-        if not self.terrain.is_flat():
+        fields = _terrain_fields(self.terrain)
+        if fields.get("type") == "incline":
+            xml = _incline_xml(xml, fields["angle"])
+        elif fields.get("type") == "pyramid_stairs":
+            xml = _pyramid_stairs_xml(xml, fields)
+        elif not self.terrain.is_flat():
             # centred half a field ahead (+x, where the tasks walk), so one build lasts longest
             self.center = (x + self.extent[0] - 2 * self.margin, y)
             xml = _hfield_xml(xml, self.terrain, self.extent[0], self.extent[1], self.cell, *self.center)
