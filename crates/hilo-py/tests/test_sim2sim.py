@@ -139,8 +139,12 @@ def test_the_mujoco_height_field_follows_hilos_terrain_in_x_and_y():
     'type = "incline"\nangle = -0.2618',
     'type = "pyramid_stairs"\nstep_height = 0.1\nstep_depth = 0.3\nplatform = 0.6\nnum_steps = 12',
     'type = "pyramid_stairs"\nstep_height = -0.1\nstep_depth = 0.3\nplatform = 0.6\nnum_steps = 12',
+    'type = "gap"\nstart_x = 1.0\nwidth = 0.5\ndepth = 1.0',
+    'type = "pit"\nstart_x = 0.5\nlength = 1.2\ndepth = 0.3',
+    'type = "step_up"\nstart_x = 1.0\nheight = 0.2',
+    'type = "step_up"\nstart_x = 1.0\nheight = -0.2',
 ])
-def test_inclines_and_pyramid_stairs_are_built_exactly(toml):
+def test_inclines_stairs_gaps_pits_and_steps_are_built_exactly(toml):
     # planes and boxes instead of a height field: MuJoCo's ground equals hilo's everywhere
     mujoco = pytest.importorskip("mujoco")
     terrain = _hilo.Terrain(toml)

@@ -2,8 +2,8 @@
 
 ``use_mujoco()`` makes every hilo environment built afterwards step its robot in MuJoCo instead
 of hilo-sim: the model is the one ``hilo export mjcf`` writes (elliptic cone, impratio 100),
-an incline becomes a tilted plane and pyramid stairs boxes (both exact), other non-flat terrain
-a height field sampled from hilo's terrain, and hilo's motor model
+an incline becomes a tilted plane, pyramid stairs, gaps, pits and step-ups become boxes (all
+exact), other non-flat terrain a height field sampled from hilo's terrain, and hilo's motor model
 (PD at the physics rate, motor strength, torque-speed limits; the command latency stays in
 hilo) is applied as joint torque. Everything above the physics -- controllers, observations,
 rewards, terminations, the tasks' own evaluations -- is hilo's unchanged code, so
@@ -103,6 +103,29 @@ def _pyramid_stairs_xml(xml: str, f: dict, reach: float = 40.0) -> str:
     return xml.replace(floor, ground, 1)
 
 
+def _trench_xml(xml: str, f: dict, reach: float = 40.0) -> str:
+    """hilo's ``Gap`` / ``Pit`` (ground at -depth for start_x <= x < start_x + width|length) and
+    ``StepUp`` (ground at +height from start_x on) from a plane and boxes -- exact edges."""
+    x0 = f["start_x"]
+    floor = '<geom name="floor" type="plane" size="0 0 0.05"/>'
+    assert floor in xml, "the exported MJCF's floor plane was not found"
+
+    def box(xa, xb, z0, z1):
+        return (f'<geom type="box" pos="{(xa + xb) / 2} 0 {(z0 + z1) / 2}" '
+                f'size="{(xb - xa) / 2} {reach} {(z1 - z0) / 2}"/>')
+
+    if f["type"] == "step_up":
+        h = f["height"]
+        ground = floor + (box(x0, reach, -0.5, h) if h > 0 else "")
+        if h < 0:  # a step down: the near side raised instead
+            ground = f'<geom name="floor" type="plane" size="0 0 0.05" pos="0 0 {h}"/>' + box(-reach, x0, h - 0.5, 0.0)
+    else:
+        depth, x1 = f["depth"], x0 + f.get("width", f.get("length", 0.0))
+        ground = (f'<geom name="floor" type="plane" size="0 0 0.05" pos="0 0 {-depth}"/>'
+                  + box(-reach, x0, -depth - 0.5, 0.0) + box(x1, reach, -depth - 0.5, 0.0))
+    return xml.replace(floor, ground, 1)
+
+
 def _incline_xml(xml: str, angle: float) -> str:
     """The floor plane tilted by ``angle`` about the y axis through the origin (hilo's
     ``Incline``: z = x tan(angle)) -- exact, unlike a height field."""
@@ -152,6 +175,8 @@ class MujocoEngine:
             xml = _incline_xml(xml, fields["angle"])
         elif fields.get("type") == "pyramid_stairs":
             xml = _pyramid_stairs_xml(xml, fields)
+        elif fields.get("type") in ("gap", "pit", "step_up"):
+            xml = _trench_xml(xml, fields)
         elif not self.terrain.is_flat():
             # centred half a field ahead (+x, where the tasks walk), so one build lasts longest
             self.center = (x + self.extent[0] - 2 * self.margin, y)
