@@ -21,6 +21,7 @@ import mujoco
 import numpy as np
 
 import hilo
+from hilo import sim2sim
 
 # (name, robot, gait, solver, vx m/s): hilo walk's presets (docs/control.md)
 CASES = [
@@ -93,16 +94,6 @@ def run_hilo(robot, gait, solver, vx, seconds):
     return score.result()
 
 
-def torque_bounds(limits, qd):
-    effort = np.array([l[0] for l in limits])
-    velocity = np.array([l[1] for l in limits])
-    linear = np.array([l[2] == "linear" for l in limits])
-    derate = np.maximum(effort * (1.0 - np.abs(qd) / velocity), 0.0)
-    hi = np.where(linear & (qd >= 0.0), derate, effort)
-    lo = np.where(linear & (qd < 0.0), -derate, -effort)
-    return lo, hi
-
-
 def run_mujoco(robot, gait, solver, vx, seconds):
     model = hilo.Model(robot)
     m = mujoco.MjModel.from_xml_string(model.to_mjcf(timestep=DT))
@@ -110,7 +101,7 @@ def run_mujoco(robot, gait, solver, vx, seconds):
     mujoco.mj_resetDataKeyframe(m, d, 0)
     mujoco.mj_forward(m, d)
     ctrl = hilo.LocomotionController(model, gait=gait, solver=solver)
-    limits = model.motor_limits()
+    limits = sim2sim.MotorLimits(model)
     nj = model.nj
     feet = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"{leg}_foot") for leg in ("FR", "FL", "RR", "RL")]
     floor = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "floor")
@@ -149,9 +140,7 @@ def run_mujoco(robot, gait, solver, vx, seconds):
             if not score.add(t, vc, d.qpos[:3], quat, d.qvel[:3]):
                 break
         q, qd = d.qpos[7 : 7 + nj], d.qvel[6 : 6 + nj]
-        tau = cmd["kp"] * (cmd["q_des"] - q) + cmd["kd"] * (cmd["qd_des"] - qd) + cmd["tau_ff"]
-        lo, hi = torque_bounds(limits, qd)
-        d.ctrl[:] = np.clip(tau, lo, hi)
+        d.ctrl[:] = sim2sim.motor_torque(limits, q, qd, cmd["q_des"], cmd["qd_des"], cmd["kp"], cmd["kd"], cmd["tau_ff"])
         mujoco.mj_step(m, d)
     return score.result()
 
@@ -174,8 +163,6 @@ GAIT = ("checkpoints/gait_transition", "mean CoT over bins, falls, ramp fell",
 
 
 def run_policies(a):
-    from hilo import sim2sim
-
     rows = []
     todo = POLICIES + ([GAIT] if a.with_gait else [])
     print(f"{'checkpoint':40s} {'metric':34s} | {'hilo-sim':>18s} | {'MuJoCo':>18s} | wall s hilo / MuJoCo")

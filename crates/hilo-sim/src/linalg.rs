@@ -413,20 +413,29 @@ fn lt_base6(h: &[f64], n: usize, b: &mut [f64]) {
 /// index-list loop.
 fn factor_segmented(n: usize, h: &mut [f64], dinv: &mut [f64], seg: &[(usize, usize)]) -> bool {
     for k in (0..n).rev() {
-        let dk = h[k * n + k];
-        if !(dk > 0.0) || !dk.is_finite() {
+        let Some((lo, row_k, inv)) = pivot(n, h, dinv, k) else {
             return false;
-        }
-        let inv = 1.0 / dk;
-        dinv[k] = inv;
-        let (lo, hi) = h.split_at_mut(k * n);
-        let row_k = &mut hi[..n];
+        };
         let (ak, sk) = seg[k];
         for i in (sk..k).rev().chain((0..ak).rev()) {
             eliminate_into_ancestor(&mut lo[i * n..(i + 1) * n], row_k, i, seg[i], inv);
         }
     }
     true
+}
+
+/// The pivot of dof `k`: stores `1 / H[k][k]` in `dinv[k]` and returns the rows above k, row k
+/// and that inverse; `None` if the pivot is not positive and finite (not positive definite).
+#[inline(always)]
+fn pivot<'h>(n: usize, h: &'h mut [f64], dinv: &mut [f64], k: usize) -> Option<(&'h mut [f64], &'h mut [f64], f64)> {
+    let dk = h[k * n + k];
+    if !(dk > 0.0) || !dk.is_finite() {
+        return None;
+    }
+    let inv = 1.0 / dk;
+    dinv[k] = inv;
+    let (lo, hi) = h.split_at_mut(k * n);
+    Some((lo, &mut hi[..n], inv))
 }
 
 /// One elimination step of the factor: dof k (row `row_k`, pivot `1 / inv`) updates the row of
@@ -462,14 +471,9 @@ fn factor_base6(n: usize, h: &mut [f64], dinv: &mut [f64], seg: &[(usize, usize)
         row.copy_from_slice(&h[i * n..i * n + 6]);
     }
     for k in (6..n).rev() {
-        let dk = h[k * n + k];
-        if !(dk > 0.0) || !dk.is_finite() {
+        let Some((lo, row_k, inv)) = pivot(n, h, dinv, k) else {
             return false;
-        }
-        let inv = 1.0 / dk;
-        dinv[k] = inv;
-        let (lo, hi) = h.split_at_mut(k * n);
-        let row_k = &mut hi[..n];
+        };
         // ancestors on k's own branch, nearest first
         for i in (seg[k].1..k).rev() {
             eliminate_into_ancestor(&mut lo[i * n..(i + 1) * n], row_k, i, seg[i], inv);

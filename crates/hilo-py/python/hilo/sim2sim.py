@@ -55,6 +55,28 @@ def _hfield_xml(xml: str, terrain, half_x: float, half_y: float, cell: float, ce
     return head + sep + tail.replace(floor, ground, 1)
 
 
+class MotorLimits:
+    """A model's per-joint peak torque (N m), maximum speed (rad/s) and torque-speed curve, as
+    arrays for ``motor_torque``."""
+
+    def __init__(self, model):
+        limits = model.motor_limits()
+        self.effort = np.array([l[0] for l in limits])
+        self.velocity = np.array([l[1] for l in limits])
+        self.linear = np.array([l[2] == "linear" for l in limits])
+
+
+def motor_torque(limits: MotorLimits, q, qd, q_des, qd_des, kp, kd, tau_ff, strength=1.0):
+    """hilo-sim's motor model applied explicitly: strength (kp (q_des - q) + kd (qd_des - qd) +
+    tau_ff), clipped into the torque-speed bounds at qd (linear curve: derated as effort
+    (1 - |qd| / velocity) when torque and speed share a sign), scaled by strength too."""
+    tau = strength * (kp * (q_des - q) + kd * (qd_des - qd) + tau_ff)
+    derate = np.maximum(limits.effort * (1 - np.abs(qd) / limits.velocity), 0)
+    hi = np.where(limits.linear & (qd >= 0), derate, limits.effort)
+    lo = np.where(limits.linear & (qd < 0), -derate, -limits.effort)
+    return np.clip(tau, strength * lo, strength * hi)
+
+
 def _terrain_fields(terrain) -> dict:
     """The terrain's TOML keys (type without quotes, numbers as floats)."""
     out = {}
@@ -158,10 +180,7 @@ class MujocoEngine:
         self.substeps = substeps
         self.nj = model.nj
         self.name = model.name
-        limits = model.motor_limits()
-        self.effort = np.array([l[0] for l in limits])
-        self.velocity = np.array([l[1] for l in limits])
-        self.linear = np.array([l[2] == "linear" for l in limits])
+        self.limits = MotorLimits(model)
         self.trunk = 1  # the floating base is body 1 (body 0 is the world)
         self.force6 = np.zeros(6)
         self._build(0.0, 0.0)
@@ -201,10 +220,7 @@ class MujocoEngine:
         return abs(x - cx) > hx - self.margin or abs(y - cy) > hy - self.margin
 
     def _torque(self, q, qd, q_des, qd_des, kp, kd, tau_ff, strength):
-        tau = strength * (kp * (q_des - q) + kd * (qd_des - qd) + tau_ff)
-        hi = np.where(self.linear & (qd >= 0), np.maximum(self.effort * (1 - np.abs(qd) / self.velocity), 0), self.effort)
-        lo = np.where(self.linear & (qd < 0), -np.maximum(self.effort * (1 - np.abs(qd) / self.velocity), 0), -self.effort)
-        return np.clip(tau, strength * lo, strength * hi)
+        return motor_torque(self.limits, q, qd, q_des, qd_des, kp, kd, tau_ff, strength)
 
     def step(self, q, v, q_des, qd_des, kp, kd, tau_ff, strength, force, torque, dt):
         if self._near_edge(q[0], q[1]):

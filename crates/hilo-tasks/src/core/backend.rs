@@ -19,11 +19,6 @@ pub fn set_physics_backend(factory: Option<Arc<PhysicsFactory>>) {
     *BACKEND.write().unwrap_or_else(|p| p.into_inner()) = factory;
 }
 
-/// True when an external backend is set.
-pub fn external_backend_set() -> bool {
-    BACKEND.read().unwrap_or_else(|p| p.into_inner()).is_some()
-}
-
 /// Gives `world` an engine from the registered factory, or hilo-sim's own physics when none
 /// is set (also dropping an engine it had: a terrain change after the backend was unset).
 pub(crate) fn attach(world: &mut World) -> Result<(), crate::TaskError> {
