@@ -126,12 +126,15 @@ pub struct Command {
     pub swing_residual: [[f64; 3]; NUM_LEGS],
     /// Feed-forward body acceleration for the one-step stance solvers (yaw frame; lin, ang).
     pub accel_ff: [f64; 6],
+    /// Vertical velocity, m/s, and pitch rate, rad/s, that the stance CoM PD and the velocity
+    /// feedback track (JC's v_z and ω_y references, eq. 6.2 and 6.8); 0 for walking.
+    pub vertical_velocity_pitch_rate: [f64; 2],
 }
 
 impl Command {
     /// Walk at (v_x, v_y) m/s and yaw rate ω rad/s at base height `height` m.
     pub fn walk(vx: f64, vy: f64, yaw_rate: f64, height: f64) -> Self {
-        Command { velocity: [vx, vy], yaw_rate, height, roll_pitch: [0.0; 2], swing_residual: [[0.0; 3]; NUM_LEGS], accel_ff: [0.0; 6] }
+        Command { velocity: [vx, vy], yaw_rate, height, roll_pitch: [0.0; 2], swing_residual: [[0.0; 3]; NUM_LEGS], accel_ff: [0.0; 6], vertical_velocity_pitch_rate: [0.0; 2] }
     }
 }
 
@@ -176,7 +179,7 @@ impl LocomotionController {
         let p0 = Vector3::new(0.0, 0.0, robot.standing_height);
         let body = BodyState { rot: nalgebra::Matrix3::identity(), omega: Vector3::zeros(), position: p0, velocity: Vector3::zeros() };
         let stance = StanceController::new(&robot, config.stance);
-        let out = StanceOutput { forces_base: [Vector3::zeros(); NUM_LEGS], tau: [[0.0; 3]; NUM_LEGS], qd_des: [[0.0; 3]; NUM_LEGS], accel_des: Vector6::zeros(), status: QpStatus::Solved, fallback_used: false };
+        let out = StanceOutput { forces_base: [Vector3::zeros(); NUM_LEGS], tau: [[0.0; 3]; NUM_LEGS], qd_des: [[0.0; 3]; NUM_LEGS], accel_des: Vector6::zeros(), status: QpStatus::Solved, fallback_used: false, grf_cost: 0.0 };
         Ok(LocomotionController {
             robot,
             config,
@@ -320,8 +323,9 @@ impl LocomotionController {
         }
         // stance
         let target = BodyTarget {
-            velocity: Vector3::new(cmd.velocity[0] + self.v_int[0], cmd.velocity[1] + self.v_int[1], 0.0),
+            velocity: Vector3::new(cmd.velocity[0] + self.v_int[0], cmd.velocity[1] + self.v_int[1], cmd.vertical_velocity_pitch_rate[0]),
             yaw_rate: cmd.yaw_rate,
+            pitch_rate: cmd.vertical_velocity_pitch_rate[1],
             height: cmd.height,
             roll_pitch: cmd.roll_pitch,
             accel_ff: Vector6::from_column_slice(&cmd.accel_ff),

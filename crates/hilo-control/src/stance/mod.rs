@@ -156,12 +156,21 @@ pub struct BodyTarget {
     pub velocity: Vector3<f64>,
     /// Yaw rate, rad/s.
     pub yaw_rate: f64,
+    /// Pitch rate (about the yaw frame's y axis), rad/s; 0 for walking.
+    pub pitch_rate: f64,
     /// Base height above the ground, m.
     pub height: f64,
     /// Roll and pitch, rad.
     pub roll_pitch: [f64; 2],
     /// Feed-forward acceleration added to the PD output (F frame; linear, angular).
     pub accel_ff: Vector6<f64>,
+}
+
+impl BodyTarget {
+    /// Desired angular velocity (0, pitch rate, yaw rate) in the yaw frame, rad/s.
+    pub fn angular_velocity(&self) -> Vector3<f64> {
+        Vector3::new(0.0, self.pitch_rate, self.yaw_rate)
+    }
 }
 
 /// Result of one stance computation.
@@ -179,6 +188,10 @@ pub struct StanceOutput {
     pub status: QpStatus,
     /// True if the MPC fell back to the one-step QP.
     pub fallback_used: bool,
+    /// Tracking residual (a − a_des)ᵀQ(a − a_des) of the one-step GRF solution (Q the GRF
+    /// acceleration weights; the cost of the stance QP that JC's `qp_cost` reward reads); 0 for
+    /// the MPC, which does not track a one-step acceleration.
+    pub grf_cost: f64,
 }
 
 /// log(R) as a rotation vector (axis × angle, rad) of a rotation matrix `r`.
@@ -203,7 +216,7 @@ pub fn desired_acceleration(g: &ComPdGains, body: &BodyState, target: &BodyTarge
     let e_pos = Vector3::new(0.0, 0.0, target.height - body.position.z);
     let r_des = hilo_model::rpy::rpy_to_matrix(&Vector3::new(target.roll_pitch[0], target.roll_pitch[1], 0.0));
     let e_ori = rotation_log(&(r_des * r_level.transpose()));
-    let w_des = Vector3::new(0.0, 0.0, target.yaw_rate);
+    let w_des = target.angular_velocity();
     let mut a = target.accel_ff;
     for k in 0..3 {
         let lin = a[k] + g.kp_pos[k] * e_pos[k] + g.kd_pos[k] * (target.velocity[k] - v[k]);
@@ -255,7 +268,7 @@ impl StanceController {
         let r = body.rot;
         let r_level = level_rotation(&r);
         let yaw = r[(1, 0)].atan2(r[(0, 0)]);
-        let mut out = StanceOutput { forces_base: [Vector3::zeros(); NUM_LEGS], tau: [[0.0; 3]; NUM_LEGS], qd_des: [[0.0; 3]; NUM_LEGS], accel_des: Vector6::zeros(), status: QpStatus::Solved, fallback_used: false };
+        let mut out = StanceOutput { forces_base: [Vector3::zeros(); NUM_LEGS], tau: [[0.0; 3]; NUM_LEGS], qd_des: [[0.0; 3]; NUM_LEGS], accel_des: Vector6::zeros(), status: QpStatus::Solved, fallback_used: false, grf_cost: 0.0 };
         let c = robot.com_base;
         match self.config.solver {
             StanceSolver::ClosedForm | StanceSolver::Qp => {
@@ -274,6 +287,7 @@ impl StanceController {
                 };
                 let sol = if self.config.solver == StanceSolver::Qp { self.qp.solve(&p) } else { self.closed_form.solve(&p) };
                 out.status = sol.status;
+                out.grf_cost = sol.cost;
                 for l in 0..NUM_LEGS {
                     out.forces_base[l] = r_level.transpose() * sol.forces[l];
                 }
@@ -299,7 +313,7 @@ impl StanceController {
             }
         }
         let v_des_base = r_level.transpose() * target.velocity;
-        let w_des_base = r_level.transpose() * Vector3::new(0.0, 0.0, target.yaw_rate);
+        let w_des_base = r_level.transpose() * target.angular_velocity();
         for l in 0..NUM_LEGS {
             if !contacts[l] {
                 continue;

@@ -15,7 +15,7 @@ fn tilted_state(robot: &Quadruped, rpy: Vector3<f64>) -> (RobotState, Matrix3<f6
 }
 
 fn target(height: f64) -> BodyTarget {
-    BodyTarget { velocity: Vector3::zeros(), yaw_rate: 0.0, height, roll_pitch: [0.0; 2], accel_ff: Vector6::zeros() }
+    BodyTarget { velocity: Vector3::zeros(), yaw_rate: 0.0, pitch_rate: 0.0, height, roll_pitch: [0.0; 2], accel_ff: Vector6::zeros() }
 }
 
 /// τ = −Jᵀf equals minus the joint rows of Σ J_cᵀ f from hilo-model's world point Jacobians, and
@@ -95,6 +95,42 @@ fn velocity_feedback_rates_follow_eq_6_8() {
         let qd = feedback_joint_rates(&robot, &legs, l, &v, &w);
         let foot_v = legs.jac[l] * Vector3::from(qd);
         assert!((foot_v - (-v - w.cross(&legs.feet[l]))).norm() < 1e-12);
+    }
+}
+
+/// The pitch-rate and vertical-velocity targets (JC's ω_y, v_z references) reach both the CoM
+/// PD (a_z = k_d v_z, a_θ = k_d ω_y at rest) and the feedback rates (eq. 6.8 with ω = (0, ω_y, 0)
+/// in the base frame of a level body), and `grf_cost` is the residual of the returned forces
+/// recomputed by `grf::evaluate`.
+#[test]
+fn pitch_rate_and_vertical_velocity_reach_pd_feedback_and_cost() {
+    let robot = Quadruped::from_model(&robots::go1()).unwrap();
+    let (s, r) = tilted_state(&robot, Vector3::zeros());
+    let legs = LegsState::new(&robot, &s);
+    let h = -(r * legs.feet[0]).z;
+    let body = BodyState { rot: r, omega: Vector3::zeros(), position: Vector3::new(0.0, 0.0, h), velocity: Vector3::zeros() };
+    let mut cfg = StanceConfig::default();
+    cfg.gains.kp_pos = [0.0; 3];
+    cfg.gains.kp_ori = [0.0; 3];
+    let (vz, wy) = (0.4, 1.5);
+    let tgt = BodyTarget { velocity: Vector3::new(0.0, 0.0, vz), pitch_rate: wy, ..target(h) };
+    let a = desired_acceleration(&cfg.gains, &body, &tgt);
+    assert!((a[2] - cfg.gains.kd_pos[2] * vz).abs() < 1e-12 && (a[4] - cfg.gains.kd_ori[1] * wy).abs() < 1e-12, "{a:?}");
+    for solver in [StanceSolver::ClosedForm, StanceSolver::Qp] {
+        let mut st = StanceController::new(&robot, StanceConfig { solver, ..cfg });
+        let out = st.compute(&robot, &legs, &body, &tgt, [true, true, false, false], &ContactSchedule::all_stance(10));
+        let w = Vector3::new(0.0, wy, 0.0);
+        for l in 0..2 {
+            let foot_v = legs.jac[l] * Vector3::from(out.qd_des[l]);
+            assert!((foot_v - (-tgt.velocity - w.cross(&legs.feet[l]))).norm() < 1e-9, "{solver:?} leg {l}");
+        }
+        // the same problem the controller built (level body: frame F = base = world)
+        let c = robot.com_base;
+        let p = crate::grf::GrfProblem { accel_des: out.accel_des, mass: robot.mass, inertia: robot.inertia_base, feet: std::array::from_fn(|l| legs.feet[l] - c), contacts: [true, true, false, false], rot_world_frame: Matrix3::identity(), gravity: robot.gravity };
+        let f: [Vector3<f64>; 4] = out.forces_base;
+        let (_, cost) = crate::grf::evaluate(&p, &cfg.grf.acc_weight, &f);
+        assert!(cost > 1.0, "two front feet cannot realise a pitch-up: cost {cost}");
+        assert!((out.grf_cost - cost).abs() < 1e-9 * (1.0 + cost), "{solver:?}: {} vs {cost}", out.grf_cost);
     }
 }
 
