@@ -20,6 +20,7 @@
 
 pub mod batch;
 pub mod bench;
+pub mod camera;
 pub mod config;
 pub mod contact;
 pub mod error;
@@ -34,6 +35,7 @@ pub mod terrain;
 pub mod world;
 
 pub use batch::BatchSim;
+pub use camera::{DepthCamera, DepthCameraConfig, DepthHistory};
 pub use bench::{bench_sim, bench_sim_model, scenario_terrain, Scenario, SimBenchOptions, SimBenchReport, ROUGH_AMPLITUDE};
 pub use config::SimConfig;
 pub use contact::Contact;

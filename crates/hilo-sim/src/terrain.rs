@@ -353,8 +353,132 @@ impl Terrain {
     }
 
     /// Distance along the unit ray `origin + t · dir` to the first ground hit within
-    /// `max_distance` (m), found by marching in `step` (m) increments and bisecting the crossing.
+    /// `max_distance` (m): exact for flat ground, inclines and the piecewise-flat terrains
+    /// ([`Terrain::raycast_exact`]); on heightfields and rough ground found by marching in
+    /// `step` (m) increments and bisecting the crossing.
     pub fn raycast(&self, origin: &Vec3, dir: &Vec3, max_distance: f64, step: f64) -> Option<f64> {
+        match self.raycast_exact(origin, dir, max_distance) {
+            Ok(hit) => hit,
+            Err(()) => self.raycast_marching(origin, dir, max_distance, step),
+        }
+    }
+
+    /// The exact ray cast where the terrain allows one: a plane for flat ground and inclines;
+    /// for piecewise-flat terrains a walk over the cells between the lines where the height can
+    /// change (risers, ring edges, stone and trench edges), testing each cell's flat top and its
+    /// vertical faces. `Err(())` for heightfields and rough ground.
+    pub fn raycast_exact(&self, origin: &Vec3, dir: &Vec3, max_distance: f64) -> Result<Option<f64>, ()> {
+        let plane = |z0: f64, slope: f64| {
+            // p_z(t) = slope · p_x(t) + z0
+            let f0 = origin.z - slope * origin.x - z0;
+            if f0 <= 0.0 {
+                return Some(0.0);
+            }
+            let df = dir.z - slope * dir.x;
+            if df >= 0.0 {
+                return None;
+            }
+            Some(-f0 / df).filter(|t| *t <= max_distance)
+        };
+        match self {
+            Terrain::Flat { height } => Ok(plane(*height, 0.0)),
+            Terrain::Incline { angle } => Ok(plane(0.0, angle.tan())),
+            Terrain::Heightfield(_) | Terrain::Rough { .. } => Err(()),
+            _ => Ok(self.raycast_cells(origin, dir, max_distance)),
+        }
+    }
+
+    /// Distance along the ray from parameter `t` to the next line where the height of a
+    /// piecewise-flat terrain can change (infinite if none).
+    fn next_edge(&self, origin: &Vec3, dir: &Vec3, t: f64) -> f64 {
+        let (x, y) = (origin.x + dir.x * t, origin.y + dir.y * t);
+        let mut best = f64::INFINITY;
+        let mut line = |coord: f64, d: f64, at: f64| {
+            // a line at `at` along a coordinate moving with rate d
+            if d != 0.0 {
+                let dt = (at - coord) / d;
+                if dt > 1e-12 && dt < best {
+                    best = dt;
+                }
+            }
+        };
+        // lines a + k·p for k in [k0, k1]: the nearest ones on either side of `coord`
+        let family = |line: &mut dyn FnMut(f64, f64, f64), coord: f64, d: f64, a: f64, p: f64, k0: f64, k1: f64| {
+            if d == 0.0 || k1 < k0 {
+                return;
+            }
+            let k = ((coord - a) / p).floor();
+            for kk in [k - 1.0, k, k + 1.0, k + 2.0] {
+                if kk >= k0 && kk <= k1 {
+                    line(coord, d, a + kk * p);
+                }
+            }
+            line(coord, d, a + k0 * p);
+            line(coord, d, a + k1 * p);
+        };
+        match self {
+            Terrain::Stairs { step_depth, start_x, num_steps, .. } => family(&mut line, x, dir.x, *start_x, *step_depth, 0.0, (*num_steps - 1) as f64),
+            Terrain::PyramidStairs { step_depth, platform, num_steps, .. } => {
+                let n = (*num_steps - 1) as f64;
+                family(&mut line, x, dir.x, *platform, *step_depth, 0.0, n);
+                family(&mut line, x, dir.x, -*platform, -*step_depth, 0.0, n);
+                family(&mut line, y, dir.y, *platform, *step_depth, 0.0, n);
+                family(&mut line, y, dir.y, -*platform, -*step_depth, 0.0, n);
+            }
+            Terrain::SteppingStones { stone_size, gap, start_x, length, .. } => {
+                let pitch = stone_size + gap;
+                let kmax = (length / pitch).ceil();
+                family(&mut line, x, dir.x, *start_x, pitch, 0.0, kmax);
+                family(&mut line, x, dir.x, start_x + stone_size, pitch, 0.0, kmax);
+                line(x, dir.x, start_x + length);
+                family(&mut line, y, dir.y, -stone_size / 2.0, pitch, -1e9, 1e9);
+                family(&mut line, y, dir.y, stone_size / 2.0, pitch, -1e9, 1e9);
+            }
+            Terrain::Gap { start_x, width, .. } => {
+                line(x, dir.x, *start_x);
+                line(x, dir.x, start_x + width);
+            }
+            Terrain::Pit { start_x, length, .. } => {
+                line(x, dir.x, *start_x);
+                line(x, dir.x, start_x + length);
+            }
+            Terrain::StepUp { start_x, .. } => line(x, dir.x, *start_x),
+            _ => {}
+        }
+        best
+    }
+
+    /// The cell walk of [`Terrain::raycast_exact`] for piecewise-flat terrains.
+    fn raycast_cells(&self, origin: &Vec3, dir: &Vec3, max_distance: f64) -> Option<f64> {
+        let mut t = 0.0;
+        // the cell count along any ray of a bounded terrain is small; the cap guards only
+        // against a ray grazing along a line forever
+        for _ in 0..100_000 {
+            let t1 = (t + self.next_edge(origin, dir, t)).min(max_distance);
+            let mid = origin + dir * (0.5 * (t + t1));
+            let h = self.height(mid.x, mid.y);
+            let z = origin.z + dir.z * t;
+            if z <= h {
+                // below this cell's top where the ray enters it: the face (or the start point)
+                return Some(t);
+            }
+            if dir.z < 0.0 {
+                let th = t + (h - z) / dir.z;
+                if th <= t1 {
+                    return Some(th);
+                }
+            }
+            if t1 >= max_distance {
+                return None;
+            }
+            t = t1;
+        }
+        None
+    }
+
+    /// Ray cast by marching in `step` (m) increments and bisecting the crossing (any terrain;
+    /// misses features thinner than `step`).
+    pub fn raycast_marching(&self, origin: &Vec3, dir: &Vec3, max_distance: f64, step: f64) -> Option<f64> {
         let above = |t: f64| {
             let p = origin + dir * t;
             p.z - self.height(p.x, p.y)

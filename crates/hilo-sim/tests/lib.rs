@@ -1,6 +1,7 @@
 //! Integration tests of hilo-sim (one binary).
 mod alloc_counter;
 mod batch;
+mod camera;
 mod common;
 mod contact;
 mod dynamics;
