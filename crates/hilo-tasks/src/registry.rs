@@ -50,6 +50,19 @@ pub fn as_numbers<const N: usize>(key: &str, v: &toml::Value) -> Result<[f64; N]
     <[f64; N]>::try_from(a).map_err(|_| TaskError::Invalid(format!("{key} must be an array of {N} numbers, got {v}")))
 }
 
+/// A small picture drawn into the corner of a frame of `hilo play`'s GIF: a grayscale image
+/// (values in [0, 1], row-major) and curves of the heights the policy reads (true and, if a
+/// predictor runs, predicted; m relative to the base, evenly spaced ahead).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct FrameInset {
+    /// Image rows, columns and values in [0, 1] (near = dark).
+    pub image: (usize, usize, Vec<f32>),
+    /// True heights.
+    pub heights_true: Vec<f64>,
+    /// Predicted heights (empty without a predictor).
+    pub heights_pred: Vec<f64>,
+}
+
 /// A recorded run for rendering.
 #[derive(Debug, Clone)]
 pub struct Recording {
@@ -63,6 +76,9 @@ pub struct Recording {
     pub summary: serde_json::Value,
     /// Terrain to draw (`None`: flat ground).
     pub terrain: Option<hilo_sim::Terrain>,
+    /// Per-frame insets (the perceptive task's depth image and heightmap), empty or one per
+    /// frame.
+    pub insets: Vec<FrameInset>,
 }
 
 /// A checkpoint's deterministic policy with its task's observation and action layout
@@ -201,7 +217,15 @@ pub fn tasks() -> &'static [&'static dyn TaskEntry] {
         eval: crate::versatile_jump::entry::registry_eval,
         play: crate::versatile_jump::entry::registry_play,
     };
-    static TASKS: [&dyn TaskEntry; 4] = [&VELOCITY, &CAJUN, &GAIT, &JUMP];
+    static PERCEPTIVE: PpoTask<crate::perceptive_jump::PerceptiveJumpTask> = PpoTask {
+        name: "perceptive-jumping",
+        summary: "perceptive continuous jumping (thesis ch. 6): PPO motion policy (100 Hz) with a 30-sample heightmap over the GRF leg controller with velocity feedback, Go1 bound on stairs, stones, gaps, pits",
+        pretrained: &[],
+        train: crate::perceptive_jump::train::train_settings,
+        eval: crate::perceptive_jump::entry::registry_eval,
+        play: crate::perceptive_jump::entry::registry_play,
+    };
+    static TASKS: [&dyn TaskEntry; 5] = [&VELOCITY, &CAJUN, &GAIT, &JUMP, &PERCEPTIVE];
     &TASKS
 }
 

@@ -97,6 +97,15 @@ impl RobotGif {
         self.gif.add_frame(canvas)
     }
 
+    /// [`RobotGif::push`] with `overlay` drawn onto the rendered frame before it is appended
+    /// (insets: a depth image, a heightmap).
+    pub fn push_with(&mut self, q: &[f64], contacts: &[bool], command_world: Option<Vec3>, ground: &Ground, overlay: impl FnOnce(&mut Canvas)) -> Result<(), VizError> {
+        self.frames.view = self.view;
+        self.frames.render(q, contacts, command_world, ground)?;
+        overlay(&mut self.frames.scene.canvas);
+        self.gif.add_frame(&self.frames.scene.canvas)
+    }
+
     /// Frames written so far.
     pub fn frames(&self) -> usize {
         self.gif.frames()

@@ -157,6 +157,35 @@ impl Canvas {
         s.chars().count() as i64 * 8 * scale
     }
 
+    /// Draws a grayscale image (`rows` × `cols` values in [0, 1], row-major) at (`x`, `y`) with
+    /// `scale` pixels per value, framed in white.
+    pub fn gray_image(&mut self, x: i64, y: i64, rows: usize, cols: usize, values: &[f32], scale: i64) {
+        self.rect(x - 1, y - 1, cols as i64 * scale + 2, rows as i64 * scale + 2, Rgb(255, 255, 255));
+        for r in 0..rows {
+            for c in 0..cols {
+                let g = (values.get(r * cols + c).copied().unwrap_or(0.0).clamp(0.0, 1.0) * 255.0) as u8;
+                self.rect(x + c as i64 * scale, y + r as i64 * scale, scale, scale, Rgb(g, g, g));
+            }
+        }
+    }
+
+    /// Draws curves of `series` (each evenly spaced along x, values in `range`) into a framed
+    /// `w` × `h` box at (`x`, `y`).
+    pub fn curves(&mut self, x: i64, y: i64, w: i64, h: i64, range: (f64, f64), series: &[(&[f64], Rgb)]) {
+        self.rect(x, y, w, h, Rgb(250, 250, 250));
+        let (lo, hi) = range;
+        for (v, c) in series {
+            if v.len() < 2 {
+                continue;
+            }
+            let px = |k: usize| x as f64 + (w - 1) as f64 * k as f64 / (v.len() - 1) as f64;
+            let py = |z: f64| y as f64 + (h - 1) as f64 * (1.0 - ((z - lo) / (hi - lo)).clamp(0.0, 1.0));
+            for k in 1..v.len() {
+                self.line(px(k - 1), py(v[k - 1]), px(k), py(v[k]), 1.5, *c);
+            }
+        }
+    }
+
     /// Writes the canvas as an 8-bit RGB PNG.
     pub fn save_png(&self, path: &Path) -> Result<(), VizError> {
         let file = std::fs::File::create(path).map_err(|e| VizError::Io { path: path.display().to_string(), error: e })?;

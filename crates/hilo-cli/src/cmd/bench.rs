@@ -70,6 +70,16 @@ enum BenchWhat {
         #[arg(long, default_value_t = 24_576)]
         minibatch: usize,
     },
+    /// Depth camera: one 48 x 16 frame (the chapter-6 camera) per terrain of the perceptive
+    /// jumping grid at its top level, exact ray casts vs 2 cm marching (median µs per frame).
+    Camera {
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+        /// Number of timing batches (the median is reported).
+        #[arg(long, default_value_t = 51)]
+        batches: usize,
+    },
     /// Low-level control: closed-form GRF, GRF QP, convex MPC N=10 stand/trot/pronk/bound, WBC,
     /// controller steps (median µs).
     Control {
@@ -195,6 +205,21 @@ pub fn run(a: &BenchArgs) -> Result<()> {
                         n.update_vs_matmul,
                         n.inference_us_per_env
                     );
+                }
+            }
+            Ok(())
+        }
+        BenchWhat::Camera { json, batches } => {
+            if !(1..=100_000).contains(batches) {
+                anyhow::bail!("--batches {batches} is outside [1, 100000]");
+            }
+            let rows = bench_camera(*batches);
+            if *json {
+                println!("{}", serde_json::to_string_pretty(&rows)?);
+            } else {
+                println!("depth frame 48 x 16 rays ({}), median µs per frame:", if cfg!(debug_assertions) { "debug" } else { "release" });
+                for r in &rows {
+                    println!("  {:<16} exact {:>7.1}   marching 2 cm {:>8.1}   ({:.1}x)", r.terrain, r.exact_us, r.marching_us, r.marching_us / r.exact_us);
                 }
             }
             Ok(())
@@ -342,4 +367,49 @@ fn bench_dynamics(robot: &super::RobotArgs, batches: usize) -> Result<DynamicsBe
         aba_us: aba_t,
         states: n,
     })
+}
+
+/// One row of `hilo bench camera`.
+#[derive(Serialize, Debug)]
+pub struct CameraBench {
+    /// Terrain of the perceptive-jumping grid (top level) or flat ground.
+    pub terrain: String,
+    /// Median µs per frame with the exact ray casts.
+    pub exact_us: f64,
+    /// Median µs per frame marching every ray in 2 cm steps (the generic fallback).
+    pub marching_us: f64,
+}
+
+fn bench_camera(batches: usize) -> Vec<CameraBench> {
+    use hilo_sim::{DepthCamera, DepthCameraConfig, Terrain};
+    use hilo_tasks::perceptive_jump::grid::{TerrainGrid, TYPES};
+    let cam = DepthCamera::new(DepthCameraConfig::default());
+    let cfg = *cam.config();
+    let grid = TerrainGrid { stairs_down_share: 0.0, ..TerrainGrid::default() };
+    let mut rng = hilo_learn::rng::Rng::new(1);
+    let mut terrains: Vec<(String, Terrain)> = vec![("flat".into(), Terrain::Flat { height: 0.0 })];
+    terrains.extend(TYPES.iter().enumerate().map(|(k, n)| (n.to_string(), grid.terrain(k, grid.levels - 1, &mut rng))));
+    // the base 0.8 m before each type's first edge, standing height
+    let pos = hilo_model::spatial::Vec3::new(0.95, 0.1, 0.3);
+    let rot = hilo_model::spatial::Mat3::identity();
+    let mut out = vec![0.0f32; cam.len()];
+    let origin = pos + hilo_model::spatial::Vec3::from(cfg.mount);
+    terrains
+        .into_iter()
+        .map(|(name, t)| {
+            let exact_us = median_us(|| cam.render(&t, &pos, &rot, None, black_box(&mut out)), batches);
+            // the same rays with the marching cast (what every terrain had before the exact one)
+            let (sp, cp) = cfg.pitch.sin_cos();
+            let dirs: Vec<_> = (0..cam.len()).map(|k| {
+                let (r, c) = ((k / cfg.width) as f64, (k % cfg.width) as f64);
+                let v = (cfg.fov_vertical_deg.to_radians() / 2.0).tan() * (1.0 - 2.0 * (r + 0.5) / cfg.height as f64);
+                let u = (cfg.fov_horizontal_deg.to_radians() / 2.0).tan() * (1.0 - 2.0 * (c + 0.5) / cfg.width as f64);
+                (hilo_model::spatial::Vec3::new(cp, 0.0, -sp) + hilo_model::spatial::Vec3::y() * u + hilo_model::spatial::Vec3::new(sp, 0.0, cp) * v).normalize()
+            }).collect();
+            let marching_us = median_us(|| for (o, d) in out.iter_mut().zip(&dirs) {
+                *o = t.raycast_marching(&origin, d, 6.0, 0.02).unwrap_or(3.0) as f32;
+            }, batches);
+            CameraBench { terrain: name, exact_us, marching_us }
+        })
+        .collect()
 }

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 /// Arguments of `hilo eval`.
 #[derive(Args, Debug)]
 pub struct EvalArgs {
-    /// A registered task (`hilo list`: velocity-tracking, cajun, gait-transition, versatile-jumping).
+    /// A registered task (`hilo list`: velocity-tracking, cajun, gait-transition, versatile-jumping, perceptive-jumping).
     task: String,
     /// Checkpoint folder or stem (default: the task's pretrained checkpoint).
     #[arg(long)]

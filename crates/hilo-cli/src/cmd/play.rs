@@ -9,7 +9,7 @@ use std::path::PathBuf;
 #[derive(Args, Debug)]
 pub struct PlayArgs {
     /// Task of the policy: a registered task (`hilo list`: velocity-tracking, cajun,
-    /// gait-transition, versatile-jumping).
+    /// gait-transition, versatile-jumping, perceptive-jumping).
     #[arg(long, default_value = "gait-transition")]
     task: String,
     /// Checkpoint folder (or file stem) written by `hilo train` (default: the task's pretrained one).

@@ -108,8 +108,20 @@ pub fn play(entry: &dyn TaskEntry, ckpt: Option<&Path>, o: &RunOptions, outputs:
         let every = (rec.fps / fps).round().max(1.0) as usize;
         let height = |x: f64, y: f64| rec.terrain.as_ref().map_or(0.0, |t| t.height(x, y));
         let ground = if rec.terrain.is_some() { Ground::Heights { height: &height, floor: -0.6, tile: 0.05 } } else { Ground::Flat };
-        for (q, c, v) in rec.frames.iter().step_by(every) {
-            w.push(q, c, Some(hilo_model::spatial::Vec3::new(v[0], v[1], v[2])), &ground).context("writing the GIF")?;
+        for (k, (q, c, v)) in rec.frames.iter().enumerate().step_by(every) {
+            let cmd = Some(hilo_model::spatial::Vec3::new(v[0], v[1], v[2]));
+            match rec.insets.get(k) {
+                // the depth image top left, the heightmap (true black, predicted red) beside it
+                Some(inset) => w
+                    .push_with(q, c, cmd, &ground, |canvas| {
+                        let (rows, cols, img) = &inset.image;
+                        canvas.gray_image(8, 8, *rows, *cols, img, 4);
+                        let x0 = 8 + *cols as i64 * 4 + 8;
+                        canvas.curves(x0, 8, 180, 100, (-0.8, 0.6), &[(&inset.heights_true, hilo_viz::canvas::Rgb(0, 0, 0)), (&inset.heights_pred, hilo_viz::canvas::Rgb(220, 30, 30))]);
+                    })
+                    .context("writing the GIF")?,
+                None => w.push(q, c, cmd, &ground).context("writing the GIF")?,
+            }
         }
         let n = w.finish()?;
         eprintln!("wrote {} ({n} frames)", path.display());

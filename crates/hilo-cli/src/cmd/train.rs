@@ -19,7 +19,7 @@ pub enum Task {
 #[derive(Args, Debug)]
 pub struct TrainArgs {
     /// Task to train: a registered task (`hilo list`: velocity-tracking, cajun,
-    /// gait-transition, versatile-jumping) or the toy pendulum.
+    /// gait-transition, versatile-jumping, perceptive-jumping) or the toy pendulum.
     task: String,
     /// Run config file (TOML; `hilo config TASK` prints the defaults) — registered tasks.
     #[arg(long)]
@@ -48,6 +48,9 @@ pub struct TrainArgs {
 
 /// Runs the training.
 pub fn run(a: &TrainArgs) -> Result<()> {
+    if a.task == "perceptive-predictor" {
+        return train_predictor(a);
+    }
     if let Ok(entry) = hilo_tasks::registry::find(&a.task) {
         if a.iterations.is_some() || a.envs.is_some() || a.seed != 1 {
             bail!("{}: set train.iterations / train.num_envs / train.seed with --set (see `hilo config {}`)", a.task, a.task);
@@ -93,5 +96,21 @@ pub fn run(a: &TrainArgs) -> Result<()> {
     }
     let pngs = super::plot::plot_dir(&out)?;
     println!("wrote {} and {} plots in {}", out.join("metrics.jsonl").display(), pngs.len(), out.join("plots").display());
+    Ok(())
+}
+
+/// `hilo train perceptive-predictor --set teacher=DIR [--set KEY=VALUE ...]`: DAgger for the
+/// chapter-6 heightmap predictor (keys of `hilo_tasks::perceptive_jump::predictor::PredictorConfig`).
+fn train_predictor(a: &TrainArgs) -> Result<()> {
+    use hilo_tasks::perceptive_jump::predictor::{train_predictor, PredictorConfig};
+    if a.config.is_some() || a.iterations.is_some() || a.envs.is_some() || a.seed != 1 {
+        bail!("perceptive-predictor takes --set KEY=VALUE only (teacher, iterations, envs, episode_steps, grad_steps, batch, lr, weight_decay, camera_every, delay_frames, noise, seed)");
+    }
+    let cfg = PredictorConfig::from_sets(&a.sets)?;
+    let out = a.out.clone().unwrap_or_else(|| PathBuf::from("runs/perceptive_predictor"));
+    eprintln!("DAgger for the heightmap predictor: teacher {}, {} iterations x ({} envs x {} steps, {} gradient steps of {} trajectories) -> {}", cfg.teacher, cfg.iterations, cfg.envs, cfg.episode_steps, cfg.grad_steps, cfg.batch, out.display());
+    let log = train_predictor(&cfg, &out, a.resume, |r| eprintln!("dagger {:>3}  loss {:.5} m^2  rollout RMSE {:.4} m  travelled {:.2} m  ({:.0} s)", r.iteration, r.loss, r.rollout_rmse, r.travelled, r.seconds))?;
+    let last = log.last().context("no DAgger iteration ran")?;
+    println!("perceptive-predictor: {} iterations in {:.0} s; last rollout RMSE {:.4} m; wrote {}/predictor_latest.{{safetensors,toml}} and dagger.jsonl", last.iteration, last.seconds, last.rollout_rmse, out.display());
     Ok(())
 }

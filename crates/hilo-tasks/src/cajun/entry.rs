@@ -89,5 +89,5 @@ pub fn registry_play(p: &crate::run::LoadedPolicy<CajunConfig>, o: &RunOptions) 
     }
     let x = env.world().sensors().base_position.x;
     let summary = serde_json::json!({ "gait": p.config.task.gait.name(), "distance_command": distance, "seconds": env.world().time(), "jumps": env.jumps(), "forward_m": x - x0, "ended": ended.filter(|e| e.terminal()).map(|e| format!("{e:?}")), "last_frequency_hz": last.map(|c| c.frequency) });
-    Ok(Recording { model: env.model().clone(), fps: 1.0 / policy_dt, frames, summary, terrain: (gap.is_some()).then_some(terrain) })
+    Ok(Recording { model: env.model().clone(), fps: 1.0 / policy_dt, frames, summary, terrain: (gap.is_some()).then_some(terrain), insets: Vec::new() })
 }

@@ -96,29 +96,7 @@ impl CajunTask {
     }
 
     fn reward_inputs(&self, core: &EnvCore, st: &CajunState, cmd: &JumpCommand, desired: [bool; 4]) -> (RewardInputs, bool) {
-        let world = core.world();
-        let s = world.sensors();
-        let r: Matrix3<f64> = hilo_model::config::base_rotation(&world.q()[..7]);
-        let legs = LegsState::new(&self.robot, &robot_state(s));
-        let contacts = core.last_step_contacts();
-        let (knees, trunk) = (contacts.limbs, contacts.trunk);
-        let bp = s.base_position;
-        let vb = Vector3::new(s.base_linear_velocity.x, s.base_linear_velocity.y, s.base_linear_velocity.z);
-        let w = Vector3::new(s.base_angular_velocity.x, s.base_angular_velocity.y, s.base_angular_velocity.z);
-        let terrain = world.terrain();
-        let mut foot_vel_xy = [[0.0; 2]; 4];
-        let mut foot_height = [0.0; 4];
-        let mut actual = [false; 4];
-        for l in 0..4 {
-            let v = r * (vb + w.cross(&legs.feet[l]) + legs.feet_vel[l]);
-            foot_vel_xy[l] = [v.x, v.y];
-            let p = Vector3::new(bp.x, bp.y, bp.z) + r * legs.feet[l];
-            foot_height[l] = p.z - terrain.height(p.x, p.y);
-            actual[l] = s.foot_contact.get(l).copied().unwrap_or(false) || knees[l];
-        }
-        let motor_power = s.joint_torque.iter().zip(&s.joint_vel).map(|(t, v)| (0.3 * t * t + t * v).max(0.0)).sum();
-        let inputs = RewardInputs { motor_power, upright: r[(2, 2)], desired_contact: desired, actual_contact: actual, knee_contact: knees, foot_vel_xy, foot_height, out_of_bound: cmd.out_of_bound, frequency: cmd.frequency, base: [bp.x, bp.y, bp.z], goal: st.goal, distance: st.distance };
-        (inputs, trunk)
+        jump_reward_inputs(&self.robot, core, st.goal, st.distance, cmd.out_of_bound, cmd.frequency, desired)
     }
 
     /// The controller command of a decoded action at the current state.
@@ -151,6 +129,35 @@ impl CajunTask {
             None
         }
     }
+}
+
+/// The reward inputs of a jumping task at the current controller tick (CAJun and perceptive
+/// jumping): contacts, foot slip and clearance over the terrain, motor power, base and goal;
+/// also whether the trunk touches the ground.
+pub(crate) fn jump_reward_inputs(robot: &Quadruped, core: &EnvCore, goal: [f64; 2], distance: f64, out_of_bound: f64, frequency: f64, desired: [bool; 4]) -> (RewardInputs, bool) {
+    let world = core.world();
+    let s = world.sensors();
+    let r: Matrix3<f64> = hilo_model::config::base_rotation(&world.q()[..7]);
+    let legs = LegsState::new(robot, &robot_state(s));
+    let contacts = core.last_step_contacts();
+    let (knees, trunk) = (contacts.limbs, contacts.trunk);
+    let bp = s.base_position;
+    let vb = Vector3::new(s.base_linear_velocity.x, s.base_linear_velocity.y, s.base_linear_velocity.z);
+    let w = Vector3::new(s.base_angular_velocity.x, s.base_angular_velocity.y, s.base_angular_velocity.z);
+    let terrain = world.terrain();
+    let mut foot_vel_xy = [[0.0; 2]; 4];
+    let mut foot_height = [0.0; 4];
+    let mut actual = [false; 4];
+    for l in 0..4 {
+        let v = r * (vb + w.cross(&legs.feet[l]) + legs.feet_vel[l]);
+        foot_vel_xy[l] = [v.x, v.y];
+        let p = Vector3::new(bp.x, bp.y, bp.z) + r * legs.feet[l];
+        foot_height[l] = p.z - terrain.height(p.x, p.y);
+        actual[l] = s.foot_contact.get(l).copied().unwrap_or(false) || knees[l];
+    }
+    let motor_power = s.joint_torque.iter().zip(&s.joint_vel).map(|(t, v)| (0.3 * t * t + t * v).max(0.0)).sum();
+    let inputs = RewardInputs { motor_power, upright: r[(2, 2)], desired_contact: desired, actual_contact: actual, knee_contact: knees, foot_vel_xy, foot_height, out_of_bound, frequency, base: [bp.x, bp.y, bp.z], goal, distance };
+    (inputs, trunk)
 }
 
 /// [`CajunConfig`] as a platform config.

@@ -34,6 +34,7 @@ pub mod eval;
 pub mod train;
 
 pub use env::{CajunEnv, CajunState, CajunTask, CajunVecEnv, StepOut};
+pub(crate) use env::jump_reward_inputs;
 
 use crate::error::TaskError;
 use hilo_control::controller::{Command, ControllerConfig, LocomotionController};
@@ -366,7 +367,7 @@ fn denormalize(a: f32, lo: f64, hi: f64) -> f64 {
 
 /// De-normalises `a` into `out`, clipped to [lo, hi]; returns Σ (excess / (hi − lo))² of the
 /// unclipped values (CJ out_of_bound_action).
-fn decode_clipped(a: &[f32], lo: &[f64], hi: &[f64], out: &mut [f64]) -> f64 {
+pub(crate) fn decode_clipped(a: &[f32], lo: &[f64], hi: &[f64], out: &mut [f64]) -> f64 {
     let mut oob = 0.0;
     for k in 0..out.len() {
         let x = denormalize(a[k], lo[k], hi[k]);

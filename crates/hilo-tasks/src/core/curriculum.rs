@@ -43,6 +43,22 @@ impl Default for TerrainCurriculum {
     }
 }
 
+/// The column (terrain type) of environment `index` when the types share the index range in
+/// `proportions` (need not sum to 1; legged_gym's column assignment): a fixed golden-ratio stride
+/// over [0, 1) spreads the types evenly over any number of environments.
+pub fn column_by_proportion(index: usize, proportions: &[f64]) -> usize {
+    let total: f64 = proportions.iter().sum();
+    let u = ((index as f64) * 0.618_033_988_749_895).fract() * total;
+    let mut acc = 0.0;
+    for (k, p) in proportions.iter().enumerate() {
+        acc += p;
+        if u < acc {
+            return k;
+        }
+    }
+    proportions.len() - 1
+}
+
 fn lerp(r: [f64; 2], d: f64) -> f64 {
     r[0] + (r[1] - r[0]) * d
 }
@@ -73,17 +89,7 @@ impl TerrainCurriculum {
     /// The terrain type (column) of environment `index`: the types fill the index range in
     /// proportion, like legged_gym's column assignment.
     pub fn column(&self, index: usize) -> usize {
-        let total: f64 = self.proportions.iter().sum();
-        // a fixed stride over [0, 1) spreads the types evenly over any number of environments
-        let u = ((index as f64) * 0.618_033_988_749_895).fract() * total;
-        let mut acc = 0.0;
-        for (k, p) in self.proportions.iter().enumerate() {
-            acc += p;
-            if u < acc {
-                return k;
-            }
-        }
-        TERRAIN_TYPES.len() - 1
+        column_by_proportion(index, &self.proportions)
     }
 
     /// The level after an episode at `level` in which the robot walked `walked` m: one up

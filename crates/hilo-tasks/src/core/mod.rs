@@ -11,7 +11,7 @@
 pub mod backend;
 mod commands;
 mod contacts;
-mod curriculum;
+pub mod curriculum;
 mod obs;
 mod snapshot;
 pub mod terms;

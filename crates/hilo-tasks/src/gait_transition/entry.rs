@@ -92,5 +92,5 @@ pub fn registry_play(p: &LoadedPolicy, o: &RunOptions) -> Result<Recording, Task
         }
     })?;
     let json = serde_json::json!({ "seconds": env.time(), "return": summary.ret, "fell": summary.fell, "final_speed": last.0, "final_frequency_hz": last.1, "energy_j": summary.energy, "distance_m": summary.distance });
-    Ok(Recording { model: env.model().clone(), fps, frames, summary: json, terrain: None })
+    Ok(Recording { model: env.model().clone(), fps, frames, summary: json, terrain: None, insets: Vec::new() })
 }

@@ -62,5 +62,5 @@ pub fn registry_play(p: &LoadedPolicy<VelocityConfig>, o: &RunOptions) -> Result
     let frames = eval::play(p, cmd, seconds, o.seed)?;
     let model = hilo_model::robots::by_name(&p.config.task.core.robot)?;
     let summary = serde_json::json!({ "command": cmd, "seconds": frames.len() as f64 * p.config.task.core.policy_dt(), "frames": frames.len() });
-    Ok(Recording { model, fps: 1.0 / p.config.task.core.policy_dt(), frames, summary, terrain: None })
+    Ok(Recording { model, fps: 1.0 / p.config.task.core.policy_dt(), frames, summary, terrain: None, insets: Vec::new() })
 }

@@ -103,5 +103,5 @@ pub fn registry_play(p: &LoadedPolicy<VersatileJumpConfig>, o: &RunOptions) -> R
         },
     )?;
     let summary = serde_json::json!({ "frames": frames.len(), "controller_only": zero, "jumps": task.config().jumps.len() });
-    Ok(Recording { model: hilo_model::robots::by_name(&task.config().robot)?, fps, frames, summary, terrain: None })
+    Ok(Recording { model: hilo_model::robots::by_name(&task.config().robot)?, fps, frames, summary, terrain: None, insets: Vec::new() })
 }
