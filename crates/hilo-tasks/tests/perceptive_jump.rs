@@ -129,7 +129,7 @@ fn dagger_collects_and_fits_on_a_tiny_budget() {
     let policy = hilo_tasks::run::Policy::Ppo(ac);
     let cam = hilo_sim::DepthCameraConfig::default();
     let spec = ConvGruSpec::heightmap((cam.height, cam.width), VECTOR_DIM, NUM_HEIGHTS);
-    let mut predictor = HeightmapPredictor { net: ConvGruRegressor::new(spec, &mut rng), camera: cam, camera_every: 2, delay_frames: [4, 6] };
+    let mut predictor = HeightmapPredictor { kind: StudentKind::Heights, net: ConvGruRegressor::new(spec, &mut rng), camera: cam, camera_every: 2, delay_frames: [4, 6] };
     let cfg = PredictorConfig { teacher: "unused".into(), envs: 2, episode_steps: 40, ..PredictorConfig::default() };
     let (data, rmse, _) = collect(&task, &policy, &predictor, false, &cfg, &mut rng).unwrap();
     assert!(rmse.is_nan(), "no predictions are scored in a teacher collection");

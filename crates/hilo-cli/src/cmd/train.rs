@@ -104,13 +104,15 @@ pub fn run(a: &TrainArgs) -> Result<()> {
 fn train_predictor(a: &TrainArgs) -> Result<()> {
     use hilo_tasks::perceptive_jump::predictor::{train_predictor, PredictorConfig};
     if a.config.is_some() || a.iterations.is_some() || a.envs.is_some() || a.seed != 1 {
-        bail!("perceptive-predictor takes --set KEY=VALUE only (teacher, iterations, envs, episode_steps, grad_steps, batch, lr, weight_decay, camera_every, delay_frames, noise, seed)");
+        bail!("perceptive-predictor takes --set KEY=VALUE only (teacher, kind = heights|actions, iterations, envs, episode_steps, grad_steps, batch, lr, weight_decay, camera_every, delay_frames, noise, seed)");
     }
     let cfg = PredictorConfig::from_sets(&a.sets)?;
     let out = a.out.clone().unwrap_or_else(|| PathBuf::from("runs/perceptive_predictor"));
     eprintln!("DAgger for the heightmap predictor: teacher {}, {} iterations x ({} envs x {} steps, {} gradient steps of {} trajectories) -> {}", cfg.teacher, cfg.iterations, cfg.envs, cfg.episode_steps, cfg.grad_steps, cfg.batch, out.display());
-    let log = train_predictor(&cfg, &out, a.resume, |r| eprintln!("dagger {:>3}  loss {:.5} m^2  rollout RMSE {:.4} m  travelled {:.2} m  ({:.0} s)", r.iteration, r.loss, r.rollout_rmse, r.travelled, r.seconds))?;
+    // the heights are in m; the IL student's actions are normalised policy outputs
+    let unit = if cfg.kind == hilo_tasks::perceptive_jump::predictor::StudentKind::Heights { " m" } else { "" };
+    let log = train_predictor(&cfg, &out, a.resume, |r| eprintln!("dagger {:>3}  loss {:.5}{unit}^2  rollout RMSE {:.4}{unit}  travelled {:.2} m  ({:.0} s)", r.iteration, r.loss, r.rollout_rmse, r.travelled, r.seconds))?;
     let last = log.last().context("no DAgger iteration ran")?;
-    println!("perceptive-predictor: {} iterations in {:.0} s; last rollout RMSE {:.4} m; wrote {}/predictor_latest.{{safetensors,toml}} and dagger.jsonl", last.iteration, last.seconds, last.rollout_rmse, out.display());
+    println!("perceptive-predictor: {} iterations in {:.0} s; last rollout RMSE {:.4}{unit}; wrote {}/predictor_latest.{{safetensors,toml}} and dagger.jsonl", last.iteration, last.seconds, last.rollout_rmse, out.display());
     Ok(())
 }

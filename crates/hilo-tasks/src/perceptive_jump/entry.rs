@@ -85,7 +85,7 @@ pub fn registry_play(p: &LoadedPolicy<PerceptiveJumpConfig>, o: &RunOptions) -> 
         None => {
             let cam = hilo_sim::DepthCameraConfig::default();
             let spec = hilo_learn::nn::ConvGruSpec::heightmap((cam.height, cam.width), super::predictor::VECTOR_DIM, NUM_HEIGHTS);
-            super::predictor::HeightmapPredictor { net: hilo_learn::nn::ConvGruRegressor::new(spec, &mut hilo_learn::rng::Rng::new(0)), camera: cam, camera_every: 2, delay_frames: [0, 0] }
+            super::predictor::HeightmapPredictor { kind: super::predictor::StudentKind::Heights, net: hilo_learn::nn::ConvGruRegressor::new(spec, &mut hilo_learn::rng::Rng::new(0)), camera: cam, camera_every: 2, delay_frames: [0, 0] }
         }
     };
     let robot = hilo_control::legs::Quadruped::from_model(slot.core.model())?;
@@ -96,6 +96,9 @@ pub fn registry_play(p: &LoadedPolicy<PerceptiveJumpConfig>, o: &RunOptions) -> 
     for step in 0..(seconds / policy_dt).round().max(1.0) as usize {
         per.sense(&task, &robot, &slot, step);
         let truth = task.heights(&slot.core, &slot.state, false);
+        if shown.kind == super::predictor::StudentKind::Actions {
+            return Err(TaskError::Invalid("play: predictor= takes a heightmap predictor; the IL student is evaluated with hilo eval".into()));
+        }
         let pred = per.predict(&shown);
         match &predictor {
             Some(_) => super::predictor::with_heights(slot.obs(), &pred, &mut obs),

@@ -9,7 +9,7 @@
 //! up); the rate is the number of levels passed in a row from level 0, over the number of levels
 //! (1.0 = every level passed).
 
-use super::predictor::{with_heights, HeightmapPredictor, Perception};
+use super::predictor::{with_heights, HeightmapPredictor, Perception, StudentKind};
 use super::*;
 use crate::cajun::EndReason;
 use hilo_control::legs::Quadruped;
@@ -24,7 +24,8 @@ use std::f64::consts::TAU;
 /// Evaluation settings.
 #[derive(Debug, Clone)]
 pub struct EvalConfig {
-    /// The heightmap predictor in the loop (the deployed system); `None`: ground-truth heights.
+    /// The heightmap predictor in the loop (the deployed system), or the IL student acting in
+    /// the policy's place; `None`: ground-truth heights.
     pub predictor: Option<std::sync::Arc<HeightmapPredictor>>,
     /// Episodes per level and terrain type.
     pub episodes: usize,
@@ -110,7 +111,8 @@ pub struct PerceptiveEval {
     pub total_steps: u64,
     /// Stance solver used.
     pub solver: String,
-    /// Where the policy's heights came from: `ground truth` or `predictor`.
+    /// Where the policy's heights came from: `ground truth`, `predictor`, or the IL student
+    /// acting from depth images.
     pub heights: String,
     /// RMSE of the predicted heights by sample position (x ahead of the base, m; RMSE, m) over
     /// the original-dynamics completion runs (empty with ground truth).
@@ -189,16 +191,20 @@ fn run_episode(task: &PerceptiveJumpTask, runner: &mut PolicyRunner, column: usi
     let mut trace = Vec::new();
     let mut end = None;
     for step in 0..task.config().max_policy_steps() {
-        match (&mut perception, predictor) {
+        let act = match (&mut perception, predictor) {
+            (Some(per), Some(p)) if p.kind == StudentKind::Actions => {
+                per.sense(task, &robot, &slot, step);
+                per.output(p).to_vec()
+            }
             (Some(per), Some(p)) => {
                 per.sense(task, &robot, &slot, step);
                 let pred = per.predict(p);
                 errors.add(&task.heights(&slot.core, &slot.state, false), &pred);
                 with_heights(slot.obs(), &pred, &mut obs);
+                runner.act_checked(&obs, 1, step)?.to_vec()
             }
-            _ => obs.copy_from_slice(slot.obs()),
-        }
-        let act = runner.act_checked(&obs, 1, step)?.to_vec();
+            _ => runner.act_checked(slot.obs(), 1, step)?.to_vec(),
+        };
         slot.step(task, &act);
         let w = slot.core.world();
         let p = w.sensors().base_position;
@@ -334,5 +340,10 @@ pub fn evaluate(p: &LoadedPolicy<PerceptiveJumpConfig>, ec: &EvalConfig, mut pro
         staircases.push(StaircaseResult { name: name.to_string(), mean_completion: mean, thesis, runs });
     }
     progress("Table 6.5 staircases");
-    Ok(PerceptiveEval { heights: if ec.predictor.is_some() { "predictor".into() } else { "ground truth".into() }, height_rmse_by_x, iteration: p.iteration, total_steps: p.total_steps, solver: ec.solver.name().to_string(), highest_step: best(&single_steps), widest_gap: best(&single_gaps), original, shifted, single_steps, single_gaps, courses, staircases, wall_seconds: t.elapsed().as_secs_f64() })
+    let heights = match ec.predictor.as_deref().map(|p| p.kind) {
+        None => "ground truth",
+        Some(StudentKind::Heights) => "predictor",
+        Some(StudentKind::Actions) => "IL student (no heights: depth to actions)",
+    };
+    Ok(PerceptiveEval { heights: heights.into(), height_rmse_by_x, iteration: p.iteration, total_steps: p.total_steps, solver: ec.solver.name().to_string(), highest_step: best(&single_steps), widest_gap: best(&single_gaps), original, shifted, single_steps, single_gaps, courses, staircases, wall_seconds: t.elapsed().as_secs_f64() })
 }

@@ -4,6 +4,11 @@
 //! out the fixed motion policy with the predictor's heights in the loop and fitting the
 //! predictor to the ground truth on everything collected so far (masked MSE, AdamW).
 //!
+//! The same machinery trains Table 6.6's **IL** baseline ([`StudentKind::Actions`]): a student
+//! with the same network that maps depth images and the proprioceptive observation (the task and
+//! robot blocks, 41 numbers) straight to the motion policy's actions, trained by DAgger on the
+//! teacher's actions with the student driving.
+//!
 //! Inputs per 100 Hz policy step: the depth frame rendered `delay` camera frames ago (camera at
 //! 50 Hz, delay drawn per episode in [4, 6] frames), as clip(depth / 3 m, 0, 1); roll and pitch
 //! (and six zeros, JC's base state of 8); each foot's (x, z) in the yaw frame times its planned
@@ -24,6 +29,19 @@ use std::path::Path;
 
 /// Width of the proprioceptive input (base state 8 + contact-masked feet 8).
 pub const VECTOR_DIM: usize = 16;
+/// Width of the IL student's vector input: the policy observation without its heights.
+pub const IL_VECTOR_DIM: usize = OBS_DIM - NUM_HEIGHTS;
+
+/// What the student network outputs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StudentKind {
+    /// The 30 heights, read by the fixed motion policy (the thesis's system).
+    #[default]
+    Heights,
+    /// The motion policy's 16 actions, directly (the IL baseline).
+    Actions,
+}
 
 /// DAgger settings (defaults sized for the 2-core machine; JC's in the field docs).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -31,6 +49,8 @@ pub const VECTOR_DIM: usize = 16;
 pub struct PredictorConfig {
     /// The motion policy checkpoint (teacher; fixed).
     pub teacher: String,
+    /// Heightmap predictor (`heights`) or the IL baseline's student (`actions`).
+    pub kind: StudentKind,
     /// DAgger iterations (JC 30).
     pub iterations: usize,
     /// Environments rolled out per collection (JC 10).
@@ -58,7 +78,7 @@ pub struct PredictorConfig {
 
 impl Default for PredictorConfig {
     fn default() -> Self {
-        PredictorConfig { teacher: String::new(), iterations: 15, envs: 10, episode_steps: 500, grad_steps: 150, batch: 4, lr: 1e-3, weight_decay: 0.01, camera_every: 2, delay_frames: [4, 6], noise: [0.01, 0.01], seed: 1 }
+        PredictorConfig { teacher: String::new(), kind: StudentKind::Heights, iterations: 15, envs: 10, episode_steps: 500, grad_steps: 150, batch: 4, lr: 1e-3, weight_decay: 0.01, camera_every: 2, delay_frames: [4, 6], noise: [0.01, 0.01], seed: 1 }
     }
 }
 
@@ -97,9 +117,11 @@ impl PredictorConfig {
     }
 }
 
-/// The trained predictor with the camera it was trained on.
+/// The trained predictor (or IL student) with the camera it was trained on.
 #[derive(Debug, Clone)]
 pub struct HeightmapPredictor {
+    /// What it outputs.
+    pub kind: StudentKind,
     /// The network.
     pub net: ConvGruRegressor,
     /// Camera settings.
@@ -113,6 +135,8 @@ pub struct HeightmapPredictor {
 /// What a predictor checkpoint records besides the weights.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 struct PredictorMeta {
+    #[serde(default)]
+    kind: StudentKind,
     spec: ConvGruSpec,
     camera: DepthCameraConfig,
     camera_every: usize,
@@ -128,7 +152,7 @@ impl HeightmapPredictor {
         for (k, b) in self.net.blocks().iter().enumerate() {
             t.insert(format!("block{k}"), Tensor::f32(vec![b.len()], b.to_vec()));
         }
-        let meta = PredictorMeta { spec: self.net.spec.clone(), camera: self.camera, camera_every: self.camera_every, delay_frames: self.delay_frames, config: config.clone(), iteration };
+        let meta = PredictorMeta { kind: self.kind, spec: self.net.spec.clone(), camera: self.camera, camera_every: self.camera_every, delay_frames: self.delay_frames, config: config.clone(), iteration };
         save_checkpoint(stem, &t, &meta).map_err(|e| TaskError::Invalid(format!("{}: {e}", stem.display())))
     }
 
@@ -143,7 +167,7 @@ impl HeightmapPredictor {
             let v = take_f32(&t, &format!("block{k}"), len).map_err(|e| err(e.to_string()))?;
             net.set_block(k, &v);
         }
-        Ok((HeightmapPredictor { net, camera: meta.camera, camera_every: meta.camera_every, delay_frames: meta.delay_frames }, meta.iteration))
+        Ok((HeightmapPredictor { kind: meta.kind, net, camera: meta.camera, camera_every: meta.camera_every, delay_frames: meta.delay_frames }, meta.iteration))
     }
 }
 
@@ -156,7 +180,8 @@ pub struct Perception {
     noise: SplitMix64,
     hidden: Vec<f32>,
     image: Vec<f32>,
-    vector: [f32; VECTOR_DIM],
+    vector: Vec<f32>,
+    kind: StudentKind,
     ws: ConvGruWorkspace,
 }
 
@@ -165,7 +190,7 @@ impl Perception {
     pub fn new(p: &HeightmapPredictor, camera: DepthCameraConfig, seed: u64) -> Self {
         let cam = DepthCamera::new(camera);
         let n = cam.len();
-        Perception { history: DepthHistory::new(n, p.delay_frames[1] + 1), camera: cam, delay: p.delay_frames[0], every: p.camera_every, noise: SplitMix64::new(seed), hidden: vec![0.0; p.net.spec.hidden], image: vec![0.0; n], vector: [0.0; VECTOR_DIM], ws: p.net.workspace(1, 1) }
+        Perception { history: DepthHistory::new(n, p.delay_frames[1] + 1), camera: cam, delay: p.delay_frames[0], every: p.camera_every, noise: SplitMix64::new(seed), hidden: vec![0.0; p.net.spec.hidden], image: vec![0.0; n], vector: vec![0.0; p.net.spec.vector], kind: p.kind, ws: p.net.workspace(1, 1) }
     }
 
     /// Episode start: clears frames and memory, draws the latency.
@@ -189,7 +214,10 @@ impl Perception {
         for (o, d) in self.image.iter_mut().zip(img) {
             *o = (*d as f64 / far).clamp(0.0, 1.0) as f32;
         }
-        self.vector = proprioception(task, robot, slot);
+        match self.kind {
+            StudentKind::Heights => self.vector.copy_from_slice(&proprioception(task, robot, slot)),
+            StudentKind::Actions => self.vector.copy_from_slice(&slot.obs()[..IL_VECTOR_DIM]),
+        }
     }
 
     /// The predictor's image input of the last [`Perception::sense`] (depth / far, in [0, 1]).
@@ -199,8 +227,14 @@ impl Perception {
 
     /// One predictor step from the inputs of [`Perception::sense`]: the 30 heights (m).
     pub fn predict(&mut self, p: &HeightmapPredictor) -> [f64; NUM_HEIGHTS] {
-        let y = p.net.step(&self.image, &self.vector, &mut self.hidden, 1, &mut self.ws);
+        let y = self.output(p);
         std::array::from_fn(|k| y[k] as f64)
+    }
+
+    /// One network step from the inputs of [`Perception::sense`]: its raw output (heights, or
+    /// the IL student's normalised actions).
+    pub fn output(&mut self, p: &HeightmapPredictor) -> &[f32] {
+        p.net.step(&self.image, &self.vector, &mut self.hidden, 1, &mut self.ws)
     }
 }
 
@@ -241,7 +275,7 @@ pub struct Trajectory {
     pub images: Vec<f32>,
     /// Proprioception `[t, 16]`.
     pub vectors: Vec<f32>,
-    /// True heights `[t, 30]`.
+    /// Targets `[t, output]`: the true heights, or the teacher's actions (IL).
     pub targets: Vec<f32>,
     /// Steps.
     pub len: usize,
@@ -254,8 +288,8 @@ pub struct DaggerIteration {
     pub iteration: usize,
     /// Mean training loss of the fitting phase (m², over the 30 heights).
     pub loss: f64,
-    /// RMSE of the predicted heights during this iteration's rollouts, m (NaN for the teacher
-    /// collection).
+    /// RMSE of the student's outputs during this iteration's rollouts (heights, m; or
+    /// normalised actions for IL); NaN for the teacher collection.
     pub rollout_rmse: f64,
     /// Mean distance travelled per episode of the rollouts, m.
     pub travelled: f64,
@@ -317,19 +351,36 @@ fn run_one(task: &PerceptiveJumpTask, robot: &Quadruped, runner: &mut PolicyRunn
     for step in 0..cfg.episode_steps {
         per.sense(task, robot, &slot, step);
         let truth = task.heights(&slot.core, &slot.state, false);
-        let pred = per.predict(predictor);
+        let out = per.output(predictor).to_vec();
         traj.images.extend_from_slice(&per.image);
         traj.vectors.extend_from_slice(&per.vector);
-        traj.targets.extend(truth.iter().map(|h| *h as f32));
         traj.len += 1;
-        if student {
-            sq += truth.iter().zip(&pred).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / NUM_HEIGHTS as f64;
-            n += 1;
-            with_heights(slot.obs(), &pred, &mut obs);
-        } else {
-            obs.copy_from_slice(slot.obs());
-        }
-        let act = runner.act_checked(&obs, 1, step)?.to_vec();
+        let act = match predictor.kind {
+            StudentKind::Heights => {
+                traj.targets.extend(truth.iter().map(|h| *h as f32));
+                if student {
+                    let pred: [f64; NUM_HEIGHTS] = std::array::from_fn(|k| out[k] as f64);
+                    sq += truth.iter().zip(&pred).map(|(a, b)| (a - b).powi(2)).sum::<f64>() / NUM_HEIGHTS as f64;
+                    n += 1;
+                    with_heights(slot.obs(), &pred, &mut obs);
+                } else {
+                    obs.copy_from_slice(slot.obs());
+                }
+                runner.act_checked(&obs, 1, step)?.to_vec()
+            }
+            StudentKind::Actions => {
+                // the teacher labels every state on the true heights; the student drives
+                let teacher = runner.act_checked(slot.obs(), 1, step)?.to_vec();
+                traj.targets.extend_from_slice(&teacher);
+                if student {
+                    sq += teacher.iter().zip(&out).map(|(a, b)| ((a - b) as f64).powi(2)).sum::<f64>() / ACT_DIM as f64;
+                    n += 1;
+                    out
+                } else {
+                    teacher
+                }
+            }
+        };
         slot.step(task, &act);
         if slot.end.is_some() {
             break;
@@ -384,10 +435,19 @@ pub fn train_predictor(cfg: &PredictorConfig, out: &Path, resume: bool, mut prog
     let camera = DepthCameraConfig::default();
     let mut rng = Rng::new(cfg.seed);
     let (mut predictor, start) = match resume {
-        true if out.join("predictor_latest.toml").is_file() => HeightmapPredictor::load(out)?,
+        true if out.join("predictor_latest.toml").is_file() => {
+            let (p, it) = HeightmapPredictor::load(out)?;
+            if p.kind != cfg.kind {
+                return Err(TaskError::Invalid(format!("{}: --resume of a {:?} student with kind {:?}", out.display(), p.kind, cfg.kind)));
+            }
+            (p, it)
+        }
         _ => {
-            let spec = ConvGruSpec::heightmap((camera.height, camera.width), VECTOR_DIM, NUM_HEIGHTS);
-            (HeightmapPredictor { net: ConvGruRegressor::new(spec, &mut rng), camera, camera_every: cfg.camera_every, delay_frames: cfg.delay_frames }, 0)
+            let spec = match cfg.kind {
+                StudentKind::Heights => ConvGruSpec::heightmap((camera.height, camera.width), VECTOR_DIM, NUM_HEIGHTS),
+                StudentKind::Actions => ConvGruSpec::heightmap((camera.height, camera.width), IL_VECTOR_DIM, ACT_DIM),
+            };
+            (HeightmapPredictor { kind: cfg.kind, net: ConvGruRegressor::new(spec, &mut rng), camera, camera_every: cfg.camera_every, delay_frames: cfg.delay_frames }, 0)
         }
     };
     let t0 = std::time::Instant::now();
