@@ -46,6 +46,23 @@ pub enum Terrain {
         #[serde(default = "default_steps")]
         num_steps: usize,
     },
+    /// Stairs of planks along +x with open gaps between them (thesis Table 6.5's stair 5): step k
+    /// (1-based) rises to k · `step_height` over its run except the first `gap` m of the run,
+    /// which is open down to the floor (z = 0), the slot between two planks.
+    PlankStairs {
+        /// Rise per step (m).
+        step_height: f64,
+        /// Run per step, slot included (m).
+        step_depth: f64,
+        /// Width of the open slot at the start of each run (m).
+        gap: f64,
+        /// x of the first riser (m).
+        #[serde(default = "default_start")]
+        start_x: f64,
+        /// Number of steps; the top stays flat after them.
+        #[serde(default = "default_steps")]
+        num_steps: usize,
+    },
     /// Square stairs around the origin (legged_gym's pyramid stairs): a flat platform of
     /// half-width `platform`, then `num_steps` rings of width `step_depth`, each `step_height`
     /// above the previous one (negative: each lower), then flat. Walking out from the centre in
@@ -198,7 +215,7 @@ impl Default for Terrain {
 }
 
 impl Terrain {
-    /// Parses a TOML table (`type = "flat" | "incline" | "heightfield" | "stairs" |
+    /// Parses a TOML table (`type = "flat" | "incline" | "heightfield" | "stairs" | "plank_stairs" |
     /// "stepping_stones" | "gap" | "pit" | "step_up" | "rough"`), then validates it.
     pub fn from_toml(text: &str) -> Result<Self, SimError> {
         let t: Self = toml::from_str(text).map_err(|e| SimError::Toml(e.to_string()))?;
@@ -242,6 +259,13 @@ impl Terrain {
                 check("start_x", *start_x, -1e4, 1e4)?;
                 steps(*num_steps)
             }
+            Terrain::PlankStairs { step_height, step_depth, gap, start_x, num_steps } => {
+                check("step_height", *step_height, 0.0, 1.0)?;
+                check("step_depth", *step_depth, LEN.0, LEN.1)?;
+                check("gap", *gap, 0.0, *step_depth * 0.9)?;
+                check("start_x", *start_x, -1e4, 1e4)?;
+                steps(*num_steps)
+            }
             Terrain::PyramidStairs { step_height, step_depth, platform, num_steps } => {
                 check("step_height", *step_height, -1.0, 1.0)?;
                 check("step_depth", *step_depth, LEN.0, LEN.1)?;
@@ -279,7 +303,7 @@ impl Terrain {
     /// True for piecewise-flat terrains with vertical faces (stairs, stones, gap, pit, step-up):
     /// spheres then also test the faces and edges around them ([`crate::contact`]).
     pub fn has_steps(&self) -> bool {
-        matches!(self, Terrain::Stairs { .. } | Terrain::PyramidStairs { .. } | Terrain::SteppingStones { .. } | Terrain::Gap { .. } | Terrain::Pit { .. } | Terrain::StepUp { .. })
+        matches!(self, Terrain::Stairs { .. } | Terrain::PlankStairs { .. } | Terrain::PyramidStairs { .. } | Terrain::SteppingStones { .. } | Terrain::Gap { .. } | Terrain::Pit { .. } | Terrain::StepUp { .. })
     }
 
     /// Ground height at world (x, y) (m).
@@ -303,6 +327,18 @@ impl Terrain {
                 }
                 let k = (((x - start_x) / step_depth).floor() as usize).saturating_add(1).min(*num_steps);
                 (k as f64 * step_height, 0.0, 0.0)
+            }
+            Terrain::PlankStairs { step_height, step_depth, gap, start_x, num_steps } => {
+                if x < *start_x {
+                    return (0.0, 0.0, 0.0);
+                }
+                let u = (x - start_x) / step_depth;
+                let k = (u.floor() as usize).saturating_add(1);
+                if k > *num_steps {
+                    return (*num_steps as f64 * step_height, 0.0, 0.0);
+                }
+                // the slot at the start of each run is open to the floor
+                if (u - u.floor()) * step_depth < *gap { (0.0, 0.0, 0.0) } else { (k as f64 * step_height, 0.0, 0.0) }
             }
             Terrain::PyramidStairs { step_height, step_depth, platform, num_steps } => {
                 let r = x.abs().max(y.abs()) - platform;
@@ -418,6 +454,11 @@ impl Terrain {
         };
         match self {
             Terrain::Stairs { step_depth, start_x, num_steps, .. } => family(&mut line, x, dir.x, *start_x, *step_depth, 0.0, (*num_steps - 1) as f64),
+            Terrain::PlankStairs { step_depth, gap, start_x, num_steps, .. } => {
+                let n = *num_steps as f64;
+                family(&mut line, x, dir.x, *start_x, *step_depth, 0.0, n);
+                family(&mut line, x, dir.x, start_x + gap, *step_depth, 0.0, n - 1.0);
+            }
             Terrain::PyramidStairs { step_depth, platform, num_steps, .. } => {
                 let n = (*num_steps - 1) as f64;
                 family(&mut line, x, dir.x, *platform, *step_depth, 0.0, n);

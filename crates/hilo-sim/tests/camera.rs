@@ -7,6 +7,7 @@ use hilo_sim::{DepthCamera, DepthCameraConfig, DepthHistory, Terrain};
 fn step_terrains() -> Vec<Terrain> {
     vec![
         Terrain::Stairs { step_height: 0.15, step_depth: 0.3, start_x: 0.7, num_steps: 8 },
+        Terrain::PlankStairs { step_height: 0.15, step_depth: 0.33, gap: 0.05, start_x: 0.6, num_steps: 6 },
         Terrain::PyramidStairs { step_height: 0.12, step_depth: 0.27, platform: 0.6, num_steps: 6 },
         Terrain::PyramidStairs { step_height: -0.1, step_depth: 0.31, platform: 0.8, num_steps: 6 },
         Terrain::SteppingStones { stone_size: 0.45, gap: 0.3, start_x: 0.5, length: 4.0, depth: 0.4 },

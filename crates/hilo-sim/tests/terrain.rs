@@ -28,6 +28,18 @@ fn every_terrain_type_parses_from_toml_and_round_trips() {
     assert!(matches!(Terrain::from_toml("type = \"heightfield\"\nnx = 2\nny = 2\nresolution = 1.0\nheights = [0.0]"), Err(SimError::Config { .. })));
 }
 
+/// Plank stairs: step k over [start + (k − 1) run, start + k run) at k · rise, except the slot of
+/// the first `gap` m, open to the floor; flat at the top after the last step.
+#[test]
+fn plank_stairs_heights_by_hand() {
+    let t = Terrain::from_toml("type = \"plank_stairs\"\nstep_height = 0.15\nstep_depth = 0.33\ngap = 0.05\nstart_x = 1.0\nnum_steps = 3").unwrap();
+    assert!(t.has_steps());
+    for (x, h) in [(0.9, 0.0), (1.02, 0.0), (1.06, 0.15), (1.32, 0.15), (1.34, 0.0), (1.40, 0.3), (1.70, 0.0), (1.80, 0.45), (5.0, 0.45)] {
+        assert!((t.height(x, 0.3) - h).abs() < 1e-12, "x {x}: {} vs {h}", t.height(x, 0.3));
+    }
+    assert!(Terrain::from_toml("type = \"plank_stairs\"\nstep_height = 0.15\nstep_depth = 0.33\ngap = 0.33").is_err());
+}
+
 #[test]
 fn heights_match_the_definitions() {
     let t: Vec<Terrain> = COURSES.iter().map(|s| Terrain::from_toml(s).unwrap()).collect();

@@ -331,10 +331,20 @@ pub fn evaluate(p: &LoadedPolicy<PerceptiveJumpConfig>, ec: &EvalConfig, mut pro
     let marks: Vec<f64> = (0..4).map(|k| 1.35 + 0.75 * k as f64 + 0.2).collect();
     courses.push(course_run(p, ec, "4 stepping stones 0.4 m, 0.35 m apart", stones, 1.0, &marks, ec.seed)?);
     progress("staircases and stones");
-    let table_6_5 = [("stair 1: 13 x (0.15, 0.33) m concrete", 13, 0.15, 0.33, 1.0, 1.0), ("stair 2: 6 x (0.10, 0.42) m concrete", 6, 0.10, 0.42, 1.0, 1.0), ("stair 3: 14 x (0.20, 0.25) m carpet (treads modelled flush)", 14, 0.20, 0.25, 1.0, 0.75), ("stair 4: 15 x (0.15, 0.33) m marble, friction x0.5", 15, 0.15, 0.33, 0.5, 0.613)];
+    // (name, steps, rise, run, slot between planks, friction scale, thesis mean completion)
+    let table_6_5 = [
+        ("stair 1: 13 x (0.15, 0.33) m concrete", 13, 0.15, 0.33, 0.0, 1.0, 1.0),
+        ("stair 2: 6 x (0.10, 0.42) m concrete", 6, 0.10, 0.42, 0.0, 1.0, 1.0),
+        ("stair 3: 14 x (0.20, 0.25) m carpet (treads modelled flush)", 14, 0.20, 0.25, 0.0, 1.0, 0.75),
+        ("stair 4: 15 x (0.15, 0.33) m marble, friction x0.5", 15, 0.15, 0.33, 0.0, 0.5, 0.613),
+        ("stair 5: 10 x (0.15, 0.33) m planks with 5 cm slots", 10, 0.15, 0.33, 0.05, 1.0, 0.48),
+    ];
     let mut staircases = Vec::new();
-    for (name, n, rise, run, friction, thesis) in table_6_5 {
-        let (terrain, marks) = stairs(n, rise, run);
+    for (name, n, rise, run, slot, friction, thesis) in table_6_5 {
+        let (mut terrain, marks) = stairs(n, rise, run);
+        if slot > 0.0 {
+            terrain = Terrain::PlankStairs { step_height: rise, step_depth: run, gap: slot, start_x: 1.0, num_steps: n };
+        }
         let runs: Vec<CourseRun> = (0..5).map(|k| course_run(p, ec, name, terrain.clone(), friction, &marks, ec.seed + 100 + k)).collect::<Result<_, _>>()?;
         let mean = runs.iter().map(CourseRun::completion).sum::<f64>() / runs.len() as f64;
         staircases.push(StaircaseResult { name: name.to_string(), mean_completion: mean, thesis, runs });
