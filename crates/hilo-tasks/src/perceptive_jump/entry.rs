@@ -1,5 +1,5 @@
 //! Perceptive jumping in the registry: eval (`grf=qp|closed-form`, `episodes=N`,
-//! `predictor=DIR`) and play (`terrain=stairs|stepping_stones|gap|pit`, `level=L`, or
+//! `predictor=DIR`, `plots=DIR`) and play (`terrain=stairs|stepping_stones|gap|pit`, `level=L`, or
 //! `course=staircase`; `predictor=DIR` runs the heightmap predictor in the loop; `depth_png=FILE`
 //! saves the last depth frame). Play records the depth image and the true (and predicted)
 //! heightmap of every frame as the GIF's inset.
@@ -20,8 +20,10 @@ fn table_row(label: &str, v: &[TypeCompletion]) -> String {
 /// `hilo eval perceptive-jumping`: Tables 6.4, 6.5, 6.6 and the courses.
 pub fn registry_eval(p: &LoadedPolicy<PerceptiveJumpConfig>, o: &RunOptions) -> Result<(serde_json::Value, String), TaskError> {
     let mut ec = EvalConfig { seed: o.seed.max(1), ..EvalConfig::default() };
-    for (k, v) in o.values("perceptive-jumping", &["grf", "episodes", "predictor"])? {
+    let mut plots = None;
+    for (k, v) in o.values("perceptive-jumping", &["grf", "episodes", "predictor", "plots"])? {
         match k.as_str() {
+            "plots" => plots = Some(std::path::PathBuf::from(v.as_str().unwrap_or_default())),
             "grf" => ec.solver = v.as_str().unwrap_or_default().parse().map_err(TaskError::Invalid)?,
             "predictor" => ec.predictor = Some(std::sync::Arc::new(super::predictor::HeightmapPredictor::load(std::path::Path::new(v.as_str().unwrap_or_default()))?.0)),
             _ => ec.episodes = as_number(&k, &v)?.clamp(1.0, 100.0) as usize,
@@ -45,6 +47,10 @@ pub fn registry_eval(p: &LoadedPolicy<PerceptiveJumpConfig>, o: &RunOptions) -> 
     if !r.height_rmse_by_x.is_empty() {
         let pick: Vec<String> = r.height_rmse_by_x.iter().step_by(5).map(|[x, e]| format!("x {x:+.2}: {:.1} cm", 100.0 * e)).collect();
         text += &format!("height RMSE by distance ahead: {}\n", pick.join(", "));
+    }
+    if let Some(dir) = plots {
+        let pngs = super::eval::write_plots(&r, &dir)?;
+        text += &format!("wrote {}\n", pngs.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "));
     }
     let json = serde_json::to_value(&r).map_err(|e| TaskError::Invalid(e.to_string()))?;
     Ok((json, text))

@@ -357,3 +357,29 @@ pub fn evaluate(p: &LoadedPolicy<PerceptiveJumpConfig>, ec: &EvalConfig, mut pro
     };
     Ok(PerceptiveEval { heights: heights.into(), height_rmse_by_x, iteration: p.iteration, total_steps: p.total_steps, solver: ec.solver.name().to_string(), highest_step: best(&single_steps), widest_gap: best(&single_gaps), original, shifted, single_steps, single_gaps, courses, staircases, wall_seconds: t.elapsed().as_secs_f64() })
 }
+
+/// Writes `completion.png` (share of episodes past the promotion distance per level, each type,
+/// original and shifted dynamics) and, with a predictor, `height_rmse.png` (RMSE by distance
+/// ahead) into `dir`.
+pub fn write_plots(r: &PerceptiveEval, dir: &std::path::Path) -> Result<Vec<std::path::PathBuf>, TaskError> {
+    use hilo_viz::plot::{LinePlot, Series};
+    std::fs::create_dir_all(dir).map_err(|e| TaskError::Invalid(format!("cannot create {}: {e}", dir.display())))?;
+    let mut plot = LinePlot::new("episodes past 4.5 m per curriculum level", "level", "share of episodes");
+    for (label, rows) in [("", &r.original), (" shifted", &r.shifted)] {
+        for t in rows.iter() {
+            plot = plot.with(Series::line_markers(&format!("{}{label}", t.terrain), t.success_per_level.iter().enumerate().map(|(k, s)| (k as f64, *s)).collect()));
+        }
+    }
+    let p1 = dir.join("completion.png");
+    plot.save(&p1).map_err(|e| TaskError::Invalid(format!("{}: {e}", p1.display())))?;
+    let mut written = vec![p1];
+    if !r.height_rmse_by_x.is_empty() {
+        let p2 = dir.join("height_rmse.png");
+        LinePlot::new("heightmap predictor: RMSE by distance ahead of the base", "x ahead [m]", "RMSE [m]")
+            .with(Series::line_markers("RMSE", r.height_rmse_by_x.iter().map(|[x, e]| (*x, *e)).collect()))
+            .save(&p2)
+            .map_err(|e| TaskError::Invalid(format!("{}: {e}", p2.display())))?;
+        written.push(p2);
+    }
+    Ok(written)
+}
