@@ -126,3 +126,21 @@ fn depth_history_returns_the_frame_delay_renders_back() {
     h.push_slot().fill(1.0);
     assert_eq!(h.delayed(4).unwrap(), &[1.0, 1.0]);
 }
+
+/// Rendering (exact casts on every step terrain, noise on) and the latency ring allocate nothing.
+#[test]
+fn rendering_does_not_allocate() {
+    let cam = DepthCamera::new(DepthCameraConfig { noise_std: 0.01, dropout: 0.01, ..DepthCameraConfig::default() });
+    let mut img = vec![0.0f32; cam.len()];
+    let mut ring = DepthHistory::new(cam.len(), 7);
+    let mut rng = SplitMix64::new(1);
+    let terrains = step_terrains();
+    let n = crate::alloc_counter::allocations(|| {
+        for t in &terrains {
+            cam.render(t, &Vec3::new(0.2, 0.1, 0.3), &Mat3::identity(), Some(&mut rng), &mut img);
+            cam.render(t, &Vec3::new(0.2, 0.1, 0.3), &Mat3::identity(), None, ring.push_slot());
+            assert!(ring.delayed(3).is_some());
+        }
+    });
+    assert_eq!(n, 0);
+}
