@@ -71,6 +71,9 @@ pub struct CourseRun {
     pub jumps: Option<f64>,
     /// How the run ended early, if it did.
     pub ended: Option<String>,
+    /// Lowest world z of the base before the last obstacle was passed, m (below 0.1 m: it
+    /// dropped into a gap or slot).
+    pub min_base_z: f64,
 }
 
 impl CourseRun {
@@ -141,7 +144,7 @@ pub struct PerceptiveEval {
 struct Episode {
     travelled: f64,
     end: Option<EndReason>,
-    /// (time, x, z under the base, phase) per policy step.
+    /// (time, x, base z, phase) per policy step.
     trace: Vec<(f64, f64, f64, f64)>,
 }
 
@@ -208,7 +211,7 @@ fn run_episode(task: &PerceptiveJumpTask, runner: &mut PolicyRunner, column: usi
         slot.step(task, &act);
         let w = slot.core.world();
         let p = w.sensors().base_position;
-        trace.push((w.time(), p.x, w.terrain().height(p.x, p.y), slot.state.phase));
+        trace.push((w.time(), p.x, p.z, slot.state.phase));
         if slot.end.is_some() {
             end = slot.state.end;
             break;
@@ -269,7 +272,11 @@ fn course_run(p: &LoadedPolicy<PerceptiveJumpConfig>, ec: &EvalConfig, name: &st
     let ep = run_episode(&task, &mut runner, 0, 0, seed, ec.predictor.as_deref(), &mut HeightErrors::default())?;
     let mut traversed = 0;
     let (mut t0, mut t1) = (None, None);
-    for &(t, x, _, phase) in &ep.trace {
+    let mut min_base_z = f64::INFINITY;
+    for &(t, x, z, phase) in &ep.trace {
+        if traversed < marks.len() {
+            min_base_z = min_base_z.min(z);
+        }
         while traversed < marks.len() && x > marks[traversed] {
             traversed += 1;
         }
@@ -284,7 +291,7 @@ fn course_run(p: &LoadedPolicy<PerceptiveJumpConfig>, ec: &EvalConfig, name: &st
         (Some(a), Some(b)) => (Some(b.0 - a.0), Some((b.1 - a.1) / TAU)),
         _ => (None, None),
     };
-    Ok(CourseRun { name: name.to_string(), traversed, total: marks.len(), seconds, jumps, ended: ep.end.map(|e| format!("{e:?}")) })
+    Ok(CourseRun { name: name.to_string(), traversed, total: marks.len(), seconds, jumps, ended: ep.end.map(|e| format!("{e:?}")), min_base_z })
 }
 
 fn stairs(n: usize, rise: f64, run: f64) -> (Terrain, Vec<f64>) {
@@ -302,6 +309,9 @@ pub fn evaluate(p: &LoadedPolicy<PerceptiveJumpConfig>, ec: &EvalConfig, mut pro
     progress("completion, original dynamics");
     let shifted = completion(p, ec, ec.com_shift)?;
     progress("completion, CoM shifted");
+    // a single obstacle is crossed from a start when the base gets 0.6 m past it (past the far
+    // edge of a gap) before the episode ends, without dropping into the gap (base z >= 0.1 m);
+    // the gap is 0.4 m deep, as in training
     let starts = [0.0, 0.1, 0.2];
     let single = |make: &dyn Fn(f64, f64) -> Terrain, sizes: &[f64], far: &dyn Fn(f64) -> f64| -> Result<Vec<SingleTrial>, TaskError> {
         sizes
@@ -309,7 +319,7 @@ pub fn evaluate(p: &LoadedPolicy<PerceptiveJumpConfig>, ec: &EvalConfig, mut pro
             .map(|&s| {
                 let crossed = starts.iter().enumerate().try_fold(true, |ok, (k, &dx)| -> Result<bool, TaskError> {
                     let r = course_run(p, ec, "single", make(s, 1.0 + dx), 1.0, &[1.0 + dx + far(s)], ec.seed + k as u64)?;
-                    Ok(ok && r.traversed == 1 && r.ended.is_none())
+                    Ok(ok && r.traversed == 1 && r.min_base_z >= 0.1)
                 })?;
                 Ok(SingleTrial { size: s, crossed })
             })
@@ -318,8 +328,9 @@ pub fn evaluate(p: &LoadedPolicy<PerceptiveJumpConfig>, ec: &EvalConfig, mut pro
     let step_sizes: Vec<f64> = (2..=16).map(|k| 0.05 * k as f64).collect();
     let single_steps = single(&|h, x| Terrain::StepUp { start_x: x, height: h }, &step_sizes, &|_| 0.6)?;
     let gap_sizes: Vec<f64> = (2..=12).map(|k| 0.1 * k as f64).collect();
-    let single_gaps = single(&|w, x| Terrain::Gap { start_x: x, width: w, depth: 1.0 }, &gap_sizes, &|w| w + 0.6)?;
+    let single_gaps = single(&|w, x| Terrain::Gap { start_x: x, width: w, depth: 0.4 }, &gap_sizes, &|w| w + 0.6)?;
     progress("single steps and gaps");
+    // the largest size crossed with every smaller one crossed too
     let best = |v: &[SingleTrial]| v.iter().take_while(|t| t.crossed).last().map_or(0.0, |t| t.size);
     let mut courses = Vec::new();
     for (name, rise, run) in [("14 steps 0.15 x 0.33 m", 0.15, 0.33), ("14 steps 0.20 x 0.25 m", 0.2, 0.25)] {
