@@ -295,13 +295,7 @@ impl Task for CajunTask {
     }
 
     fn terminated(&self, _core: &EnvCore, st: &CajunState) -> Option<&'static str> {
-        match st.end {
-            Some(EndReason::TooLow) => Some("too_low"),
-            Some(EndReason::Tilted) => Some("tilted"),
-            Some(EndReason::BodyContact) => Some("body_contact"),
-            Some(EndReason::Diverged) => Some("diverged"),
-            Some(EndReason::TimeOut) | None => None,
-        }
+        EndReason::termination(st.end)
     }
 
     fn truncated(&self, _core: &EnvCore, st: &CajunState) -> bool {

@@ -505,6 +505,17 @@ impl EndReason {
     pub fn terminal(self) -> bool {
         self != EndReason::TimeOut
     }
+
+    /// The platform's termination name of an episode end (`None` for a time-out or no end).
+    pub fn termination(end: Option<EndReason>) -> Option<&'static str> {
+        match end {
+            Some(EndReason::TooLow) => Some("too_low"),
+            Some(EndReason::Tilted) => Some("tilted"),
+            Some(EndReason::BodyContact) => Some("body_contact"),
+            Some(EndReason::Diverged) => Some("diverged"),
+            Some(EndReason::TimeOut) | None => None,
+        }
+    }
 }
 
 /// Controller settings of CAJun (CJ jump configs, facts §2.3): no position feedback, roll-only

@@ -59,6 +59,21 @@ pub fn column_by_proportion(index: usize, proportions: &[f64]) -> usize {
     proportions.len() - 1
 }
 
+/// The distance rule of terrain curricula (legged_gym, JC): the level after an episode at
+/// `level` that covered `walked` m — one up above `promote_above`, one down below
+/// `demote_below`, a random level once past the top of `levels`; 0 when `enabled` is off.
+pub fn distance_rule(enabled: bool, levels: usize, level: usize, walked: f64, promote_above: f64, demote_below: f64, rng: &mut hilo_learn::rng::Rng) -> usize {
+    if !enabled {
+        0
+    } else if walked > promote_above {
+        if level + 1 >= levels { rng.below(levels) } else { level + 1 }
+    } else if walked < demote_below {
+        level.saturating_sub(1)
+    } else {
+        level
+    }
+}
+
 fn lerp(r: [f64; 2], d: f64) -> f64 {
     r[0] + (r[1] - r[0]) * d
 }
@@ -96,15 +111,7 @@ impl TerrainCurriculum {
     /// above `promote_above`, one down below `demote_below`, a random level once past the top
     /// (legged_gym's and the thesis's terrain rule); 0 when the curriculum is off.
     pub fn next_level_by_distance(&self, level: usize, walked: f64, promote_above: f64, demote_below: f64, rng: &mut hilo_learn::rng::Rng) -> usize {
-        if !self.enabled {
-            0
-        } else if walked > promote_above {
-            if level + 1 >= self.levels { rng.below(self.levels) } else { level + 1 }
-        } else if walked < demote_below {
-            level.saturating_sub(1)
-        } else {
-            level
-        }
+        distance_rule(self.enabled, self.levels, level, walked, promote_above, demote_below, rng)
     }
 
     /// The terrain of type `column` at `level` (`seed` varies the rough ground).

@@ -18,7 +18,7 @@
 //!
 //! d = level / (levels − 1), so the top row is the table's maximum (JC uses level / levels).
 
-use crate::core::curriculum::column_by_proportion;
+use crate::core::curriculum::{column_by_proportion, distance_rule};
 use crate::error::TaskError;
 use hilo_learn::rng::Rng;
 use hilo_sim::Terrain;
@@ -182,15 +182,7 @@ impl TerrainGrid {
     /// [`TerrainGrid::demote_below`], a random level once past the top (JC
     /// `_reset_robot_position`).
     pub fn next_level(&self, level: usize, travelled: f64, rng: &mut Rng) -> usize {
-        if !self.enabled {
-            0
-        } else if travelled > self.promote_above {
-            if level + 1 >= self.levels { rng.below(self.levels) } else { level + 1 }
-        } else if travelled < self.demote_below {
-            level.saturating_sub(1)
-        } else {
-            level
-        }
+        distance_rule(self.enabled, self.levels, level, travelled, self.promote_above, self.demote_below, rng)
     }
 }
 
