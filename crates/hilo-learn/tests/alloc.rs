@@ -163,3 +163,36 @@ fn conv_pool_and_gru_forward_backward_allocate_nothing() {
     });
     assert_eq!(n, 0, "{n} allocations in conv/pool/GRU forward + backward");
 }
+
+/// The heightmap predictor's training step (sequence forward, masked-MSE BPTT, clip + AdamW) and
+/// its inference step allocate nothing once the workspace exists.
+#[test]
+fn conv_gru_training_and_inference_steps_do_not_allocate() {
+    use hilo_learn::nn::{ConvGruRegressor, ConvGruSpec};
+    let mut rng = Rng::new(3);
+    let mut net = ConvGruRegressor::new(ConvGruSpec::heightmap((48, 16), 16, 30), &mut rng);
+    let (t, b) = (6, 2);
+    let mut images = vec![0.0f32; t * b * 48 * 16];
+    let mut vectors = vec![0.0f32; t * b * 16];
+    let mut targets = vec![0.0f32; t * b * 30];
+    rng.fill_normal_f32(&mut images);
+    rng.fill_normal_f32(&mut vectors);
+    rng.fill_normal_f32(&mut targets);
+    let mask = vec![1.0f32; t * b];
+    let mut ws = net.workspace(t, b);
+    let mut one = net.workspace(1, 1);
+    let mut opt = net.optimizer(1e-3, 0.01);
+    let mut h = vec![0.0f32; 256];
+    let mut step = |net: &mut ConvGruRegressor| {
+        net.forward(&images, &vectors, t, b, &mut ws);
+        std::hint::black_box(net.loss_and_grad(&targets, &mask, t, b, &mut ws));
+        net.apply(&mut opt, &mut ws);
+        std::hint::black_box(net.step(&images[..48 * 16], &vectors[..16], &mut h, 1, &mut one));
+    };
+    step(&mut net);
+    let n = allocations(|| {
+        step(&mut net);
+        step(&mut net);
+    });
+    assert_eq!(n, 0, "{n} allocations in a predictor training + inference step");
+}

@@ -47,13 +47,14 @@ pub fn global_norm(grads: &[&[f32]]) -> f32 {
 }
 
 /// Scales all gradients so their joint norm is at most `max_norm`; returns the norm before.
-pub fn clip_global_norm(grads: &mut [&mut [f32]], max_norm: f32) -> f32 {
-    // No intermediate Vec of slices: this runs in every gradient step (allocation-free).
-    let norm = grads.iter().flat_map(|g| g.iter()).map(|&x| (x as f64) * (x as f64)).sum::<f64>().sqrt() as f32;
+pub fn clip_global_norm<G: AsRef<[f32]> + AsMut<[f32]>>(grads: &mut [G], max_norm: f32) -> f32 {
+    // No intermediate Vec of slices: this runs in every gradient step (allocation-free); the
+    // blocks are slices or owned vectors alike.
+    let norm = grads.iter().flat_map(|g| g.as_ref().iter()).map(|&x| (x as f64) * (x as f64)).sum::<f64>().sqrt() as f32;
     if norm > max_norm && norm.is_finite() {
         let s = max_norm / (norm + 1e-6);
         for g in grads.iter_mut() {
-            g.iter_mut().for_each(|x| *x *= s);
+            g.as_mut().iter_mut().for_each(|x| *x *= s);
         }
     }
     norm

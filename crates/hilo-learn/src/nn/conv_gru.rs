@@ -8,7 +8,7 @@
 //! Training is on whole sequences, row-major `[T, batch, ...]`, with a masked MSE (the mean
 //! square error over the outputs of a step, averaged over the steps whose mask is 1), by BPTT
 //! through every block and AdamW; [`ConvGruWorkspace`] holds every buffer of a
-//! `(max_t, batch)` problem, so steps do not allocate.
+//! `(max_t, batch)` problem, so forward, backward and the optimiser step do not allocate.
 
 use super::activation::Activation;
 use super::adam::{clip_global_norm, Adam};
@@ -42,24 +42,19 @@ impl ConvGruSpec {
         ConvGruSpec { image, convs: vec![(2, 5, 2), (4, 4, 1), (8, 3, 1)], vector, hidden: 256, mlp: vec![256, 256, 256], output }
     }
 
-    /// (channels, rows, columns) after every conv layer's activation and pool.
-    fn stages(&self) -> Vec<(usize, usize, usize)> {
-        let (mut h, mut w) = self.image;
-        let mut v = Vec::new();
+    /// Width of the image embedding: channels × rows × columns after the last conv layer's
+    /// activation and pool (computed without allocating: it is read in every step).
+    pub fn embedding(&self) -> usize {
+        let (mut c, (mut h, mut w)) = (1, self.image);
         for &(oc, k, pool) in &self.convs {
             assert!(h >= k && w >= k, "conv_gru: kernel {k} larger than the {h} x {w} map");
             (h, w) = (h - k + 1, w - k + 1);
             if pool > 1 {
                 (h, w) = ((h - pool) / pool + 1, (w - pool) / pool + 1);
             }
-            v.push((oc, h, w));
+            c = oc;
         }
-        v
-    }
-
-    /// Width of the image embedding.
-    pub fn embedding(&self) -> usize {
-        self.stages().last().map_or(self.image.0 * self.image.1, |&(c, h, w)| c * h * w)
+        c * h * w
     }
 }
 
@@ -145,11 +140,11 @@ impl ConvGruRegressor {
         v
     }
 
-    fn blocks_mut(&mut self) -> Vec<&mut [f32]> {
-        let mut v: Vec<&mut [f32]> = self.convs.iter_mut().map(|c| c.params.as_mut_slice()).collect();
-        v.push(&mut self.gru.params);
-        v.push(&mut self.mlp.params);
-        v
+    /// The blocks of [`ConvGruRegressor::blocks`], mutably (an iterator: the optimiser step
+    /// walks them without allocating).
+    fn blocks_mut(&mut self) -> impl Iterator<Item = &mut [f32]> {
+        let convs = self.convs.iter_mut().map(|c| c.params.as_mut_slice());
+        convs.chain(std::iter::once(self.gru.params.as_mut_slice())).chain(std::iter::once(self.mlp.params.as_mut_slice()))
     }
 
     /// Overwrites parameter block `k` (order of [`ConvGruRegressor::blocks`]).
@@ -157,7 +152,7 @@ impl ConvGruRegressor {
     /// # Panics
     /// If `k` or the length is wrong.
     pub fn set_block(&mut self, k: usize, values: &[f32]) {
-        self.blocks_mut()[k].copy_from_slice(values);
+        self.blocks_mut().nth(k).expect("block index").copy_from_slice(values);
     }
 
     /// Number of parameters.
@@ -310,11 +305,10 @@ impl ConvGruRegressor {
     /// One AdamW step on the gradients in `ws` (after [`ConvGruRegressor::loss_and_grad`]).
     pub fn apply(&mut self, opt: &mut ConvGruOptimizer, ws: &mut ConvGruWorkspace) {
         if opt.max_grad_norm > 0.0 {
-            let mut g: Vec<&mut [f32]> = ws.grads.iter_mut().map(|g| g.as_mut_slice()).collect();
-            clip_global_norm(&mut g, opt.max_grad_norm);
+            clip_global_norm(&mut ws.grads, opt.max_grad_norm);
         }
         let (lr, wd) = (opt.lr, opt.weight_decay);
-        for ((p, g), adam) in self.blocks_mut().into_iter().zip(&ws.grads).zip(&mut opt.adams) {
+        for ((p, g), adam) in self.blocks_mut().zip(&ws.grads).zip(&mut opt.adams) {
             if wd > 0.0 {
                 p.iter_mut().for_each(|x| *x *= 1.0 - lr * wd);
             }
@@ -369,11 +363,11 @@ mod tests {
             for k in (0..len).step_by((len / 12).max(1)) {
                 let h = 1e-2f32;
                 let orig = net.blocks()[blk][k];
-                net.blocks_mut()[blk][k] = orig + h;
+                net.blocks_mut().nth(blk).unwrap()[k] = orig + h;
                 let up = loss_at(&net);
-                net.blocks_mut()[blk][k] = orig - h;
+                net.blocks_mut().nth(blk).unwrap()[k] = orig - h;
                 let down = loss_at(&net);
-                net.blocks_mut()[blk][k] = orig;
+                net.blocks_mut().nth(blk).unwrap()[k] = orig;
                 let fd = (up - down) / (2.0 * h as f64);
                 let g = grads[blk][k] as f64;
                 assert!((fd - g).abs() <= 2e-3 + 2e-2 * g.abs().max(fd.abs()), "block {blk} param {k}: analytic {g} vs fd {fd}");

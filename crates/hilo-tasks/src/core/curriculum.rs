@@ -59,6 +59,11 @@ pub fn column_by_proportion(index: usize, proportions: &[f64]) -> usize {
     proportions.len() - 1
 }
 
+/// Difficulty d = level / (levels − 1) ∈ [0, 1] of `level` (1 with a single level).
+pub fn difficulty(levels: usize, level: usize) -> f64 {
+    if levels > 1 { level.min(levels - 1) as f64 / (levels - 1) as f64 } else { 1.0 }
+}
+
 /// The distance rule of terrain curricula (legged_gym, JC): the level after an episode at
 /// `level` that covered `walked` m — one up above `promote_above`, one down below
 /// `demote_below`, a random level once past the top of `levels`; 0 when `enabled` is off.
@@ -119,7 +124,7 @@ impl TerrainCurriculum {
         if !self.enabled {
             return Terrain::Flat { height: 0.0 };
         }
-        let d = if self.levels > 1 { level.min(self.levels - 1) as f64 / (self.levels - 1) as f64 } else { 1.0 };
+        let d = difficulty(self.levels, level);
         let h = lerp(self.step_height, d);
         match column {
             1 => Terrain::Rough { amplitude: lerp(self.rough_amplitude, d), cell_size: 0.2, seed },

@@ -94,13 +94,12 @@ pub fn registry_play(p: &LoadedPolicy<PerceptiveJumpConfig>, o: &RunOptions) -> 
             super::predictor::HeightmapPredictor { kind: super::predictor::StudentKind::Heights, net: hilo_learn::nn::ConvGruRegressor::new(spec, &mut hilo_learn::rng::Rng::new(0)), camera: cam, camera_every: 2, delay_frames: [0, 0] }
         }
     };
-    let robot = hilo_control::legs::Quadruped::from_model(slot.core.model())?;
     let mut per = super::predictor::Perception::new(&shown, shown.camera, 1);
-    per.reset(shown.delay_frames, &mut hilo_learn::rng::Rng::new(1));
+    per.reset(&mut hilo_learn::rng::Rng::new(1));
     let mut insets = Vec::new();
     let mut obs = vec![0.0f32; OBS_DIM];
     for step in 0..(seconds / policy_dt).round().max(1.0) as usize {
-        per.sense(&task, &robot, &slot, step);
+        per.sense(&task, &slot, step);
         let truth = task.heights(&slot.core, &slot.state, false);
         if shown.kind == super::predictor::StudentKind::Actions {
             return Err(TaskError::Invalid("play: predictor= takes a heightmap predictor; the IL student is evaluated with hilo eval".into()));

@@ -14,6 +14,7 @@ use hilo_control::legs::{LegsState, Quadruped};
 use hilo_learn::rng::Rng;
 use hilo_model::spatial::Vec3;
 use hilo_sim::{RandomizationRanges, Terrain};
+use nalgebra::{Matrix3, Vector3};
 use std::f64::consts::{PI, TAU};
 
 /// The perceptive jumping task.
@@ -71,6 +72,18 @@ fn wrap(a: f64) -> f64 {
     (a + PI).rem_euclid(TAU) - PI
 }
 
+/// The base's roll, pitch, yaw, the rotation R_yawᵀ R (base → yaw frame) and the base's linear
+/// and angular velocity in the yaw frame.
+fn yaw_frame(core: &EnvCore) -> (Vector3<f64>, Matrix3<f64>, Vector3<f64>, Vector3<f64>) {
+    let s = core.world().sensors();
+    let rpy = hilo_model::rpy::quaternion_wxyz_to_rpy(s.base_quaternion);
+    let r = hilo_model::config::base_rotation(&core.world().q()[..7]);
+    let r_level = hilo_model::rpy::yaw_matrix(rpy.z).transpose() * r;
+    let v = r_level * Vector3::new(s.base_linear_velocity.x, s.base_linear_velocity.y, s.base_linear_velocity.z);
+    let w = r_level * Vector3::new(s.base_angular_velocity.x, s.base_angular_velocity.y, s.base_angular_velocity.z);
+    (Vector3::new(rpy.x, rpy.y, rpy.z), r_level, v, w)
+}
+
 impl PerceptiveJumpTask {
     /// The task on a fixed `course` instead of the grid (evaluation courses: staircases, single
     /// steps and gaps); the start jitter is off.
@@ -101,7 +114,7 @@ impl PerceptiveJumpTask {
         let p = s.base_position;
         let t = core.world().terrain();
         std::array::from_fn(|k| {
-            let x = HEIGHT_X[0] + (HEIGHT_X[1] - HEIGHT_X[0]) * k as f64 / (NUM_HEIGHTS - 1) as f64 + bx;
+            let x = height_sample_x(k) + bx;
             t.height(p.x + cs * x, p.y + sn * x) - p.z + bz
         })
     }
@@ -109,15 +122,10 @@ impl PerceptiveJumpTask {
     /// Raw observation inputs of the current state.
     pub fn obs_inputs(&self, core: &EnvCore, st: &PerceptiveJumpState) -> ObsInputs {
         let s = core.world().sensors();
-        let rpy = hilo_model::rpy::quaternion_wxyz_to_rpy(s.base_quaternion);
+        let (rpy, r_level, v, w) = yaw_frame(core);
         let legs = LegsState::new(&self.robot, &robot_state(s));
-        let r = hilo_model::config::base_rotation(&core.world().q()[..7]);
-        let r_yaw = hilo_model::rpy::yaw_matrix(rpy.z);
-        let r_level = r_yaw.transpose() * r;
         let bp = s.base_position;
-        let g = r_yaw.transpose() * nalgebra::Vector3::new(st.goal[0] - bp.x, st.goal[1] - bp.y, 0.0);
-        let v = r_level * nalgebra::Vector3::new(s.base_linear_velocity.x, s.base_linear_velocity.y, s.base_linear_velocity.z);
-        let w = r_level * nalgebra::Vector3::new(s.base_angular_velocity.x, s.base_angular_velocity.y, s.base_angular_velocity.z);
+        let g = hilo_model::rpy::yaw_matrix(rpy.z).transpose() * Vector3::new(st.goal[0] - bp.x, st.goal[1] - bp.y, 0.0);
         let ctrl = core.controller().expect("perceptive jumping runs the leg controller");
         let gait = ctrl.gait();
         ObsInputs {
@@ -147,13 +155,9 @@ impl PerceptiveJumpTask {
     /// within ±1 m/s of the measured yaw-frame velocity, roll within ±0.2 rad, pitch within ±0.6
     /// rad, yaw rate within ±1 rad/s of the measured one.
     fn controller_command(&self, core: &EnvCore, c: &PerceptiveCommand) -> Command {
-        let s = core.world().sensors();
-        let rpy = hilo_model::rpy::quaternion_wxyz_to_rpy(s.base_quaternion);
-        let r = hilo_model::config::base_rotation(&core.world().q()[..7]);
-        let r_level = hilo_model::rpy::yaw_matrix(rpy.z).transpose() * r;
-        let v = r_level * nalgebra::Vector3::new(s.base_linear_velocity.x, s.base_linear_velocity.y, s.base_linear_velocity.z);
-        let w = r_level * nalgebra::Vector3::new(s.base_angular_velocity.x, s.base_angular_velocity.y, s.base_angular_velocity.z);
-        let mut cmd = Command::walk(c.velocity[0].clamp(v.x - 1.0, v.x + 1.0), c.velocity[1].clamp(v.y - 1.0, v.y + 1.0), c.rates[2].clamp(w.z - 1.0, w.z + 1.0), s.base_position.z.clamp(0.05, 1.5));
+        let z = core.world().sensors().base_position.z;
+        let (rpy, _, v, w) = yaw_frame(core);
+        let mut cmd = Command::walk(c.velocity[0].clamp(v.x - 1.0, v.x + 1.0), c.velocity[1].clamp(v.y - 1.0, v.y + 1.0), c.rates[2].clamp(w.z - 1.0, w.z + 1.0), z.clamp(0.05, 1.5));
         cmd.roll_pitch = [c.roll_pitch[0].clamp(rpy.x - 0.2, rpy.x + 0.2), c.roll_pitch[1].clamp(rpy.y - 0.6, rpy.y + 0.6)];
         cmd.swing_residual = c.residuals;
         cmd.vertical_velocity_pitch_rate = [c.velocity[2], c.rates[1]];

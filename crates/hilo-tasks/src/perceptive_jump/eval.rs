@@ -12,7 +12,6 @@
 use super::predictor::{with_heights, HeightmapPredictor, Perception, StudentKind};
 use super::*;
 use crate::cajun::EndReason;
-use hilo_control::legs::Quadruped;
 use crate::run::{LoadedPolicy, PolicyRunner};
 use crate::task::Task;
 use crate::vec_env::Slot;
@@ -184,10 +183,9 @@ fn run_episode(task: &PerceptiveJumpTask, runner: &mut PolicyRunner, column: usi
     slot.state.column = column;
     slot.level = level;
     slot.reset_with(task, seed)?;
-    let robot = Quadruped::from_model(slot.core.model())?;
     let mut perception = predictor.map(|p| {
         let mut per = Perception::new(p, p.camera, seed);
-        per.reset(p.delay_frames, &mut hilo_learn::rng::Rng::new(seed ^ 0xde1a));
+        per.reset(&mut hilo_learn::rng::Rng::new(seed ^ 0xde1a));
         per
     });
     let mut obs = vec![0.0f32; OBS_DIM];
@@ -196,11 +194,11 @@ fn run_episode(task: &PerceptiveJumpTask, runner: &mut PolicyRunner, column: usi
     for step in 0..task.config().max_policy_steps() {
         let act = match (&mut perception, predictor) {
             (Some(per), Some(p)) if p.kind == StudentKind::Actions => {
-                per.sense(task, &robot, &slot, step);
+                per.sense(task, &slot, step);
                 per.output(p).to_vec()
             }
             (Some(per), Some(p)) => {
-                per.sense(task, &robot, &slot, step);
+                per.sense(task, &slot, step);
                 let pred = per.predict(p);
                 errors.add(&task.heights(&slot.core, &slot.state, false), &pred);
                 with_heights(slot.obs(), &pred, &mut obs);
@@ -305,7 +303,7 @@ fn stairs(n: usize, rise: f64, run: f64) -> (Terrain, Vec<f64>) {
 pub fn evaluate(p: &LoadedPolicy<PerceptiveJumpConfig>, ec: &EvalConfig, mut progress: impl FnMut(&str)) -> Result<PerceptiveEval, TaskError> {
     let t = std::time::Instant::now();
     let (original, errors) = completion_with_errors(p, ec, 0.0)?;
-    let height_rmse_by_x: Vec<[f64; 2]> = if errors.count == 0 { Vec::new() } else { (0..NUM_HEIGHTS).map(|k| [HEIGHT_X[0] + (HEIGHT_X[1] - HEIGHT_X[0]) * k as f64 / (NUM_HEIGHTS - 1) as f64, (errors.sum[k] / errors.count as f64).sqrt()]).collect() };
+    let height_rmse_by_x: Vec<[f64; 2]> = if errors.count == 0 { Vec::new() } else { (0..NUM_HEIGHTS).map(|k| [height_sample_x(k), (errors.sum[k] / errors.count as f64).sqrt()]).collect() };
     progress("completion, original dynamics");
     let shifted = completion(p, ec, ec.com_shift)?;
     progress("completion, CoM shifted");

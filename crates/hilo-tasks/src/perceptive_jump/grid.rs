@@ -18,7 +18,7 @@
 //!
 //! d = level / (levels − 1), so the top row is the table's maximum (JC uses level / levels).
 
-use crate::core::curriculum::{column_by_proportion, distance_rule};
+use crate::core::curriculum::{column_by_proportion, difficulty, distance_rule};
 use crate::error::TaskError;
 use hilo_learn::rng::Rng;
 use hilo_sim::Terrain;
@@ -146,7 +146,7 @@ impl TerrainGrid {
 
     /// Difficulty d ∈ [0, 1] of `level`.
     pub fn difficulty(&self, level: usize) -> f64 {
-        if self.levels > 1 { level.min(self.levels - 1) as f64 / (self.levels - 1) as f64 } else { 1.0 }
+        difficulty(self.levels, level)
     }
 
     /// The type (column) of environment `index`.

@@ -49,6 +49,11 @@ pub const ACT_DIM: usize = 16;
 /// `np.linspace(-0.4, 0.8, 30)`).
 pub const HEIGHT_X: [f64; 2] = [-0.4, 0.8];
 
+/// x of height sample `k` ahead of the base along its heading (bias excluded), m.
+pub fn height_sample_x(k: usize) -> f64 {
+    HEIGHT_X[0] + (HEIGHT_X[1] - HEIGHT_X[0]) * k as f64 / (NUM_HEIGHTS - 1) as f64
+}
+
 /// Lower action bounds (JC configs/bound_together.py `action_lb`).
 pub const ACTION_LOW: [f64; ACT_DIM] = [0.5, -0.001, -3.0, -0.01, -3.0, -0.001, -0.001, -0.01, -6.0, -0.01, -0.2, -0.07, 0.0, -0.2, -0.07, 0.0];
 /// Upper action bounds (JC `action_ub`).

@@ -18,7 +18,6 @@ use super::*;
 use crate::run::{Policy, PolicyRunner};
 use crate::task::Task;
 use crate::vec_env::Slot;
-use hilo_control::legs::{LegsState, Quadruped};
 use hilo_learn::checkpoint::{load_checkpoint, save_checkpoint, take_f32, Tensor, TensorMap};
 use hilo_learn::nn::{ConvGruRegressor, ConvGruSpec, ConvGruWorkspace};
 use hilo_learn::rng::Rng;
@@ -176,6 +175,7 @@ pub struct Perception {
     camera: DepthCamera,
     history: DepthHistory,
     delay: usize,
+    delay_frames: [usize; 2],
     every: usize,
     noise: SplitMix64,
     hidden: Vec<f32>,
@@ -190,19 +190,20 @@ impl Perception {
     pub fn new(p: &HeightmapPredictor, camera: DepthCameraConfig, seed: u64) -> Self {
         let cam = DepthCamera::new(camera);
         let n = cam.len();
-        Perception { history: DepthHistory::new(n, p.delay_frames[1] + 1), camera: cam, delay: p.delay_frames[0], every: p.camera_every, noise: SplitMix64::new(seed), hidden: vec![0.0; p.net.spec.hidden], image: vec![0.0; n], vector: vec![0.0; p.net.spec.vector], kind: p.kind, ws: p.net.workspace(1, 1) }
+        Perception { history: DepthHistory::new(n, p.delay_frames[1] + 1), camera: cam, delay: p.delay_frames[0], delay_frames: p.delay_frames, every: p.camera_every, noise: SplitMix64::new(seed), hidden: vec![0.0; p.net.spec.hidden], image: vec![0.0; n], vector: vec![0.0; p.net.spec.vector], kind: p.kind, ws: p.net.workspace(1, 1) }
     }
 
-    /// Episode start: clears frames and memory, draws the latency.
-    pub fn reset(&mut self, delay_frames: [usize; 2], rng: &mut Rng) {
+    /// Episode start: clears frames and memory, draws the latency from the predictor's range.
+    pub fn reset(&mut self, rng: &mut Rng) {
+        let [lo, hi] = self.delay_frames;
         self.history.clear();
         self.hidden.fill(0.0);
-        self.delay = delay_frames[0] + rng.below(delay_frames[1] - delay_frames[0] + 1);
+        self.delay = lo + rng.below(hi - lo + 1);
     }
 
     /// Renders when a frame is due at policy step `step` and writes the predictor inputs of the
     /// current state (delayed image, proprioception) into `self.image` / `self.vector`.
-    pub fn sense(&mut self, task: &PerceptiveJumpTask, robot: &Quadruped, slot: &Slot<PerceptiveJumpTask>, step: usize) {
+    pub fn sense(&mut self, task: &PerceptiveJumpTask, slot: &Slot<PerceptiveJumpTask>, step: usize) {
         let w = slot.core.world();
         if step.is_multiple_of(self.every) || self.history.delayed(0).is_none() {
             let s = w.sensors();
@@ -215,7 +216,7 @@ impl Perception {
             *o = (*d as f64 / far).clamp(0.0, 1.0) as f32;
         }
         match self.kind {
-            StudentKind::Heights => self.vector.copy_from_slice(&proprioception(task, robot, slot)),
+            StudentKind::Heights => self.vector.copy_from_slice(&proprioception(task, slot)),
             StudentKind::Actions => self.vector.copy_from_slice(&slot.obs()[..IL_VECTOR_DIM]),
         }
     }
@@ -238,24 +239,18 @@ impl Perception {
     }
 }
 
-/// Roll, pitch, six zeros, then each foot's (x, z) in the yaw frame times its planned contact.
-pub fn proprioception(task: &PerceptiveJumpTask, robot: &Quadruped, slot: &Slot<PerceptiveJumpTask>) -> [f32; VECTOR_DIM] {
-    let w = slot.core.world();
-    let s = w.sensors();
-    let rpy = hilo_model::rpy::quaternion_wxyz_to_rpy(s.base_quaternion);
-    let legs = LegsState::new(robot, &crate::bridge::robot_state(s));
-    let r = hilo_model::config::base_rotation(&w.q()[..7]);
-    let r_level = hilo_model::rpy::yaw_matrix(rpy.z).transpose() * r;
-    let contacts = slot.core.controller().map(|c| c.gait().contacts()).unwrap_or([true; 4]);
-    let _ = task;
+/// Roll, pitch, six zeros, then each foot's (x, z) in the yaw frame times its planned contact
+/// (the feet and contacts of the policy's own observation inputs).
+pub fn proprioception(task: &PerceptiveJumpTask, slot: &Slot<PerceptiveJumpTask>) -> [f32; VECTOR_DIM] {
+    let o = task.obs_inputs(&slot.core, &slot.state);
+    let roll = hilo_model::rpy::quaternion_wxyz_to_rpy(slot.core.world().sensors().base_quaternion).x;
     let mut v = [0.0f32; VECTOR_DIM];
-    v[0] = rpy.x as f32;
-    v[1] = rpy.y as f32;
+    v[0] = roll as f32;
+    v[1] = o.pitch as f32;
     for l in 0..4 {
-        let f = r_level * legs.feet[l];
-        let m = if contacts[l] { 1.0 } else { 0.0 };
-        v[8 + 2 * l] = (f.x * m) as f32;
-        v[9 + 2 * l] = (f.z * m) as f32;
+        let m = if o.desired_contact[l] { 1.0 } else { 0.0 };
+        v[8 + 2 * l] = (o.feet[l][0] * m) as f32;
+        v[9 + 2 * l] = (o.feet[l][2] * m) as f32;
     }
     v
 }
@@ -306,7 +301,6 @@ fn teacher_task(cfg: &PerceptiveJumpConfig) -> Result<PerceptiveJumpTask, TaskEr
 /// the predictor's heights when `student` is given. Returns the trajectories, the RMSE of the
 /// predictions (if any) and the mean distance travelled.
 pub fn collect(task: &PerceptiveJumpTask, policy: &Policy, predictor: &HeightmapPredictor, student: bool, cfg: &PredictorConfig, rng: &mut Rng) -> Result<(Vec<Trajectory>, f64, f64), TaskError> {
-    let robot = Quadruped::from_model(&hilo_model::robots::by_name(&task.config().robot)?)?;
     let levels = task.config().terrain.levels;
     let jobs: Vec<(usize, usize, u64)> = (0..cfg.envs).map(|_| (rng.below(grid::TYPES.len()), rng.below(levels), rng.next_u64())).collect();
     let results: Vec<Result<(Trajectory, f64, usize, f64), TaskError>> = std::thread::scope(|s| {
@@ -314,10 +308,9 @@ pub fn collect(task: &PerceptiveJumpTask, policy: &Policy, predictor: &Heightmap
         let handles: Vec<_> = chunks
             .into_iter()
             .map(|chunk| {
-                let robot = &robot;
                 s.spawn(move || {
                     let mut runner = PolicyRunner::new(policy, 1);
-                    chunk.iter().map(|&(column, level, seed)| run_one(task, robot, &mut runner, predictor, student, cfg, column, level, seed)).collect::<Vec<_>>()
+                    chunk.iter().map(|&(column, level, seed)| run_one(task, &mut runner, predictor, student, cfg, column, level, seed)).collect::<Vec<_>>()
                 })
             })
             .collect();
@@ -336,7 +329,7 @@ pub fn collect(task: &PerceptiveJumpTask, policy: &Policy, predictor: &Heightmap
 }
 
 #[allow(clippy::too_many_arguments)]
-fn run_one(task: &PerceptiveJumpTask, robot: &Quadruped, runner: &mut PolicyRunner, predictor: &HeightmapPredictor, student: bool, cfg: &PredictorConfig, column: usize, level: usize, seed: u64) -> Result<(Trajectory, f64, usize, f64), TaskError> {
+fn run_one(task: &PerceptiveJumpTask, runner: &mut PolicyRunner, predictor: &HeightmapPredictor, student: bool, cfg: &PredictorConfig, column: usize, level: usize, seed: u64) -> Result<(Trajectory, f64, usize, f64), TaskError> {
     let mut slot = Slot::new(task, 0, seed)?;
     slot.state.column = column;
     slot.level = level;
@@ -344,19 +337,19 @@ fn run_one(task: &PerceptiveJumpTask, robot: &Quadruped, runner: &mut PolicyRunn
     let mut rng = Rng::new(seed ^ 0x5eed);
     let camera = DepthCameraConfig { noise_std: cfg.noise[0], dropout: cfg.noise[1], ..predictor.camera };
     let mut per = Perception::new(predictor, camera, seed);
-    per.reset(predictor.delay_frames, &mut rng);
+    per.reset(&mut rng);
     let mut traj = Trajectory::default();
     let mut obs = vec![0.0f32; OBS_DIM];
     let (mut sq, mut n) = (0.0, 0usize);
     for step in 0..cfg.episode_steps {
-        per.sense(task, robot, &slot, step);
-        let truth = task.heights(&slot.core, &slot.state, false);
+        per.sense(task, &slot, step);
         let out = per.output(predictor).to_vec();
         traj.images.extend_from_slice(&per.image);
         traj.vectors.extend_from_slice(&per.vector);
         traj.len += 1;
         let act = match predictor.kind {
             StudentKind::Heights => {
+                let truth = task.heights(&slot.core, &slot.state, false);
                 traj.targets.extend(truth.iter().map(|h| *h as f32));
                 if student {
                     let pred: [f64; NUM_HEIGHTS] = std::array::from_fn(|k| out[k] as f64);
