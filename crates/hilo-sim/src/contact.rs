@@ -69,9 +69,13 @@ fn candidate(x: &Se3, shape: &Shape, k: usize) -> (Vec3, f64) {
 }
 
 /// Finds active contacts (distance < `margin`) into `out` (cleared first; capacity is the total
-/// number of candidates, so this never allocates). Needs forward kinematics in `data`.
-pub(crate) fn detect(model: &Model, data: &Data, terrain: &Terrain, offsets: &[usize], margin: f64, mu: f64, out: &mut Vec<Contact>) {
+/// number of candidates, so this never allocates). Needs forward kinematics in `data`. The
+/// friction coefficient is `mu`, or on terrain with materials the material's times
+/// `friction_scale` (the randomisation's scale, already in `mu`).
+#[allow(clippy::too_many_arguments, reason = "the step's contact inputs, passed without a struct per step")]
+pub(crate) fn detect(model: &Model, data: &Data, terrain: &Terrain, offsets: &[usize], margin: f64, mu: f64, friction_scale: f64, out: &mut Vec<Contact>) {
     out.clear();
+    let mu_at = |p: &Vec3| terrain.surface_properties(p.x, p.y).map_or(mu, |s| s.friction * friction_scale);
     for (ci, c) in model.collisions.iter().enumerate() {
         let x = data.o_m_i[c.body].compose(&c.placement);
         for k in 0..candidate_count(&c.shape) {
@@ -88,7 +92,7 @@ pub(crate) fn detect(model: &Model, data: &Data, terrain: &Terrain, offsets: &[u
                         position: x.trans - n * radius,
                         frame: contact_frame(&n),
                         distance: d,
-                        mu,
+                        mu: mu_at(&x.trans),
                         impulse: Vec3::zeros(),
                     });
                 }
@@ -105,10 +109,35 @@ pub(crate) fn detect(model: &Model, data: &Data, terrain: &Terrain, offsets: &[u
                     position: p - n * r,
                     frame: contact_frame(&n),
                     distance: d,
-                    mu,
+                    mu: mu_at(&p),
                     impulse: Vec3::zeros(),
                 });
             }
+        }
+    }
+}
+
+/// Adds to the generalised force `force` the drag of the terrain's material layers (grass, mud;
+/// [`crate::material`]) on every collision sphere: `F = −drag · s · v` at the sphere centre,
+/// `s` the immersed fraction of the layer below the sphere's bottom, `v` the centre's world
+/// velocity; `chains[body]` lists the velocity indices that move `body`.
+pub(crate) fn add_layer_drag(model: &Model, data: &Data, terrain: &Terrain, chains: &[Vec<usize>], v: &[f64], force: &mut [f64]) {
+    for c in &model.collisions {
+        let Shape::Sphere { radius } = c.shape else { continue };
+        let p = data.o_m_i[c.body].act_point(&c.placement.trans);
+        let Some(s) = terrain.surface_properties(p.x, p.y).filter(|s| s.drag > 0.0 && s.layer > 0.0) else { continue };
+        let immersed = ((terrain.height(p.x, p.y) + s.layer - (p.z - radius)) / s.layer).clamp(0.0, 1.0);
+        if immersed == 0.0 {
+            continue;
+        }
+        let chain = &chains[c.body];
+        let mut vp = Vec3::zeros();
+        for &d in chain {
+            vp += point_jacobian_column(model, data, &p, d) * v[d];
+        }
+        let f = vp * (-s.drag * immersed);
+        for &d in chain {
+            force[d] += point_jacobian_column(model, data, &p, d).dot(&f);
         }
     }
 }

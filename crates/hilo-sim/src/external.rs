@@ -128,7 +128,7 @@ impl World {
         // the tasks; their impulses are the engine's business
         hilo_model::forward_kinematics_bodies(&self.model, &mut self.data, &self.q);
         let mu = self.config.friction * self.randomization.friction_scale;
-        crate::contact::detect(&self.model, &self.data, &self.terrain, &self.point_offsets, self.config.contact_margin, mu, &mut self.ws.contacts);
+        crate::contact::detect(&self.model, &self.data, &self.terrain, &self.point_offsets, self.config.contact_margin, mu, self.randomization.friction_scale, &mut self.ws.contacts);
         self.time += dt;
         self.steps += 1;
         self.update_sensors(vel_old, 0);

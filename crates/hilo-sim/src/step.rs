@@ -76,6 +76,11 @@ impl World {
             }
         }
 
+        // material drag layers (grass, mud) on the collision spheres, explicit: c·dt / m ≪ 1
+        if matches!(self.terrain, crate::Terrain::Trail(_)) {
+            crate::contact::add_layer_drag(model, data, &self.terrain, &self.chains, v, &mut ws.force);
+        }
+
         // M̃ = M + dt·D, tree-sparse LᵀDL factor (M̃⁻¹ is never formed)
         ws.mt.copy_from_slice(data.mass_matrix.as_slice());
         for j in 0..nj {
@@ -96,7 +101,7 @@ impl World {
 
         // contacts
         let mu = self.config.friction * self.randomization.friction_scale;
-        crate::contact::detect(model, data, &self.terrain, &self.point_offsets, self.config.contact_margin, mu, &mut ws.contacts);
+        crate::contact::detect(model, data, &self.terrain, &self.point_offsets, self.config.contact_margin, mu, self.randomization.friction_scale, &mut ws.contacts);
         let iters = crate::solver::solve(model, data, &self.config, &self.chains, q, ws);
 
         // integrate: q⁺ = q ⊕ v⁺ dt. The base linear velocity is advanced in world-aligned axes

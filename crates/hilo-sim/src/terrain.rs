@@ -7,6 +7,7 @@
 //! the normal is +z, and spheres also collide with the vertical faces and edges next to them.
 
 use crate::error::SimError;
+use crate::material::{SurfaceProperties, Trail};
 use hilo_model::config::SplitMix64;
 use hilo_model::spatial::Vec3;
 use serde::{Deserialize, Serialize};
@@ -135,6 +136,9 @@ pub enum Terrain {
         #[serde(default)]
         seed: u64,
     },
+    /// Segments of terrain classes along +x, each with its material's roughness, friction, drag
+    /// layer and sinkage ([`crate::material`]).
+    Trail(Trail),
 }
 
 fn default_start() -> f64 {
@@ -297,6 +301,7 @@ impl Terrain {
                 check("amplitude", *amplitude, 0.0, H)?;
                 check("cell_size", *cell_size, LEN.0, LEN.1)
             }
+            Terrain::Trail(t) => t.validate(),
         }
     }
 
@@ -373,6 +378,31 @@ impl Terrain {
                 let (h, gx, gy) = bilinear(x / cell_size, y / cell_size, *cell_size, |i, j| lattice(*seed, i, j));
                 (h * amplitude, gx * amplitude, gy * amplitude)
             }
+            Terrain::Trail(t) => {
+                let s = t.sample(x, y);
+                (s.height, s.gradient.0, s.gradient.1)
+            }
+        }
+    }
+
+    /// Material properties at world (x, y) where the terrain has materials (trails): friction,
+    /// drag layer and sinkage; `None` elsewhere (the simulator's friction applies).
+    #[inline]
+    pub fn surface_properties(&self, x: f64, _y: f64) -> Option<SurfaceProperties> {
+        match self {
+            Terrain::Trail(t) => Some(t.properties(x)),
+            _ => None,
+        }
+    }
+
+    /// Bounds (min, max) of the ground height (m) where they are known without a search (rough
+    /// ground, trails, including a trail's visible surface): ray casts march only inside them.
+    pub fn height_bounds(&self) -> Option<(f64, f64)> {
+        match self {
+            Terrain::Flat { height } => Some((*height, *height)),
+            Terrain::Rough { amplitude, .. } => Some((0.0, *amplitude)),
+            Terrain::Trail(t) => Some(t.height_bounds()),
+            _ => None,
         }
     }
 
@@ -402,7 +432,7 @@ impl Terrain {
     /// The exact ray cast where the terrain allows one: a plane for flat ground and inclines;
     /// for piecewise-flat terrains a walk over the cells between the lines where the height can
     /// change (risers, ring edges, stone and trench edges), testing each cell's flat top and its
-    /// vertical faces. `Err(())` for heightfields and rough ground.
+    /// vertical faces. `Err(())` for heightfields, rough ground and trails.
     pub fn raycast_exact(&self, origin: &Vec3, dir: &Vec3, max_distance: f64) -> Result<Option<f64>, ()> {
         let plane = |z0: f64, slope: f64| {
             // p_z(t) = slope · p_x(t) + z0
@@ -419,7 +449,7 @@ impl Terrain {
         match self {
             Terrain::Flat { height } => Ok(plane(*height, 0.0)),
             Terrain::Incline { angle } => Ok(plane(0.0, angle.tan())),
-            Terrain::Heightfield(_) | Terrain::Rough { .. } => Err(()),
+            Terrain::Heightfield(_) | Terrain::Rough { .. } | Terrain::Trail(_) => Err(()),
             _ => Ok(self.raycast_cells(origin, dir, max_distance)),
         }
     }
@@ -518,29 +548,53 @@ impl Terrain {
     }
 
     /// Ray cast by marching in `step` (m) increments and bisecting the crossing (any terrain;
-    /// misses features thinner than `step`).
+    /// misses features thinner than `step`). Where [`Terrain::height_bounds`] are known the march
+    /// covers only the part of the ray inside them.
     pub fn raycast_marching(&self, origin: &Vec3, dir: &Vec3, max_distance: f64, step: f64) -> Option<f64> {
-        let above = |t: f64| {
-            let p = origin + dir * t;
-            p.z - self.height(p.x, p.y)
-        };
-        if above(0.0) <= 0.0 {
-            return Some(0.0);
-        }
-        let step = step.max(1e-4);
-        let mut t0 = 0.0;
-        while t0 < max_distance {
-            let t1 = (t0 + step).min(max_distance);
-            if above(t1) <= 0.0 {
-                let (mut lo, mut hi) = (t0, t1);
-                for _ in 0..40 {
-                    let mid = 0.5 * (lo + hi);
-                    if above(mid) > 0.0 { lo = mid } else { hi = mid }
-                }
-                return Some(hi);
-            }
-            t0 = t1;
-        }
-        None
+        march(origin, dir, max_distance, step, self.height_bounds(), |x, y| self.height(x, y))
     }
+
+    /// The height of the surface a camera sees (m): the ground plus a trail's sinkage (mud).
+    #[inline]
+    pub fn visible_height(&self, x: f64, y: f64) -> f64 {
+        self.height(x, y) + self.surface_properties(x, y).map_or(0.0, |p| p.sinkage)
+    }
+}
+
+/// Marches the ray `origin + t · dir` against the height function `h` in `step` increments
+/// and bisects the first crossing; with `bounds = (lo, hi)` of `h` only the stretch of the ray
+/// between the planes z = hi and z = lo is marched (no crossing above hi; one is certain below
+/// lo).
+pub(crate) fn march(origin: &Vec3, dir: &Vec3, max_distance: f64, step: f64, bounds: Option<(f64, f64)>, h: impl Fn(f64, f64) -> f64) -> Option<f64> {
+    let above = |t: f64| {
+        let p = origin + dir * t;
+        p.z - h(p.x, p.y)
+    };
+    if above(0.0) <= 0.0 {
+        return Some(0.0);
+    }
+    let (mut t0, mut t_end) = (0.0, max_distance);
+    if let Some((lo, hi)) = bounds {
+        if dir.z >= 0.0 && origin.z > hi {
+            return None;
+        }
+        if dir.z < 0.0 {
+            t0 = ((origin.z - hi) / -dir.z).max(0.0);
+            t_end = t_end.min((origin.z - lo) / -dir.z + step);
+        }
+    }
+    let step = step.max(1e-4);
+    while t0 < t_end {
+        let t1 = (t0 + step).min(t_end);
+        if above(t1) <= 0.0 {
+            let (mut lo, mut hi) = (t0, t1);
+            for _ in 0..40 {
+                let mid = 0.5 * (lo + hi);
+                if above(mid) > 0.0 { lo = mid } else { hi = mid }
+            }
+            return Some(hi);
+        }
+        t0 = t1;
+    }
+    None
 }

@@ -402,7 +402,7 @@ impl World {
     pub fn min_distance(&mut self) -> f64 {
         hilo_model::forward_kinematics(&self.model, &mut self.data, &self.q);
         let mut c = Vec::new();
-        crate::contact::detect(&self.model, &self.data, &self.terrain, &self.point_offsets, f64::INFINITY, 0.0, &mut c);
+        crate::contact::detect(&self.model, &self.data, &self.terrain, &self.point_offsets, f64::INFINITY, 0.0, 0.0, &mut c);
         c.iter().map(|c| c.distance).fold(f64::INFINITY, f64::min)
     }
 

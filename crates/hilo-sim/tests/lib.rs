@@ -6,6 +6,7 @@ mod common;
 mod contact;
 mod dynamics;
 mod external;
+mod material;
 mod motor;
 mod safety;
 mod sensors;
