@@ -196,3 +196,49 @@ fn conv_gru_training_and_inference_steps_do_not_allocate() {
     });
     assert_eq!(n, 0, "{n} allocations in a predictor training + inference step");
 }
+
+/// A SegNet training step (forward, softmax cross-entropy, backward from the logits and the
+/// embedding, AdamW) and a SpeedHead step on its embedding (forward, MSE, backward with the
+/// feature gradient, AdamW, speed map) allocate nothing once the workspaces exist.
+#[test]
+fn segnet_and_speed_head_steps_allocate_nothing() {
+    use hilo_learn::nn::{mse_loss, rect_mask, softmax_cross_entropy, SegNet, SegNetSpec, SpeedHead};
+    let mut rng = Rng::new(7);
+    let (h, w, batch) = (48, 64, 2);
+    let px = h * w;
+    let mut net = SegNet::new(SegNetSpec::small(h, w, 3), &mut rng);
+    let mut head = SpeedHead::new(16, 20, &mut rng);
+    let mut ws = net.workspace(batch);
+    let mut hws = head.workspace(batch, px, &rect_mask(h, w, 24..48, 16..48));
+    let mut grad = net.grad();
+    let mut g_head = vec![0.0f32; head.num_params()];
+    let (mut opt, mut opt_head) = (net.optimizer(1e-3, 1e-4), head.optimizer(1e-3, 0.0));
+    opt.max_grad_norm = 1.0;
+    let mut images = vec![0.0f32; batch * 3 * px];
+    rng.fill_normal_f32(&mut images);
+    let labels: Vec<u8> = (0..batch * px).map(|i| (i % 4) as u8).collect();
+    let target = vec![0.5f32; batch];
+    let mut d_logits = vec![0.0f32; batch * 3 * px];
+    let mut d_emb = vec![0.0f32; batch * 16 * px];
+    let mut d_speed = vec![0.0f32; batch];
+    let mut map = vec![0.0f32; px];
+    let mut pred = vec![0u8; batch * px];
+    let mut step = |net: &mut SegNet, head: &mut SpeedHead| {
+        net.forward(&images, batch, &mut ws);
+        std::hint::black_box(softmax_cross_entropy(ws.logits(batch), &labels, batch, 3, px, Some(3), &mut d_logits));
+        let speed = head.forward(ws.embedding(batch), batch, &mut hws);
+        std::hint::black_box(mse_loss(speed, &target, &mut d_speed));
+        head.backward(batch, &mut hws, &d_speed, &mut g_head, Some(&mut d_emb));
+        net.backward(batch, &mut ws, Some(&d_logits), Some(&d_emb), &mut grad);
+        net.apply(&mut opt, &mut grad);
+        head.apply(&mut opt_head, &mut g_head);
+        head.speed_map(&ws.embedding(1)[..16 * px], &mut hws, &mut map);
+        net.predict_classes(&ws, batch, &mut pred);
+    };
+    step(&mut net, &mut head);
+    let n = allocations(|| {
+        step(&mut net, &mut head);
+        step(&mut net, &mut head);
+    });
+    assert_eq!(n, 0, "{n} allocations in a SegNet + SpeedHead training step");
+}

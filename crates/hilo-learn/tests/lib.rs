@@ -10,3 +10,4 @@ mod mlp;
 mod onnx;
 mod ppo;
 mod runner;
+mod segnet;

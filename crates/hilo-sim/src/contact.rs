@@ -118,7 +118,7 @@ pub(crate) fn detect(model: &Model, data: &Data, terrain: &Terrain, offsets: &[u
 }
 
 /// Adds to the generalised force `force` the drag of the terrain's material layers (grass, mud;
-/// [`crate::material`]) on every collision sphere: `F = −drag · s · v` at the sphere centre,
+/// [`crate::material`]) on every collision sphere: `F = −drag · s · |v| v` at the sphere centre,
 /// `s` the immersed fraction of the layer below the sphere's bottom, `v` the centre's world
 /// velocity; `chains[body]` lists the velocity indices that move `body`.
 pub(crate) fn add_layer_drag(model: &Model, data: &Data, terrain: &Terrain, chains: &[Vec<usize>], v: &[f64], force: &mut [f64]) {
@@ -135,7 +135,7 @@ pub(crate) fn add_layer_drag(model: &Model, data: &Data, terrain: &Terrain, chai
         for &d in chain {
             vp += point_jacobian_column(model, data, &p, d) * v[d];
         }
-        let f = vp * (-s.drag * immersed);
+        let f = vp * (-s.drag * immersed * vp.norm());
         for &d in chain {
             force[d] += point_jacobian_column(model, data, &p, d).dot(&f);
         }

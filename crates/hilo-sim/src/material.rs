@@ -8,9 +8,10 @@
 //! - **roughness**: two layers of value noise (amplitude, cell size), zero mean, summed onto the
 //!   firm ground: fine grain (gravel, pebbles) and large bumps (rock);
 //! - **drag layer**: vegetation or mud of thickness `layer` above the firm ground in which a
-//!   collision sphere feels a viscous force `−drag · s · v` (N, world), `s ∈ [0, 1]` the immersed
+//!   collision sphere feels a drag force `−drag · s · |v| v` (N, world), `s ∈ [0, 1]` the immersed
 //!   fraction of the layer below the sphere's bottom, `v` the velocity of its centre — grass
-//!   catching a swinging foot, mud sucking at it;
+//!   catching a swinging foot, mud sucking at it; quadratic in the speed like the drag of
+//!   vegetation on a fast limb (so fast swings suffer most);
 //! - **sinkage**: the visible surface (what the camera sees) lies `sinkage` above the firm
 //!   ground the feet stand on (mud: the foot sinks in until it finds a firm bottom).
 //!
@@ -62,7 +63,7 @@ pub struct Material {
     pub friction: f64,
     /// Roughness layers: (peak-to-peak amplitude m, cell size m), zero-mean value noise each.
     pub roughness: [(f64, f64); 2],
-    /// Viscous drag coefficient in the layer (N·s/m per collision sphere).
+    /// Quadratic drag coefficient in the layer (N·s²/m² per collision sphere).
     pub drag: f64,
     /// Thickness of the drag layer above the firm ground (m).
     pub layer: f64,
@@ -143,15 +144,15 @@ impl TerrainClass {
         let m = |friction, roughness, drag, layer, sinkage, colour, contrast, grain| Material { friction, roughness, drag, layer, sinkage, colour, contrast, grain };
         match self {
             TerrainClass::Asphalt => m(0.9, [(0.002, 0.05), (0.0, 1.0)], 0.0, 0.0, 0.0, [0.30, 0.30, 0.32], 0.06, 0.02),
-            TerrainClass::Gravel => m(0.5, [(0.02, 0.10), (0.012, 0.035)], 0.0, 0.0, 0.0, [0.55, 0.52, 0.47], 0.22, 0.015),
-            TerrainClass::Pebbles => m(0.55, [(0.035, 0.18), (0.015, 0.05)], 0.0, 0.0, 0.0, [0.62, 0.58, 0.50], 0.30, 0.04),
-            TerrainClass::Rock => m(0.6, [(0.10, 0.35), (0.025, 0.10)], 0.0, 0.0, 0.0, [0.45, 0.42, 0.40], 0.25, 0.15),
-            TerrainClass::ShallowGrass => m(0.7, [(0.012, 0.25), (0.0, 1.0)], 5.0, 0.06, 0.0, [0.30, 0.55, 0.20], 0.15, 0.03),
-            TerrainClass::DeepGrass => m(0.6, [(0.02, 0.35), (0.0, 1.0)], 10.0, 0.16, 0.0, [0.22, 0.42, 0.12], 0.20, 0.06),
-            TerrainClass::Mud => m(0.35, [(0.015, 0.5), (0.0, 1.0)], 20.0, 0.05, 0.04, [0.35, 0.25, 0.15], 0.10, 0.2),
-            TerrainClass::Moss => m(0.45, [(0.01, 0.3), (0.0, 1.0)], 4.0, 0.03, 0.01, [0.35, 0.50, 0.25], 0.12, 0.08),
-            TerrainClass::Mulch => m(0.6, [(0.025, 0.12), (0.0, 1.0)], 5.0, 0.05, 0.02, [0.50, 0.33, 0.18], 0.25, 0.02),
-            TerrainClass::Dirt => m(0.65, [(0.015, 0.3), (0.006, 0.05)], 0.0, 0.0, 0.0, [0.48, 0.38, 0.28], 0.12, 0.05),
+            TerrainClass::Gravel => m(0.3, [(0.05, 0.10), (0.03, 0.035)], 0.0, 0.0, 0.0, [0.55, 0.52, 0.47], 0.22, 0.015),
+            TerrainClass::Pebbles => m(0.45, [(0.08, 0.2), (0.03, 0.06)], 0.0, 0.0, 0.0, [0.62, 0.58, 0.50], 0.30, 0.04),
+            TerrainClass::Rock => m(0.5, [(0.14, 0.4), (0.035, 0.12)], 0.0, 0.0, 0.0, [0.45, 0.42, 0.40], 0.25, 0.15),
+            TerrainClass::ShallowGrass => m(0.55, [(0.025, 0.25), (0.0, 1.0)], 20.0, 0.08, 0.0, [0.30, 0.55, 0.20], 0.15, 0.03),
+            TerrainClass::DeepGrass => m(0.55, [(0.03, 0.35), (0.0, 1.0)], 30.0, 0.2, 0.0, [0.22, 0.42, 0.12], 0.20, 0.06),
+            TerrainClass::Mud => m(0.2, [(0.02, 0.5), (0.0, 1.0)], 40.0, 0.06, 0.06, [0.35, 0.25, 0.15], 0.10, 0.2),
+            TerrainClass::Moss => m(0.4, [(0.015, 0.3), (0.0, 1.0)], 5.0, 0.04, 0.01, [0.35, 0.50, 0.25], 0.12, 0.08),
+            TerrainClass::Mulch => m(0.5, [(0.035, 0.12), (0.0, 1.0)], 8.0, 0.06, 0.02, [0.50, 0.33, 0.18], 0.25, 0.02),
+            TerrainClass::Dirt => m(0.55, [(0.025, 0.3), (0.01, 0.05)], 0.0, 0.0, 0.0, [0.48, 0.38, 0.28], 0.12, 0.05),
         }
     }
 }
@@ -214,7 +215,7 @@ pub struct TrailSample {
 pub struct SurfaceProperties {
     /// Friction coefficient.
     pub friction: f64,
-    /// Drag coefficient (N·s/m).
+    /// Drag coefficient (N·s²/m²).
     pub drag: f64,
     /// Drag layer thickness (m).
     pub layer: f64,

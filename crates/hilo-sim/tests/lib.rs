@@ -7,6 +7,7 @@ mod contact;
 mod dynamics;
 mod external;
 mod material;
+mod rgb_camera;
 mod motor;
 mod safety;
 mod sensors;

@@ -120,7 +120,7 @@ fn contacts_take_the_material_friction() {
 
 /// In free space (no gravity, no contact) the total linear momentum changes in one step by the
 /// layer's drag impulse, computed here independently: sphere velocities by finite differences
-/// of their positions, immersion from the terrain, F = −drag · s · v.
+/// of their positions, immersion from the terrain, F = −drag · s · |v| v.
 #[test]
 fn drag_layer_impulse_matches_independent_force() {
     let mut model = hilo_model::robots::a1();
@@ -158,7 +158,8 @@ fn drag_layer_impulse_matches_independent_force() {
     for ((p, r), (p1, _)) in c0.iter().zip(&c1) {
         let s = ((terrain.height(p.x, p.y) + mat.layer - (p.z - r)) / mat.layer).clamp(0.0, 1.0);
         immersed_spheres += usize::from(s > 0.0);
-        force += (p1 - p) / eps * (-mat.drag * s);
+        let vp = (p1 - p) / eps;
+        force += vp * (-mat.drag * s * vp.norm());
     }
     assert!(immersed_spheres >= 4, "the feet must be in the layer ({immersed_spheres})");
     w.step().unwrap();
