@@ -8,7 +8,7 @@
 //! residual → curve → IK → joint PD targets. Torques are clipped to the motor limits.
 
 use crate::NUM_LEGS;
-use crate::estimator::{BaseEstimate, EstimatorInput, EstimatorKind, KalmanConfig, LinearKalmanFilter, VelocityFilter, VelocityFilterConfig, stance_trust};
+use crate::estimator::{BaseEstimate, EstimatorInput, EstimatorKind, GroundPlane, KalmanConfig, LinearKalmanFilter, VelocityFilter, VelocityFilterConfig, stance_trust};
 use crate::gait::{GaitGenerator, GaitParams, GaitPreset};
 use crate::io::{MotorCommand, RobotState};
 use crate::legs::{LegsState, Quadruped, QuadrupedError};
@@ -60,6 +60,16 @@ pub struct ControllerConfig {
     /// length the centre-at-rest assumption underestimates the speed by ≈ r / leg length (7 %
     /// for the 2 cm feet of the Go1/A1, measured 7–8 % in hilo-sim).
     pub rolling_foot_odometry: bool,
+    /// Lay the base parallel to the ground under the feet (thesis §7.2.4): the commanded roll
+    /// and pitch are added to those of [`crate::estimator::GroundPlane`]'s plane through the
+    /// feet's last stance positions.
+    pub ground_orientation: bool,
+    /// Time constant of the ground-plane low-pass, s.
+    pub ground_tau: f64,
+    /// Stance impedance stiffness, N/m (0 = off; thesis §7.2.4): each stance foot is pulled
+    /// towards where it touched down (world, from the estimate) by τ = Jᵀ K (p_td − p), on top
+    /// of the stance torques — a small feedback against foot slip.
+    pub stance_impedance: f64,
 }
 
 impl Default for ControllerConfig {
@@ -82,6 +92,9 @@ impl Default for ControllerConfig {
             velocity_integral_gain: 0.0,
             velocity_integral_max: 0.3,
             rolling_foot_odometry: false,
+            ground_orientation: false,
+            ground_tau: 0.2,
+            stance_impedance: 0.0,
         }
     }
 }
@@ -170,6 +183,9 @@ pub struct LocomotionController {
     wbc_q: Vec<f64>,
     wbc_v: Vec<f64>,
     v_int: [f64; 2],
+    ground: GroundPlane,
+    /// World position of each stance foot at touchdown (None in swing).
+    anchors: [Option<Vector3<f64>>; NUM_LEGS],
 }
 
 impl LocomotionController {
@@ -194,6 +210,8 @@ impl LocomotionController {
             wbc_q: vec![0.0; model.nq()],
             wbc_v: vec![0.0; model.nv()],
             v_int: [0.0; 2],
+            ground: GroundPlane::new(config.ground_tau),
+            anchors: [None; NUM_LEGS],
         })
     }
 
@@ -237,6 +255,8 @@ impl LocomotionController {
         self.gait.reset();
         self.swing = SwingController::new(self.config.swing);
         self.v_int = [0.0; 2];
+        self.ground = GroundPlane::new(self.config.ground_tau);
+        self.anchors = [None; NUM_LEGS];
         self.initialised = true;
     }
 
@@ -251,6 +271,12 @@ impl LocomotionController {
     /// Diagnostics of the last step.
     pub fn info(&self) -> &StepInfo {
         &self.info
+    }
+
+    /// World position of each stance foot at its touchdown, as the stance impedance holds it
+    /// (None for swing legs).
+    pub fn stance_anchors(&self) -> &[Option<Vector3<f64>>; NUM_LEGS] {
+        &self.anchors
     }
 
     /// The stance controller (MPC access).
@@ -321,13 +347,25 @@ impl LocomotionController {
         } else {
             self.v_int = [0.0; 2];
         }
+        // ground plane through the stance feet (world, from the estimate)
+        let feet_world: [Vector3<f64>; NUM_LEGS] = std::array::from_fn(|l| position + legs.rot * legs.feet[l]);
+        let mut roll_pitch = cmd.roll_pitch;
+        if self.config.ground_orientation {
+            self.ground.tau = self.config.ground_tau;
+            self.ground.update(&feet_world, std::array::from_fn(|l| trust[l] > 0.5), dt);
+            let g = self.ground.roll_pitch(yaw);
+            roll_pitch = [roll_pitch[0] + g[0], roll_pitch[1] + g[1]];
+        }
+        for l in 0..NUM_LEGS {
+            self.anchors[l] = if contacts[l] { Some(self.anchors[l].unwrap_or(feet_world[l])) } else { None };
+        }
         // stance
         let target = BodyTarget {
             velocity: Vector3::new(cmd.velocity[0] + self.v_int[0], cmd.velocity[1] + self.v_int[1], cmd.vertical_velocity_pitch_rate[0]),
             yaw_rate: cmd.yaw_rate,
             pitch_rate: cmd.vertical_velocity_pitch_rate[1],
             height: cmd.height,
-            roll_pitch: cmd.roll_pitch,
+            roll_pitch,
             accel_ff: Vector6::from_column_slice(&cmd.accel_ff),
         };
         let schedule = self.gait.predict_contacts(self.stance.mpc().config.horizon, self.stance.mpc().config.dt);
@@ -346,6 +384,7 @@ impl LocomotionController {
         let mut clamped = 0;
         let mut foot_targets = [(Vector3::zeros(), Vector3::zeros()); NUM_LEGS];
         let sc = self.config.stance;
+        let sc_imp = self.config.stance_impedance;
         for l in 0..NUM_LEGS {
             let js = robot.joints[l];
             if contacts[l] {
@@ -357,7 +396,18 @@ impl LocomotionController {
                     m.qd_des[j] = out.qd_des[l][k];
                     m.kp[j] = sc.kp;
                     m.kd[j] = kd;
-                    m.tau_ff[j] = out.tau[l][k].clamp(-robot.effort[j], robot.effort[j]);
+                    m.tau_ff[j] = out.tau[l][k];
+                }
+                if let (Some(anchor), true) = (self.anchors[l], sc_imp > 0.0) {
+                    let err = legs.rot.transpose() * (anchor - position) - legs.feet[l];
+                    let tau = legs.jac[l].transpose() * (err * sc_imp);
+                    for k in 0..3 {
+                        m.tau_ff[js[k]] += tau[k];
+                    }
+                }
+                for k in 0..3 {
+                    let j = js[k];
+                    m.tau_ff[j] = m.tau_ff[j].clamp(-robot.effort[j], robot.effort[j]);
                 }
                 // with q̇_des = q̇ when feedback is off, the kd term vanishes anyway
                 if !sc.velocity_feedback {

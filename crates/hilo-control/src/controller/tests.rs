@@ -152,3 +152,43 @@ fn controller_is_sized_from_the_model_eighteen_joints() {
     }
     assert!(LocomotionController::new(&big, cfg).is_err());
 }
+
+/// Stance impedance: on the scripted trot (feet at rest in the world during stance) the anchors
+/// stay under the feet, and the torque it adds is exactly Jᵀ K (Rᵀ(p_td − p) − r) — the same
+/// controller without it, fed the same sensors, gives the rest.
+#[test]
+fn stance_impedance_adds_the_spring_towards_the_touchdown_point() {
+    let model = robots::a1();
+    let k = 300.0;
+    let base = ControllerConfig { use_truth: true, ..Default::default() };
+    let mut plain = LocomotionController::new(&model, base).unwrap();
+    let mut imp = LocomotionController::new(&model, ControllerConfig { stance_impedance: k, ..base }).unwrap();
+    let sc = Scenario::trot(plain.robot, 0.8);
+    let cmd = Command::walk(0.8, 0.0, 0.0, model.standing_height);
+    let (mut worst_anchor, mut worst_tau, mut checked) = (0.0f64, 0.0f64, 0);
+    for n in 1..=600 {
+        let t = n as f64 * DT;
+        let s = sc.sensors(t);
+        let a = plain.step(&s, &cmd, DT);
+        let b = imp.step(&s, &cmd, DT);
+        let legs = LegsState::new(&imp.robot, &s);
+        let p = imp.info().body.position;
+        for l in 0..4 {
+            let Some(anchor) = imp.stance_anchors()[l] else { continue };
+            let err = legs.rot.transpose() * (anchor - p) - legs.feet[l];
+            worst_anchor = worst_anchor.max(err.norm());
+            let tau = legs.jac[l].transpose() * (err * k);
+            for q in 0..3 {
+                let j = imp.robot.joints[l][q];
+                if a.tau_ff[j].abs() < imp.robot.effort[j] - 1.0 && b.tau_ff[j].abs() < imp.robot.effort[j] - 1.0 {
+                    worst_tau = worst_tau.max((b.tau_ff[j] - a.tau_ff[j] - tau[q]).abs());
+                    checked += 1;
+                }
+            }
+        }
+        assert!(imp.stance_anchors().iter().zip(imp.info().contacts).all(|(a, c)| a.is_some() == c), "anchors only on stance legs");
+    }
+    assert!(checked > 1000, "{checked}");
+    assert!(worst_tau < 1e-9, "impedance torque off by {worst_tau}");
+    assert!(worst_anchor < 0.01, "feet at rest drift {worst_anchor} m from their anchors");
+}

@@ -15,9 +15,11 @@
 //! Estimates are of the base-frame origin (not the CoM), world axes.
 
 pub mod cheap;
+pub mod ground;
 pub mod kalman;
 
 pub use cheap::{VelocityFilter, VelocityFilterConfig};
+pub use ground::{GroundPlane, fit_plane};
 pub use kalman::{KalmanConfig, LinearKalmanFilter};
 
 use crate::NUM_LEGS;

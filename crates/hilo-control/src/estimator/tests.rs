@@ -159,3 +159,31 @@ fn estimators_hold_still_at_rest() {
     assert!(cf.estimate().velocity.norm() < 1e-12);
     assert!((cf.estimate().position.z - h).abs() < 1e-3);
 }
+
+#[test]
+fn ground_plane_fits_the_feet_and_lays_the_base_on_it() {
+    // feet on the plane z = 0.1 + 0.2 x − 0.15 y (plus a point off it: least squares)
+    let plane = |x: f64, y: f64| 0.1 + 0.2 * x - 0.15 * y;
+    let feet = [(0.2, 0.13), (0.2, -0.13), (-0.2, 0.13), (-0.2, -0.13)].map(|(x, y)| Vector3::new(x, y, plane(x, y)));
+    let [a, b, c] = fit_plane(&feet).unwrap();
+    assert!((a - 0.1).abs() < 1e-12 && (b - 0.2).abs() < 1e-12 && (c + 0.15).abs() < 1e-12, "{a} {b} {c}");
+    assert!(fit_plane(&[Vector3::new(0.0, 0.0, 0.0), Vector3::new(1.0, 1.0, 0.0), Vector3::new(2.0, 2.0, 1.0)]).is_none(), "collinear points have no plane");
+    // no estimate until every foot has stood once, then the low-pass converges
+    let mut g = GroundPlane::new(0.0);
+    g.update(&feet, [true, true, true, false], DT);
+    assert_eq!(g.slope(), [0.0, 0.0]);
+    g.update(&feet, [false, false, false, true], DT);
+    assert!((g.slope()[0] - 0.2).abs() < 1e-12 && (g.slope()[1] + 0.15).abs() < 1e-12);
+    // the base's up axis R ẑ with the returned roll/pitch is the plane's normal, at any heading
+    let n = Vector3::new(-0.2, 0.15, 1.0).normalize();
+    for yaw in [0.0, 0.7, -2.0] {
+        let [roll, pitch] = g.roll_pitch(yaw);
+        let r = nalgebra::Rotation3::from_euler_angles(roll, pitch, yaw);
+        let up = r * Vector3::z();
+        assert!((up - n).norm() < 1e-12, "yaw {yaw}: up {up:?} vs normal {n:?}");
+    }
+    // filtered: one step of dt/tau of the way
+    let mut f = GroundPlane::new(0.1);
+    f.update(&feet, [true; 4], 0.01);
+    assert!((f.slope()[0] - 0.02).abs() < 1e-12);
+}

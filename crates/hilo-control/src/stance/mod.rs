@@ -302,6 +302,11 @@ impl StanceController {
                 let vxy = hilo_model::rpy::yaw_matrix(yaw) * target.velocity;
                 let com_height = target.height + (r_level * c).z;
                 velocity_reference(&x0, [vxy.x, vxy.y], target.yaw_rate, com_height, self.mpc.config.dt, robot.gravity, &mut self.reference[..n]);
+                // the commanded body roll and pitch (level unless a task or the ground estimate sets them)
+                for r in &mut self.reference[..n] {
+                    r[0] = target.roll_pitch[0];
+                    r[1] = target.roll_pitch[1];
+                }
                 let feet = std::array::from_fn(|l| r * (legs.feet[l] - c));
                 let input = MpcInput { x0, reference: &self.reference[..n], feet, contacts: schedule };
                 let sol = self.mpc.build_and_solve(&input);
