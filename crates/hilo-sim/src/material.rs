@@ -41,7 +41,8 @@ pub enum TerrainClass {
     Rock,
     /// Low vegetation dragging on the feet.
     ShallowGrass,
-    /// High vegetation dragging on the feet and the lower legs.
+    /// High vegetation dragging on the feet and the lower legs, over uneven ground it hides
+    /// (what makes it unsafe at speed: a blind gait steps onto unseen bumps).
     DeepGrass,
     /// Soft ground: the feet sink in, low friction, strong drag.
     Mud,
@@ -145,10 +146,10 @@ impl TerrainClass {
         match self {
             TerrainClass::Asphalt => m(0.9, [(0.002, 0.05), (0.0, 1.0)], 0.0, 0.0, 0.0, [0.30, 0.30, 0.32], 0.06, 0.02),
             TerrainClass::Gravel => m(0.3, [(0.05, 0.10), (0.03, 0.035)], 0.0, 0.0, 0.0, [0.55, 0.52, 0.47], 0.22, 0.015),
-            TerrainClass::Pebbles => m(0.45, [(0.08, 0.2), (0.03, 0.06)], 0.0, 0.0, 0.0, [0.62, 0.58, 0.50], 0.30, 0.04),
-            TerrainClass::Rock => m(0.5, [(0.14, 0.4), (0.035, 0.12)], 0.0, 0.0, 0.0, [0.45, 0.42, 0.40], 0.25, 0.15),
+            TerrainClass::Pebbles => m(0.45, [(0.06, 0.2), (0.025, 0.06)], 0.0, 0.0, 0.0, [0.62, 0.58, 0.50], 0.30, 0.04),
+            TerrainClass::Rock => m(0.5, [(0.11, 0.4), (0.03, 0.12)], 0.0, 0.0, 0.0, [0.45, 0.42, 0.40], 0.25, 0.15),
             TerrainClass::ShallowGrass => m(0.55, [(0.025, 0.25), (0.0, 1.0)], 20.0, 0.08, 0.0, [0.30, 0.55, 0.20], 0.15, 0.03),
-            TerrainClass::DeepGrass => m(0.55, [(0.03, 0.35), (0.0, 1.0)], 30.0, 0.2, 0.0, [0.22, 0.42, 0.12], 0.20, 0.06),
+            TerrainClass::DeepGrass => m(0.5, [(0.09, 0.3), (0.025, 0.08)], 15.0, 0.2, 0.0, [0.22, 0.42, 0.12], 0.20, 0.06),
             TerrainClass::Mud => m(0.2, [(0.02, 0.5), (0.0, 1.0)], 40.0, 0.06, 0.06, [0.35, 0.25, 0.15], 0.10, 0.2),
             TerrainClass::Moss => m(0.4, [(0.015, 0.3), (0.0, 1.0)], 5.0, 0.04, 0.01, [0.35, 0.50, 0.25], 0.12, 0.08),
             TerrainClass::Mulch => m(0.5, [(0.035, 0.12), (0.0, 1.0)], 8.0, 0.06, 0.02, [0.50, 0.33, 0.18], 0.25, 0.02),

@@ -37,13 +37,15 @@ pub struct RgbCameraConfig {
     pub pitch: f64,
     /// Far plane, m: rays that hit nothing closer see sky.
     pub far: f64,
-    /// Ray-march step inside the terrain's height band, m.
+    /// Ray-march step inside the terrain's height band at the camera, m.
     pub march_step: f64,
+    /// Growth of the step with distance along the ray (m per m): about a pixel's footprint.
+    pub march_growth: f64,
 }
 
 impl Default for RgbCameraConfig {
     fn default() -> Self {
-        RgbCameraConfig { height: 48, width: 64, fov_horizontal_deg: 69.4, mount: [0.26, 0.0, 0.06], pitch: 0.35, far: 8.0, march_step: 0.02 }
+        RgbCameraConfig { height: 48, width: 64, fov_horizontal_deg: 69.4, mount: [0.26, 0.0, 0.06], pitch: 0.35, far: 8.0, march_step: 0.02, march_growth: 0.01 }
     }
 }
 
@@ -57,8 +59,11 @@ impl RgbCameraConfig {
         if !(self.fov_horizontal_deg > 0.0 && self.fov_horizontal_deg < 170.0) {
             return bad("fov_horizontal_deg", format!("{} is outside (0, 170)", self.fov_horizontal_deg));
         }
-        if !(self.far > 0.0 && self.far <= 1000.0) || !(self.march_step > 1e-4 && self.march_step <= 1.0) {
+        if !(self.far > 0.0 && self.far <= 1000.0 && self.march_step > 1e-4 && self.march_step <= 1.0) {
             return bad("far/march_step", format!("far {} must be in (0, 1000] m and march_step {} in (1e-4, 1] m", self.far, self.march_step));
+        }
+        if !(self.march_growth >= 0.0 && self.march_growth <= 0.1) {
+            return bad("march_growth", format!("{} is outside [0, 0.1]", self.march_growth));
         }
         if !(self.pitch.is_finite() && self.pitch.abs() < 1.5) || self.mount.iter().any(|m| !m.is_finite()) {
             return bad("pitch/mount", "must be finite, |pitch| < 1.5 rad".into());
@@ -145,7 +150,7 @@ impl RgbCamera {
 
     fn cast(&self, terrain: &Terrain, origin: &Vec3, dir: &Vec3) -> Option<f64> {
         match terrain {
-            Terrain::Trail(_) => march(origin, dir, self.config.far, self.config.march_step, terrain.height_bounds(), |x, y| terrain.visible_height(x, y)),
+            Terrain::Trail(_) => march(origin, dir, self.config.far, self.config.march_step, self.config.march_growth, 1e-4, terrain.height_bounds(), |x, y| terrain.visible_height(x, y)),
             _ => terrain.raycast(origin, dir, self.config.far, self.config.march_step),
         }
     }
@@ -244,11 +249,7 @@ fn texture(class: TerrainClass, seed: u64, x: f64, y: f64) -> [f32; 3] {
             }
         }
         // lane markings on asphalt every 3 m
-        TerrainClass::Asphalt => {
-            if (x.rem_euclid(3.0)) < 0.4 && y.abs() > 0.9 && y.abs() < 1.0 {
-                c = [0.85, 0.85, 0.8];
-            }
-        }
+        TerrainClass::Asphalt if x.rem_euclid(3.0) < 0.4 && y.abs() > 0.9 && y.abs() < 1.0 => c = [0.85, 0.85, 0.8],
         _ => {}
     }
     c

@@ -551,7 +551,7 @@ impl Terrain {
     /// misses features thinner than `step`). Where [`Terrain::height_bounds`] are known the march
     /// covers only the part of the ray inside them.
     pub fn raycast_marching(&self, origin: &Vec3, dir: &Vec3, max_distance: f64, step: f64) -> Option<f64> {
-        march(origin, dir, max_distance, step, self.height_bounds(), |x, y| self.height(x, y))
+        march(origin, dir, max_distance, step, 0.0, 0.0, self.height_bounds(), |x, y| self.height(x, y))
     }
 
     /// The height of the surface a camera sees (m): the ground plus a trail's sinkage (mud).
@@ -561,11 +561,13 @@ impl Terrain {
     }
 }
 
-/// Marches the ray `origin + t · dir` against the height function `h` in `step` increments
-/// and bisects the first crossing; with `bounds = (lo, hi)` of `h` only the stretch of the ray
-/// between the planes z = hi and z = lo is marched (no crossing above hi; one is certain below
-/// lo).
-pub(crate) fn march(origin: &Vec3, dir: &Vec3, max_distance: f64, step: f64, bounds: Option<(f64, f64)>, h: impl Fn(f64, f64) -> f64) -> Option<f64> {
+/// Marches the ray `origin + t · dir` against the height function `h` in steps of
+/// `step + growth · t` (a step that grows with distance keeps pace with a pixel's footprint)
+/// and bisects the first crossing to `tolerance` (at most 40 halvings; 0 = all 40); with
+/// `bounds = (lo, hi)` of `h` only the stretch of the ray between the planes z = hi and z = lo
+/// is marched (no crossing above hi; one is certain below lo).
+#[allow(clippy::too_many_arguments, reason = "the ray, the stepping rule and the height field")]
+pub(crate) fn march(origin: &Vec3, dir: &Vec3, max_distance: f64, step: f64, growth: f64, tolerance: f64, bounds: Option<(f64, f64)>, h: impl Fn(f64, f64) -> f64) -> Option<f64> {
     let above = |t: f64| {
         let p = origin + dir * t;
         p.z - h(p.x, p.y)
@@ -585,10 +587,13 @@ pub(crate) fn march(origin: &Vec3, dir: &Vec3, max_distance: f64, step: f64, bou
     }
     let step = step.max(1e-4);
     while t0 < t_end {
-        let t1 = (t0 + step).min(t_end);
+        let t1 = (t0 + step + growth * t0).min(t_end);
         if above(t1) <= 0.0 {
             let (mut lo, mut hi) = (t0, t1);
             for _ in 0..40 {
+                if hi - lo <= tolerance {
+                    break;
+                }
                 let mid = 0.5 * (lo + hi);
                 if above(mid) > 0.0 { lo = mid } else { hi = mid }
             }

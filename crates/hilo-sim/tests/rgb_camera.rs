@@ -33,7 +33,8 @@ fn labels_match_the_ground_point() {
                 None => assert_eq!(label, SKY, "pixel ({r}, {c}) misses the ground but is labelled {label}"),
                 Some(p) => {
                     ground += 1;
-                    assert!((p.z - terrain.visible_height(p.x, p.y)).abs() < 1e-6);
+                    // the hit is bisected to 0.1 mm along the ray
+                    assert!((p.z - terrain.visible_height(p.x, p.y)).abs() < 1e-4);
                     if boundaries.iter().all(|b| (p.x - b).abs() > 0.21) {
                         assert_eq!(label as usize, tr.class_at(p.x).index(), "pixel ({r}, {c}) at x = {:.2}", p.x);
                         checked += 1;
