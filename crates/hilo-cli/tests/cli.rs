@@ -410,3 +410,18 @@ fn export_onnx_detects_the_task_and_writes_the_model_and_exact_reference_actions
     let (ok, _, err) = hilo(&["export", "urdf", "--checkpoint", &format!("{root}/cajun/pronk")]);
     assert!(!ok && err.contains("export onnx"), "{err}");
 }
+
+#[test]
+fn semantic_skills_sweep_runs_and_bad_options_are_named() {
+    let (ok, out, err) = hilo(&["eval", "semantic-skills", "--set", "sweep=true", "--set", "classes=[\"asphalt\"]", "--set", "speeds=[0.5]", "--set", "trials=1", "--set", "distance=1.5"]);
+    assert!(ok, "{err}");
+    assert!(out.contains("asphalt") && out.contains("1/1") && out.contains("0.50"), "{out}");
+    let (ok, _, err) = hilo(&["eval", "semantic-skills", "--set", "bogus=1"]);
+    assert!(!ok && err.contains("bogus") && err.contains("sweep"), "{err}");
+    let (ok, _, err) = hilo(&["eval", "semantic-skills", "--set", "sweep=true", "--set", "classes=[\"lava\"]"]);
+    assert!(!ok && err.contains("lava") && err.contains("deep_grass"), "{err}");
+    let (ok, _, err) = hilo(&["train", "semantic-skills", "--iterations", "3"]);
+    assert!(!ok && err.contains("--set"), "{err}");
+    let (ok, _, err) = hilo(&["eval", "semantic-skills", "--checkpoint", "/nonexistent/sem"]);
+    assert!(!ok && err.contains("/nonexistent/sem"), "{err}");
+}

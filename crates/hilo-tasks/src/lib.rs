@@ -17,6 +17,7 @@ pub mod gait_transition;
 pub mod joints;
 pub mod perceptive_jump;
 pub mod registry;
+pub mod semantic;
 pub mod run;
 pub mod task;
 pub mod vec_env;

@@ -7,3 +7,4 @@ mod perceptive_jump;
 mod platform;
 mod versatile_jump;
 mod walk;
+mod semantic;

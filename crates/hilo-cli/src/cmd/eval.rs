@@ -30,6 +30,17 @@ pub struct EvalArgs {
 
 /// Runs the evaluation.
 pub fn run(a: &EvalArgs) -> Result<()> {
+    if a.task == "semantic-skills" {
+        let (json, text) = hilo_tasks::semantic::entry::eval(a.checkpoint.as_deref(), &a.sets, a.seed)?;
+        if a.json {
+            // the tables go to stderr so that stdout stays one JSON document
+            eprint!("{text}");
+            println!("{}", serde_json::to_string_pretty(&json)?);
+        } else {
+            print!("{text}");
+        }
+        return Ok(());
+    }
     let entry = hilo_tasks::registry::find(&a.task)?;
     let o = hilo_tasks::registry::RunOptions { seconds: a.seconds, seed: a.seed, sets: a.sets.clone() };
     super::task::eval(entry, a.checkpoint.as_deref(), &o, a.json)

@@ -28,6 +28,7 @@ pub fn run() -> Result<()> {
     for t in hilo_tasks::registry::tasks() {
         println!("  {:<18} {}", t.name(), t.summary());
     }
+    println!("  {:<18} ch. 7: camera -> speed and gait over convex MPC, A1 on terrain trails (hilo train|eval semantic-skills --set key=value; docs/semantic_skills.md)", "semantic-skills");
     println!("  toy task with its own flags (hilo train TASK --help):");
     for t in super::train::Task::value_variants() {
         if let Some(pv) = t.to_possible_value() {

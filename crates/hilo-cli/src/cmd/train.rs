@@ -51,6 +51,9 @@ pub fn run(a: &TrainArgs) -> Result<()> {
     if a.task == "perceptive-predictor" {
         return train_predictor(a);
     }
+    if a.task == "semantic-skills" {
+        return train_semantic(a);
+    }
     if let Ok(entry) = hilo_tasks::registry::find(&a.task) {
         if a.iterations.is_some() || a.envs.is_some() || a.seed != 1 {
             bail!("{}: set train.iterations / train.num_envs / train.seed with --set (see `hilo config {}`)", a.task, a.task);
@@ -114,5 +117,23 @@ fn train_predictor(a: &TrainArgs) -> Result<()> {
     let log = train_predictor(&cfg, &out, a.resume, |r| eprintln!("dagger {:>3}  loss {:.5}{unit}^2  rollout RMSE {:.4}{unit}  travelled {:.2} m  ({:.0} s)", r.iteration, r.loss, r.rollout_rmse, r.travelled, r.seconds))?;
     let last = log.last().context("no DAgger iteration ran")?;
     println!("perceptive-predictor: {} iterations in {:.0} s; last rollout RMSE {:.4}{unit}; wrote {}/predictor_latest.{{safetensors,toml}} and dagger.jsonl", last.iteration, last.seconds, last.rollout_rmse, out.display());
+    Ok(())
+}
+
+/// `hilo train semantic-skills [--set KEY=VALUE ...] --out DIR`: the chapter-7 pipeline (sweep,
+/// pre-training, demonstrations, fine-tuning; keys of `hilo_tasks::semantic::PipelineConfig`).
+fn train_semantic(a: &TrainArgs) -> Result<()> {
+    if a.config.is_some() || a.iterations.is_some() || a.envs.is_some() || a.seed != 1 || a.resume {
+        bail!("semantic-skills takes --set KEY=VALUE and --out only (e.g. --set perception.pretrain_epochs=4 --set demos.minutes=10 --set table=true)");
+    }
+    let out = a.out.clone().unwrap_or_else(|| PathBuf::from("runs/semantic_skills"));
+    let r = hilo_tasks::semantic::entry::train(&a.sets, &out, |line| eprintln!("{line}"))?;
+    println!(
+        "semantic-skills: sweep {:.0} s; learning {:.0} s (render {:.0} + pre-train {:.0} (pixel accuracy {:.3}) + {} demonstration frames {:.0} + fine-tune {:.0}); validation MSE {:.4} (m/s)^2; wrote {}",
+        r.sweep_seconds, r.learning_seconds, r.render_seconds, r.pretrain_seconds, r.pretrain_accuracy, r.demo_frames, r.demo_seconds, r.finetune_seconds, r.validation_loss, out.display()
+    );
+    for c in &r.table {
+        println!("table 7.3 {:?}: {:.4} +- {:.4} (m/s)^2 over {} seeds", c.method, c.mean, c.std, c.losses.len());
+    }
     Ok(())
 }
