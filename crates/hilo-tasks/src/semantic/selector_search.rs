@@ -28,7 +28,10 @@ pub struct SelectorSearchConfig {
     pub base_heights: Vec<f64>,
     /// Nominal swing and base height of the frequency search (m; thesis 0.12, 0.26).
     pub nominal: [f64; 2],
-    /// Class the trials walk on (uneven ground, where gaits differ).
+    /// Class of the stepping-frequency search (base stability: flat ground, where the tilt is
+    /// the gait's own).
+    pub stability_class: TerrainClass,
+    /// Class of the swing- and base-height search (robustness: uneven ground).
     pub class: TerrainClass,
     /// Trials per candidate.
     pub trials: usize,
@@ -50,6 +53,7 @@ impl Default for SelectorSearchConfig {
             swing_heights: (0..7).map(|i| 0.08 + 0.02 * i as f64).collect(),
             base_heights: (0..5).map(|i| 0.25 + 0.01 * i as f64).collect(),
             nominal: [0.12, 0.26],
+            stability_class: TerrainClass::Asphalt,
             class: TerrainClass::Pebbles,
             trials: 3,
             distance: 8.0,
@@ -76,20 +80,22 @@ pub struct Candidate {
 /// The search's outcome.
 #[derive(Debug, Clone, Serialize)]
 pub struct SelectorSearch {
-    /// The boundary gaits found (None where no candidate passed).
+    /// The boundary gaits: the search's values, or the thesis's where no candidate passed.
     pub found: GaitSelector,
+    /// Per boundary (slow, fast): whether SF, SH and BH were found (false: the thesis's kept).
+    pub searched: [[bool; 3]; 2],
     /// Every candidate tried, in order.
     pub candidates: Vec<Candidate>,
     /// Wall-clock seconds.
     pub wall_seconds: f64,
 }
 
-fn try_skill(cfg: &SelectorSearchConfig, skill: Skill) -> Result<Candidate, TaskError> {
+fn try_skill(cfg: &SelectorSearchConfig, class: TerrainClass, skill: Skill) -> Result<Candidate, TaskError> {
     let runs: Vec<Result<(bool, f64), TaskError>> = (0..cfg.trials)
         .into_par_iter()
         .map(|k| {
             let seed = cfg.seed + 7919 * k as u64;
-            let mut w = SkillWalker::new(&cfg.walker, &uniform_trail(cfg.class, seed), 0.0, seed)?;
+            let mut w = SkillWalker::new(&cfg.walker, &uniform_trail(class, seed), 0.0, seed)?;
             w.set_skill(skill);
             let (mut sum, mut n) = (0.0f64, 0usize);
             let limit = 3.0 + 2.0 * cfg.distance / skill.speed.max(0.1);
@@ -126,13 +132,14 @@ pub fn search(cfg: &SelectorSearchConfig) -> Result<SelectorSearch, TaskError> {
     let mut candidates = Vec::new();
     let thesis = GaitSelector::THESIS;
     let mut found = thesis;
+    let mut searched = [[false; 3]; 2];
     for (b, &speed) in cfg.speeds.iter().enumerate() {
         let mut boundary = if b == 0 { thesis.slow } else { thesis.fast };
         boundary[0] = speed;
         // the first value of `values` whose skill passes `ok`, every candidate kept
-        let mut first = |values: &mut dyn Iterator<Item = f64>, skill: &dyn Fn(f64) -> Skill, ok: &dyn Fn(&Candidate) -> bool| -> Result<Option<f64>, TaskError> {
+        let mut first = |class: TerrainClass, values: &mut dyn Iterator<Item = f64>, skill: &dyn Fn(f64) -> Skill, ok: &dyn Fn(&Candidate) -> bool| -> Result<Option<f64>, TaskError> {
             for v in values {
-                let c = try_skill(cfg, skill(v))?;
+                let c = try_skill(cfg, class, skill(v))?;
                 let pass = ok(&c);
                 candidates.push(c);
                 if pass {
@@ -145,17 +152,20 @@ pub fn search(cfg: &SelectorSearchConfig) -> Result<SelectorSearch, TaskError> {
         let robust = |c: &Candidate| c.successes == c.trials;
         // 1. lowest stable stepping frequency at the nominal heights
         let nominal = cfg.nominal;
-        if let Some(f) = first(&mut cfg.frequencies.iter().copied(), &|f| Skill { speed, frequency: f, swing_height: nominal[0], base_height: nominal[1] }, &stable)? {
+        if let Some(f) = first(cfg.stability_class, &mut cfg.frequencies.iter().copied(), &|f| Skill { speed, frequency: f, swing_height: nominal[0], base_height: nominal[1] }, &stable)? {
             boundary[1] = f;
+            searched[b][0] = true;
         }
         // 2. highest robust swing height, then highest robust base height with it
         let sf = boundary[1];
-        if let Some(h) = first(&mut cfg.swing_heights.iter().rev().copied(), &|h| Skill { speed, frequency: sf, swing_height: h, base_height: nominal[1] }, &robust)? {
+        if let Some(h) = first(cfg.class, &mut cfg.swing_heights.iter().rev().copied(), &|h| Skill { speed, frequency: sf, swing_height: h, base_height: nominal[1] }, &robust)? {
             boundary[2] = h;
+            searched[b][1] = true;
         }
         let sh = boundary[2];
-        if let Some(z) = first(&mut cfg.base_heights.iter().rev().copied(), &|z| Skill { speed, frequency: sf, swing_height: sh, base_height: z }, &robust)? {
+        if let Some(z) = first(cfg.class, &mut cfg.base_heights.iter().rev().copied(), &|z| Skill { speed, frequency: sf, swing_height: sh, base_height: z }, &robust)? {
             boundary[3] = z;
+            searched[b][2] = true;
         }
         if b == 0 {
             found.slow = boundary;
@@ -163,15 +173,16 @@ pub fn search(cfg: &SelectorSearchConfig) -> Result<SelectorSearch, TaskError> {
             found.fast = boundary;
         }
     }
-    Ok(SelectorSearch { found, candidates, wall_seconds: t0.elapsed().as_secs_f64() })
+    Ok(SelectorSearch { found, searched, candidates, wall_seconds: t0.elapsed().as_secs_f64() })
 }
 
 /// The search as text: the boundary gaits found against the thesis's.
 pub fn search_text(r: &SelectorSearch) -> String {
     let t = GaitSelector::THESIS;
-    let row = |name: &str, g: [f64; 4], th: [f64; 4]| format!("{name:<6} {:.2} m/s: SF {:.2} Hz (thesis {:.2}), SH {:.3} m (thesis {:.3}), BH {:.3} m (thesis {:.3})\n", g[0], g[1], th[1], g[2], th[2], g[3], th[3]);
+    let mark = |found: bool| if found { "" } else { " NOT FOUND, thesis kept" };
+    let row = |name: &str, g: [f64; 4], th: [f64; 4], f: [bool; 3]| format!("{name:<6} {:.2} m/s: SF {:.2} Hz{} (thesis {:.2}), SH {:.3} m{} (thesis {:.3}), BH {:.3} m{} (thesis {:.3})\n", g[0], g[1], mark(f[0]), th[1], g[2], mark(f[1]), th[2], g[3], mark(f[2]), th[3]);
     let mut s = format!("gait selector by the thesis's procedure (§7.2.3), {} candidates in {:.0} s:\n", r.candidates.len(), r.wall_seconds);
-    s += &row("slow", r.found.slow, t.slow);
-    s += &row("fast", r.found.fast, t.fast);
+    s += &row("slow", r.found.slow, t.slow, r.searched[0]);
+    s += &row("fast", r.found.fast, t.fast, r.searched[1]);
     s
 }
