@@ -31,7 +31,8 @@ pub struct EvalArgs {
 /// Runs the evaluation.
 pub fn run(a: &EvalArgs) -> Result<()> {
     if a.task == "semantic-skills" {
-        let (json, text) = hilo_tasks::semantic::entry::eval(a.checkpoint.as_deref(), &a.sets, a.seed)?;
+        let ckpt = super::task::repo_path(a.checkpoint.as_deref().unwrap_or(std::path::Path::new(hilo_tasks::semantic::entry::PRETRAINED)));
+        let (json, text) = hilo_tasks::semantic::entry::eval(Some(&ckpt), &a.sets, a.seed)?;
         if a.json {
             // the tables go to stderr so that stdout stays one JSON document
             eprint!("{text}");
