@@ -210,7 +210,7 @@ impl LocomotionController {
             wbc_q: vec![0.0; model.nq()],
             wbc_v: vec![0.0; model.nv()],
             v_int: [0.0; 2],
-            ground: GroundPlane::new(config.ground_tau),
+            ground: GroundPlane::new(),
             anchors: [None; NUM_LEGS],
         })
     }
@@ -255,7 +255,7 @@ impl LocomotionController {
         self.gait.reset();
         self.swing = SwingController::new(self.config.swing);
         self.v_int = [0.0; 2];
-        self.ground = GroundPlane::new(self.config.ground_tau);
+        self.ground = GroundPlane::new();
         self.anchors = [None; NUM_LEGS];
         self.initialised = true;
     }
@@ -351,8 +351,7 @@ impl LocomotionController {
         let feet_world: [Vector3<f64>; NUM_LEGS] = std::array::from_fn(|l| position + legs.rot * legs.feet[l]);
         let mut roll_pitch = cmd.roll_pitch;
         if self.config.ground_orientation {
-            self.ground.tau = self.config.ground_tau;
-            self.ground.update(&feet_world, std::array::from_fn(|l| trust[l] > 0.5), dt);
+            self.ground.update(&feet_world, std::array::from_fn(|l| trust[l] > 0.5), dt, self.config.ground_tau);
             let g = self.ground.roll_pitch(yaw);
             roll_pitch = [roll_pitch[0] + g[0], roll_pitch[1] + g[1]];
         }

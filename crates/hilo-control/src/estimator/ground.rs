@@ -13,8 +13,6 @@ pub struct GroundPlane {
     feet: [Vector3<f64>; NUM_LEGS],
     seen: [bool; NUM_LEGS],
     slope: [f64; 2],
-    /// Time constant of the low-pass on the slope, s.
-    pub tau: f64,
 }
 
 /// The least-squares plane z = a + b·x + c·y through `points` (world, m): `Some([a, b, c])`, or
@@ -31,20 +29,21 @@ pub fn fit_plane(points: &[Vector3<f64>]) -> Option<[f64; 3]> {
     Some([sol.x, sol.y, sol.z])
 }
 
-impl GroundPlane {
-    /// A level ground estimate, filtered with time constant `tau` s.
-    pub fn new(tau: f64) -> Self {
-        GroundPlane { feet: [Vector3::zeros(); NUM_LEGS], seen: [false; NUM_LEGS], slope: [0.0; 2], tau }
+impl Default for GroundPlane {
+    fn default() -> Self {
+        GroundPlane::new()
     }
+}
 
-    /// Forgets the feet and levels the estimate.
-    pub fn reset(&mut self) {
-        *self = GroundPlane::new(self.tau);
+impl GroundPlane {
+    /// A level ground estimate that has seen no foot.
+    pub fn new() -> Self {
+        GroundPlane { feet: [Vector3::zeros(); NUM_LEGS], seen: [false; NUM_LEGS], slope: [0.0; 2] }
     }
 
     /// Updates with the feet in stance (`stance[l]`) at world positions `feet_world[l]`, after
-    /// `dt` s.
-    pub fn update(&mut self, feet_world: &[Vector3<f64>; NUM_LEGS], stance: [bool; NUM_LEGS], dt: f64) {
+    /// `dt` s, low-pass filtered with time constant `tau` s (0: no filter).
+    pub fn update(&mut self, feet_world: &[Vector3<f64>; NUM_LEGS], stance: [bool; NUM_LEGS], dt: f64, tau: f64) {
         for l in 0..NUM_LEGS {
             if stance[l] {
                 self.feet[l] = feet_world[l];
@@ -55,7 +54,7 @@ impl GroundPlane {
             return;
         }
         if let Some([_, b, c]) = fit_plane(&self.feet) {
-            let k = if self.tau > 0.0 { (dt / self.tau).min(1.0) } else { 1.0 };
+            let k = if tau > 0.0 { (dt / tau).min(1.0) } else { 1.0 };
             self.slope[0] += k * (b - self.slope[0]);
             self.slope[1] += k * (c - self.slope[1]);
         }

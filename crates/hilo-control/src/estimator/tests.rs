@@ -169,10 +169,10 @@ fn ground_plane_fits_the_feet_and_lays_the_base_on_it() {
     assert!((a - 0.1).abs() < 1e-12 && (b - 0.2).abs() < 1e-12 && (c + 0.15).abs() < 1e-12, "{a} {b} {c}");
     assert!(fit_plane(&[Vector3::new(0.0, 0.0, 0.0), Vector3::new(1.0, 1.0, 0.0), Vector3::new(2.0, 2.0, 1.0)]).is_none(), "collinear points have no plane");
     // no estimate until every foot has stood once, then the low-pass converges
-    let mut g = GroundPlane::new(0.0);
-    g.update(&feet, [true, true, true, false], DT);
+    let mut g = GroundPlane::new();
+    g.update(&feet, [true, true, true, false], DT, 0.0);
     assert_eq!(g.slope(), [0.0, 0.0]);
-    g.update(&feet, [false, false, false, true], DT);
+    g.update(&feet, [false, false, false, true], DT, 0.0);
     assert!((g.slope()[0] - 0.2).abs() < 1e-12 && (g.slope()[1] + 0.15).abs() < 1e-12);
     // the base's up axis R ẑ with the returned roll/pitch is the plane's normal, at any heading
     let n = Vector3::new(-0.2, 0.15, 1.0).normalize();
@@ -183,7 +183,7 @@ fn ground_plane_fits_the_feet_and_lays_the_base_on_it() {
         assert!((up - n).norm() < 1e-12, "yaw {yaw}: up {up:?} vs normal {n:?}");
     }
     // filtered: one step of dt/tau of the way
-    let mut f = GroundPlane::new(0.1);
-    f.update(&feet, [true; 4], 0.01);
+    let mut f = GroundPlane::new();
+    f.update(&feet, [true; 4], 0.01, 0.1);
     assert!((f.slope()[0] - 0.02).abs() < 1e-12);
 }

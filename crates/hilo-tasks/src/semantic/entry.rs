@@ -92,8 +92,6 @@ pub fn eval(checkpoint: Option<&Path>, sets: &[String], seed: u64) -> Result<(se
     }
     let dir = checkpoint.map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from(PRETRAINED));
     let model = SpeedModel::load(&dir.join("speed_model"))?;
-    let safe_path = dir.join("safe_speeds.toml");
-    let safe = load_safe(&std::fs::read_to_string(&safe_path).map_err(|e| TaskError::Invalid(format!("cannot read {}: {e}", safe_path.display())))?, &safe_path)?;
     if let Some(path) = gif {
         if !(gif_seconds > 0.0 && gif_seconds <= 120.0) {
             return Err(TaskError::Invalid(format!("gif_seconds {gif_seconds} is outside (0, 120]")));
@@ -103,6 +101,8 @@ pub fn eval(checkpoint: Option<&Path>, sets: &[String], seed: u64) -> Result<(se
         let text = format!("wrote {} ({n} frames, Fully-Adaptive on {} from x = {gif_from} m for {gif_seconds} s)\n", path.display(), ec.trail);
         return Ok((serde_json::json!({ "gif": path, "frames": n }), text));
     }
+    let safe_path = dir.join("safe_speeds.toml");
+    let safe = load_safe(&std::fs::read_to_string(&safe_path).map_err(|e| TaskError::Invalid(format!("cannot read {}: {e}", safe_path.display())))?, &safe_path)?;
     let r = evaluate(&model, &safe, &ec)?;
     let mut t = text(&r);
     if let Some(d) = plots {

@@ -190,6 +190,25 @@ pub fn write_plots(r: &SemanticEval, model: &SpeedModel, dir: &Path) -> Result<V
     Ok(written)
 }
 
+/// The three colours of pixel `i` of a frame: the camera's, its predicted class's (sky blue for
+/// sky) and its speed on a blue (0.3 m/s) → red (1.7 m/s) scale, dimmed outside the region.
+fn panel_colours(model: &SpeedModel, img: &[f32], map: &[f32], pred: &[u8], i: usize) -> [hilo_viz::Rgb; 3] {
+    use hilo_viz::Rgb;
+    let px = map.len();
+    let rgb = Rgb((img[i] * 255.0) as u8, (img[px + i] * 255.0) as u8, (img[2 * px + i] * 255.0) as u8);
+    let class = match TerrainClass::from_index(pred[i] as usize) {
+        Some(c) => {
+            let m = c.material().colour;
+            Rgb((m[0] * 255.0) as u8, (m[1] * 255.0) as u8, (m[2] * 255.0) as u8)
+        }
+        None => Rgb(150, 190, 240),
+    };
+    let v = ((map[i] - 0.3) / 1.4).clamp(0.0, 1.0);
+    let speed = Rgb((255.0 * v) as u8, (80.0 + 100.0 * (1.0 - (2.0 * v - 1.0).abs())) as u8, (255.0 * (1.0 - v)) as u8);
+    let inside = model.mask.binary_search(&i).is_ok();
+    [rgb, class, if inside { speed } else { speed.shade(0.55) }]
+}
+
 /// A sheet of camera frames on the 450 m trail: image, predicted classes, speed map (rows).
 pub fn speed_map_sheet(model: &SpeedModel, path: &Path) -> Result<(), TaskError> {
     use hilo_viz::{Canvas, Rgb};
@@ -201,14 +220,6 @@ pub fn speed_map_sheet(model: &SpeedModel, path: &Path) -> Result<(), TaskError>
     let s = 3usize;
     let mut c = Canvas::new(xs.len() * (w * s + 6), 3 * (h * s + 6), Rgb(255, 255, 255));
     let mut ws = model.workspace();
-    let palette = |k: u8| -> Rgb {
-        if (k as usize) < hilo_sim::NUM_CLASSES {
-            let m = TerrainClass::ALL[k as usize].material().colour;
-            Rgb((m[0] * 255.0) as u8, (m[1] * 255.0) as u8, (m[2] * 255.0) as u8)
-        } else {
-            Rgb(150, 190, 240)
-        }
-    };
     for (col, &x) in xs.iter().enumerate() {
         let (mut img, mut lab) = (vec![0.0f32; 3 * px], vec![0u8; px]);
         let p = hilo_model::spatial::Vec3::new(x, 0.0, 0.28 + terrain.height(x, 0.0));
@@ -217,12 +228,7 @@ pub fn speed_map_sheet(model: &SpeedModel, path: &Path) -> Result<(), TaskError>
         let ox = col * (w * s + 6);
         for r in 0..h {
             for q in 0..w {
-                let i = r * w + q;
-                let rgb = Rgb((img[i] * 255.0) as u8, (img[px + i] * 255.0) as u8, (img[2 * px + i] * 255.0) as u8);
-                let v = ((map[i] - 0.3) / 1.4).clamp(0.0, 1.0);
-                let speed = Rgb((255.0 * v) as u8, (80.0 + 100.0 * (1.0 - (2.0 * v - 1.0).abs())) as u8, (255.0 * (1.0 - v)) as u8);
-                let inside = model.mask.binary_search(&i).is_ok();
-                for (row, colr) in [(0, rgb), (1, palette(pred[i])), (2, if inside { speed.shade(1.0) } else { speed.shade(0.55) })] {
+                for (row, colr) in panel_colours(model, &img, &map, &pred, r * w + q).into_iter().enumerate() {
                     c.rect((ox + q * s) as i64, (row * (h * s + 6) + r * s) as i64, s as i64, s as i64, colr);
                 }
             }
@@ -276,14 +282,7 @@ pub fn write_gif(model: &SpeedModel, trail: &hilo_sim::Trail, walker: &WalkerCon
                 let s = 2i64;
                 for r in 0..h {
                     for q in 0..wd {
-                        let i = r * wd + q;
-                        let rgb = Rgb((img[i] * 255.0) as u8, (img[px + i] * 255.0) as u8, (img[2 * px + i] * 255.0) as u8);
-                        let k = pred[i] as usize;
-                        let class = if k < hilo_sim::NUM_CLASSES { let m = TerrainClass::ALL[k].material().colour; Rgb((m[0] * 255.0) as u8, (m[1] * 255.0) as u8, (m[2] * 255.0) as u8) } else { Rgb(150, 190, 240) };
-                        let v = ((map[i] - 0.3) / 1.4).clamp(0.0, 1.0);
-                        let sp = Rgb((255.0 * v) as u8, (80.0 + 100.0 * (1.0 - (2.0 * v - 1.0).abs())) as u8, (255.0 * (1.0 - v)) as u8);
-                        let sp = if model.mask.binary_search(&i).is_ok() { sp } else { sp.shade(0.5) };
-                        for (panel, col) in [rgb, class, sp].into_iter().enumerate() {
+                        for (panel, col) in panel_colours(model, &img, &map, &pred, r * wd + q).into_iter().enumerate() {
                             c.rect(8 + panel as i64 * (wd as i64 * s + 6) + q as i64 * s, 8 + r as i64 * s, s, s, col);
                         }
                     }

@@ -253,7 +253,7 @@ struct SafeFile {
 /// The safe speeds as TOML (`[safe_max] class = m/s`).
 pub fn save_safe(s: &SafeSpeeds) -> String {
     let f = SafeFile { safe_max: s.0.iter().map(|(c, v)| (c.name().to_string(), *v)).collect() };
-    format!("# Safe maximum speed per class (m/s) from `hilo eval semantic-skills --set sweep=true` (the pipeline's first step).\n{}", toml::to_string(&f).unwrap_or_default())
+    format!("# Safe maximum speed per class (m/s): the sweep of `hilo train semantic-skills` (its first step; `hilo eval semantic-skills --set sweep=true --seed 1` repeats it).\n{}", toml::to_string(&f).unwrap_or_default())
 }
 
 /// Reads [`save_safe`]'s TOML; unknown classes are errors naming them.

@@ -7,8 +7,8 @@
 //! bound.
 
 use super::skill::{GaitSelector, Skill};
-use super::sweep::uniform_trail;
-use super::walker::{SkillWalker, WalkerConfig};
+use super::sweep::{walk_trial, TrialOutcome};
+use super::walker::WalkerConfig;
 use crate::error::TaskError;
 use hilo_sim::TerrainClass;
 use rayon::prelude::*;
@@ -94,23 +94,13 @@ fn try_skill(cfg: &SelectorSearchConfig, class: TerrainClass, skill: Skill) -> R
     let runs: Vec<Result<(bool, f64), TaskError>> = (0..cfg.trials)
         .into_par_iter()
         .map(|k| {
-            let seed = cfg.seed + 7919 * k as u64;
-            let mut w = SkillWalker::new(&cfg.walker, &uniform_trail(class, seed), 0.0, seed)?;
-            w.set_skill(skill);
             let (mut sum, mut n) = (0.0f64, 0usize);
-            let limit = 3.0 + 2.0 * cfg.distance / skill.speed.max(0.1);
-            let t0 = w.time();
-            while w.position().x < cfg.distance {
-                let failed = w.walk(w.decision_dt(), |world| {
-                    let rpy = hilo_model::rpy::quaternion_wxyz_to_rpy(world.sensors().base_quaternion);
-                    sum += rpy.x * rpy.x + rpy.y * rpy.y;
-                    n += 1;
-                });
-                if failed.is_some() || w.time() - t0 > limit {
-                    return Ok((false, (sum / n.max(1) as f64).sqrt()));
-                }
-            }
-            Ok((true, (sum / n.max(1) as f64).sqrt()))
+            let outcome = walk_trial(&cfg.walker, class, skill, cfg.distance, cfg.seed + 7919 * k as u64, |world| {
+                let rpy = hilo_model::rpy::quaternion_wxyz_to_rpy(world.sensors().base_quaternion);
+                sum += rpy.x * rpy.x + rpy.y * rpy.y;
+                n += 1;
+            })?;
+            Ok((matches!(outcome, TrialOutcome::Done(_)), (sum / n.max(1) as f64).sqrt()))
         })
         .collect();
     let mut c = Candidate { skill, successes: 0, trials: cfg.trials, tilt_rms: 0.0 };

@@ -3,7 +3,7 @@
 //! without a failure. The highest speed below which every tested speed succeeded in every trial
 //! is the class's safe maximum; the operator of the demonstrations uses it.
 
-use super::skill::GaitSelector;
+use super::skill::{GaitSelector, Skill};
 use super::walker::{Failure, SkillWalker, WalkerConfig};
 use crate::error::TaskError;
 use hilo_sim::{TerrainClass, Trail, TrailSegment};
@@ -95,12 +95,18 @@ pub fn uniform_trail(class: TerrainClass, seed: u64) -> Trail {
 
 /// One trial: walk `distance` m at the skill of `speed`.
 pub fn trial(cfg: &SweepConfig, class: TerrainClass, speed: f64, seed: u64) -> Result<TrialOutcome, TaskError> {
-    let mut w = SkillWalker::new(&cfg.walker, &uniform_trail(class, seed), 0.0, seed)?;
-    w.set_skill(cfg.selector.skill(speed));
-    let limit = 3.0 + 2.0 * cfg.distance / speed.max(0.1);
+    walk_trial(&cfg.walker, class, cfg.selector.skill(speed), cfg.distance, seed, |_| {})
+}
+
+/// Walks `distance` m of a uniform trail of `class` under `skill` from rest; `on_tick` sees the
+/// world after each control tick. Too slow = over 3 s + twice the nominal time.
+pub fn walk_trial(walker: &WalkerConfig, class: TerrainClass, skill: Skill, distance: f64, seed: u64, mut on_tick: impl FnMut(&hilo_sim::World)) -> Result<TrialOutcome, TaskError> {
+    let mut w = SkillWalker::new(walker, &uniform_trail(class, seed), 0.0, seed)?;
+    w.set_skill(skill);
+    let limit = 3.0 + 2.0 * distance / skill.speed.max(0.1);
     let t0 = w.time();
-    while w.position().x < cfg.distance {
-        if let Some(f) = w.walk(w.decision_dt(), |_| {}) {
+    while w.position().x < distance {
+        if let Some(f) = w.walk(w.decision_dt(), &mut on_tick) {
             return Ok(TrialOutcome::Failed(f));
         }
         if w.time() - t0 > limit {
