@@ -9,6 +9,8 @@
 //! - [`nn`]: a hand-written f32 MLP on an allocation-free blocked gemm, explicit backward, Adam;
 //! - [`policy`]: the Gaussian actor-critic and its batched inference path;
 //! - [`ppo`]: PPO with rsl_rl semantics (Schulman et al. 2017);
+//! - [`sac`]: soft actor-critic with twin critics and automatic entropy tuning (Haarnoja et al.
+//!   2018a, b), a ring replay buffer and its off-policy runner;
 //! - [`es`]: ARS V2-t (Mania et al. 2018) and CMA-ES (Hansen 2016);
 //! - [`imitation`]: dataset buffer, behaviour cloning and DAgger (Ross et al. 2011);
 //! - [`runner`]: the training loop, JSONL metrics, progress bar, checkpoints and resume;
@@ -45,6 +47,7 @@ pub mod ppo;
 pub mod presets;
 pub mod rng;
 pub mod runner;
+pub mod sac;
 pub mod stats;
 pub mod wrappers;
 

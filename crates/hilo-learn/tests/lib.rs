@@ -10,4 +10,5 @@ mod mlp;
 mod onnx;
 mod ppo;
 mod runner;
+mod sac;
 mod segnet;
