@@ -89,8 +89,14 @@ impl ColourJitter {
 
     /// Brightness U[0.75, 1.25], channel gains U[0.9, 1.1], pixel noise 0.02.
     pub fn sample(rng: &mut SplitMix64) -> Self {
-        let g = |r: &mut SplitMix64| r.uniform(0.9, 1.1) as f32;
-        ColourJitter { brightness: rng.uniform(0.75, 1.25) as f32, channel: [g(rng), g(rng), g(rng)], noise: 0.02 }
+        Self::sample_in(rng, [0.75, 1.25], 0.1)
+    }
+
+    /// Brightness uniform in `brightness`, each channel gain uniform in 1 ± `white_balance`,
+    /// pixel noise 0.02 (the range of one recording's lighting or of a whole dataset's).
+    pub fn sample_in(rng: &mut SplitMix64, brightness: [f64; 2], white_balance: f64) -> Self {
+        let g = |r: &mut SplitMix64| r.uniform(1.0 - white_balance, 1.0 + white_balance) as f32;
+        ColourJitter { brightness: rng.uniform(brightness[0], brightness[1]) as f32, channel: [g(rng), g(rng), g(rng)], noise: 0.02 }
     }
 }
 

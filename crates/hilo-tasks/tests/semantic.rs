@@ -6,7 +6,7 @@ use hilo_model::config::SplitMix64;
 use hilo_model::spatial::{Mat3, Vec3};
 use hilo_sim::{ColourJitter, RgbCamera, Terrain, TerrainClass, Trail, TrailSegment};
 use hilo_tasks::semantic::demos::{region_target, Operator, OperatorConfig, SafeSpeeds};
-use hilo_tasks::semantic::perception::{fit_head, pretrain, region_features, region_mask, Features, PerceptionConfig, SpeedModel};
+use hilo_tasks::semantic::perception::{fit_head, pretrain, FeatureScale, region_features, region_mask, Features, PerceptionConfig, SpeedModel};
 use hilo_tasks::semantic::pipeline::{load_safe, save_safe, trail, TRAILS};
 use hilo_tasks::semantic::skill::GaitSelector;
 use hilo_tasks::semantic::sweep::uniform_trail;
@@ -142,10 +142,12 @@ fn speed_model_learns_a_fast_and_a_slow_class() {
     assert!(log.last().unwrap().loss < log[0].loss, "pre-training loss did not fall: {:?}", log.iter().map(|e| e.loss).collect::<Vec<_>>());
     let mask = region_mask(&cfg);
     assert!(mask.len() > 20, "region mask has {} pixels", mask.len());
-    let (f, d) = region_features(&net, &img, &mask, Features::Hidden);
+    let (mut f, d) = region_features(&net, &img, &mask, Features::Hidden);
+    let scale = FeatureScale::fit(&f, d, mask.len());
+    scale.apply(&mut f, mask.len());
     let (head, ft) = fit_head(&cfg, &f, d, mask.len(), &spd, None, 5);
     assert!(ft.last().unwrap().train_loss < 0.02, "fine-tune MSE {:?}", ft.last());
-    let model = SpeedModel { net, head, features: Features::Hidden, mask, camera: cfg.camera };
+    let model = SpeedModel { net, head, features: Features::Hidden, mask, camera: cfg.camera, scale: Some(scale) };
     // fresh frames (other x, other colour draws)
     let mut ws = model.workspace();
     for (class, want, seed) in [(TerrainClass::Asphalt, 1.4, 90u64), (TerrainClass::DeepGrass, 0.6, 91)] {
@@ -162,4 +164,16 @@ fn speed_model_learns_a_fast_and_a_slow_class() {
     let mut ws2 = back.workspace();
     assert_eq!(model.predict(&i, &mut ws), back.predict(&i, &mut ws2));
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn feature_scale_standardises_each_channel() {
+    // [n = 2, d = 2, m = 2]: channel 0 holds 1, 3, 5, 7 (mean 4, std sqrt(5)); channel 1 is constant 2
+    let f = [1.0f32, 3.0, 2.0, 2.0, 5.0, 7.0, 2.0, 2.0];
+    let s = FeatureScale::fit(&f, 2, 2);
+    assert!((s.mean[0] - 4.0).abs() < 1e-6 && (s.std[0] - 5.0f32.sqrt()).abs() < 1e-6, "{s:?}");
+    assert!((s.mean[1] - 2.0).abs() < 1e-6 && s.std[1] == 1e-6, "a constant channel keeps the floor std: {s:?}");
+    let mut g = f;
+    s.apply(&mut g, 2);
+    assert!((g[0] + 3.0 / 5.0f32.sqrt()).abs() < 1e-6 && (g[5] - 3.0 / 5.0f32.sqrt()).abs() < 1e-6 && g[2] == 0.0, "{g:?}");
 }

@@ -83,6 +83,9 @@ impl Operator {
 pub struct DemoSet {
     /// Camera frames `[n, 3, H, W]`.
     pub images: Vec<f32>,
+    /// Rendered class labels of each frame `[n, H, W]` (to measure the pre-trained network on
+    /// the robot's own images).
+    pub labels: Vec<u8>,
     /// Commanded speed of each frame (m/s).
     pub speeds: Vec<f32>,
     /// Class under the middle of the ground region of each frame.
@@ -103,13 +106,18 @@ pub struct DemoConfig {
     pub trails: usize,
     /// The operator.
     pub operator: OperatorConfig,
+    /// Brightness gain of one recording's lighting (drawn once per trail, like a session
+    /// outdoors; frames add only pixel noise).
+    pub session_brightness: [f64; 2],
+    /// White balance of one recording: each channel's gain 1 ± up to this.
+    pub session_white_balance: f64,
     /// Seed of the trails and noise.
     pub seed: u64,
 }
 
 impl Default for DemoConfig {
     fn default() -> Self {
-        DemoConfig { minutes: 40.0, trails: 8, operator: OperatorConfig::default(), seed: 1 }
+        DemoConfig { minutes: 40.0, trails: 8, operator: OperatorConfig::default(), session_brightness: [0.75, 1.25], session_white_balance: 0.1, seed: 1 }
     }
 }
 
@@ -118,6 +126,10 @@ impl Default for DemoConfig {
 pub fn record(cfg: &DemoConfig, trails: &[Trail], safe: &SafeSpeeds, perception: &PerceptionConfig, walker: &WalkerConfig, selector: &GaitSelector) -> Result<DemoSet, TaskError> {
     if trails.is_empty() || cfg.minutes.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
         return Err(TaskError::Invalid("demonstrations need trails and minutes > 0".into()));
+    }
+    let b = cfg.session_brightness;
+    if !(b[0] > 0.0 && b[0] <= b[1] && b[1].is_finite()) || !(0.0..1.0).contains(&cfg.session_white_balance) {
+        return Err(TaskError::Invalid(format!("demos.session_brightness {b:?} must be 0 < low <= high and demos.session_white_balance {} in [0, 1)", cfg.session_white_balance)));
     }
     let seconds_each = cfg.minutes * 60.0 / trails.len() as f64;
     let parts: Vec<Result<DemoSet, TaskError>> = trails
@@ -128,12 +140,11 @@ pub fn record(cfg: &DemoConfig, trails: &[Trail], safe: &SafeSpeeds, perception:
             let cam = RgbCamera::new(perception.camera);
             let px = cam.pixels();
             let mut rng = SplitMix64::new(seed ^ 0xC0FFEE);
-            let jitter = ColourJitter::sample(&mut rng);
+            let jitter = ColourJitter::sample_in(&mut rng, cfg.session_brightness, cfg.session_white_balance);
             let mut w = SkillWalker::new(walker, trail, 0.0, seed)?;
             let mut op = Operator::new(cfg.operator.clone(), seed);
             let terrain = Terrain::Trail(trail.clone());
             let mut set = DemoSet::default();
-            let mut labels = vec![0u8; px];
             let dt = w.decision_dt();
             let t0 = w.time();
             while w.time() - t0 < seconds_each && w.position().x < trail.end_x() - 3.0 {
@@ -141,7 +152,9 @@ pub fn record(cfg: &DemoConfig, trails: &[Trail], safe: &SafeSpeeds, perception:
                 let speed = op.command(trail, x, safe, dt);
                 let start = set.images.len();
                 set.images.resize(start + 3 * px, 0.0);
-                cam.render(&terrain, &w.position(), &w.rotation(), &jitter, Some(&mut rng), &mut set.images[start..], &mut labels);
+                let lstart = set.labels.len();
+                set.labels.resize(lstart + px, 0);
+                cam.render(&terrain, &w.position(), &w.rotation(), &jitter, Some(&mut rng), &mut set.images[start..], &mut set.labels[lstart..]);
                 set.speeds.push(speed as f32);
                 set.classes.push(trail.class_at(x + 1.0));
                 w.set_skill(selector.skill(speed));
@@ -158,6 +171,7 @@ pub fn record(cfg: &DemoConfig, trails: &[Trail], safe: &SafeSpeeds, perception:
     for p in parts {
         let p = p?;
         all.images.extend_from_slice(&p.images);
+        all.labels.extend_from_slice(&p.labels);
         all.speeds.extend_from_slice(&p.speeds);
         all.classes.extend_from_slice(&p.classes);
         all.failures += p.failures;

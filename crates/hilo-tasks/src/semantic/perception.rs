@@ -59,14 +59,61 @@ pub struct PerceptionConfig {
     pub finetune_batch: usize,
     /// Hidden units of the speed head (SL: 20).
     pub head_hidden: usize,
+    /// AdamW weight decay of the speed head's fine-tuning (decoupled, per step × lr).
+    pub head_weight_decay: f32,
+    /// Standardise each embedding channel (the demonstrations' mean and standard deviation
+    /// over the region) before the head, as the reference's PCA of the embedding centres it.
+    pub standardise_embedding: bool,
     /// Epochs of the from-scratch baseline over the demonstrations.
     pub scratch_epochs: usize,
     /// Pre-train on RUGD's coarser label set ([`pretrain_label`]: one `grass` for shallow and
     /// deep grass, `gravel` for pebbles), as the thesis did: the dataset's classes are not the
     /// distinctions that decide the speed. False: one label per terrain class.
     pub coarse_labels: bool,
+    /// Viewpoints and lighting of the pre-training images (RUGD's role: another camera on
+    /// another vehicle, many days). The default is the robot's own viewpoint.
+    pub pretrain_conditions: ImageConditions,
     /// Seed.
     pub seed: u64,
+}
+
+/// The range of viewpoints and lighting a set of images is drawn from (uniform in each range).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ImageConditions {
+    /// Base height above the ground (m); the camera sits at its mount on the base.
+    pub height: [f64; 2],
+    /// Base pitch (rad, positive nose down); the camera adds its own pitch.
+    pub pitch: [f64; 2],
+    /// Base roll (rad).
+    pub roll: [f64; 2],
+    /// Base yaw relative to the trail (rad).
+    pub yaw: [f64; 2],
+    /// Brightness gain.
+    pub brightness: [f64; 2],
+    /// Each channel's gain is 1 ± up to this (white balance).
+    pub white_balance: f64,
+}
+
+impl Default for ImageConditions {
+    fn default() -> Self {
+        ImageConditions { height: [0.24, 0.32], pitch: [-0.08, 0.08], roll: [-0.05, 0.05], yaw: [-0.3, 0.3], brightness: [0.75, 1.25], white_balance: 0.1 }
+    }
+}
+
+impl ImageConditions {
+    /// Checks that every range is ordered and finite, heights positive, gains positive.
+    pub fn validate(&self, field: &str) -> Result<(), TaskError> {
+        for (name, r) in [("height", self.height), ("pitch", self.pitch), ("roll", self.roll), ("yaw", self.yaw), ("brightness", self.brightness)] {
+            if !(r[0].is_finite() && r[1].is_finite() && r[0] <= r[1]) {
+                return Err(TaskError::Invalid(format!("{field}.{name} = {r:?} must be finite with low <= high")));
+            }
+        }
+        if self.height[0] <= 0.0 || self.brightness[0] <= 0.0 || !(0.0..1.0).contains(&self.white_balance) {
+            return Err(TaskError::Invalid(format!("{field}: height and brightness must be > 0 and white_balance in [0, 1) (got {:?}, {:?}, {})", self.height, self.brightness, self.white_balance)));
+        }
+        Ok(())
+    }
 }
 
 impl Default for PerceptionConfig {
@@ -84,8 +131,11 @@ impl Default for PerceptionConfig {
             finetune_epochs: 60,
             finetune_batch: 32,
             head_hidden: 20,
+            head_weight_decay: 0.0,
+            standardise_embedding: false,
             scratch_epochs: 4,
             coarse_labels: false,
+            pretrain_conditions: ImageConditions::default(),
             seed: 1,
         }
     }
@@ -135,9 +185,10 @@ fn class_pos(classes: &[TerrainClass], c: TerrainClass) -> usize {
 }
 
 /// `n` labelled images from random base poses over random trails of the training classes
-/// (pre-training data): base 0.24–0.32 m up, yaw ±0.3, pitch ±0.08, roll ±0.05 rad, colour
-/// jitter. Returns images `[n, 3, H, W]` and labels `[n, H, W]` ([`pretrain_label`]s when
-/// `cfg.coarse_labels`).
+/// (pre-training data), pose and lighting drawn per image from `cfg.pretrain_conditions`
+/// (default: base 0.24–0.32 m up, yaw ±0.3, pitch ±0.08, roll ±0.05 rad, brightness
+/// 0.75–1.25, white balance ±0.1). Returns images `[n, 3, H, W]` and labels `[n, H, W]`
+/// ([`pretrain_label`]s when `cfg.coarse_labels`).
 pub fn render_labelled(cfg: &PerceptionConfig, n: usize, seed: u64) -> (Vec<f32>, Vec<u8>) {
     let cam = RgbCamera::new(cfg.camera);
     let px = cam.pixels();
@@ -150,9 +201,10 @@ pub fn render_labelled(cfg: &PerceptionConfig, n: usize, seed: u64) -> (Vec<f32>
         let x = rng.uniform(0.0, trail.length() - 5.0);
         let y = rng.uniform(-0.3, 0.3);
         let terrain = Terrain::Trail(trail);
-        let z = terrain.height(x, y) + rng.uniform(0.24, 0.32);
-        let rot = hilo_model::rpy::rpy_to_matrix(&Vec3::new(rng.uniform(-0.05, 0.05), rng.uniform(-0.08, 0.08), rng.uniform(-0.3, 0.3)));
-        let jitter = ColourJitter::sample(&mut rng);
+        let c = &cfg.pretrain_conditions;
+        let z = terrain.height(x, y) + rng.uniform(c.height[0], c.height[1]);
+        let rot = hilo_model::rpy::rpy_to_matrix(&Vec3::new(rng.uniform(c.roll[0], c.roll[1]), rng.uniform(c.pitch[0], c.pitch[1]), rng.uniform(c.yaw[0], c.yaw[1])));
+        let jitter = ColourJitter::sample_in(&mut rng, c.brightness, c.white_balance);
         cam.render(&terrain, &Vec3::new(x, y, z), &rot, &jitter, Some(&mut rng), img, lab);
     });
     if cfg.coarse_labels {
@@ -323,7 +375,7 @@ pub fn head_loss(head: &SpeedHead, features: &[f32], d: usize, m: usize, speeds:
 pub fn fit_head(cfg: &PerceptionConfig, features: &[f32], d: usize, m: usize, speeds: &[f32], val: Option<(&[f32], &[f32])>, seed: u64) -> (SpeedHead, Vec<FinetuneEpoch>) {
     let mut rng = Rng::new(seed);
     let mut head = SpeedHead::new(d, cfg.head_hidden, &mut rng);
-    let mut opt = head.optimizer(cfg.lr, 0.0);
+    let mut opt = head.optimizer(cfg.lr, cfg.head_weight_decay);
     let mut grad = vec![0.0f32; head.num_params()];
     let bsz = cfg.finetune_batch.max(1);
     let mask: Vec<usize> = (0..m).collect();
@@ -393,12 +445,46 @@ pub fn fit_scratch(cfg: &PerceptionConfig, images: &[f32], speeds: &[f32], mask:
             head.apply(&mut opt_h, &mut grad_h);
         }
         let val_loss = val.map_or(f32::NAN, |(img, s)| {
-            let model = SpeedModel { net: net.clone(), head: head.clone(), features: Features::Scratch, mask: mask.to_vec(), camera: cfg.camera };
+            let model = SpeedModel { net: net.clone(), head: head.clone(), features: Features::Scratch, mask: mask.to_vec(), camera: cfg.camera, scale: None };
             model.loss(img, s)
         });
         log.push(FinetuneEpoch { epoch, train_loss: sum / count.max(1) as f32, val_loss });
     }
     (net, head, log)
+}
+
+/// Per-channel standardisation of the head's input: `(x - mean[c]) / std[c]` for channel `c`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FeatureScale {
+    /// Mean per channel.
+    pub mean: Vec<f32>,
+    /// Standard deviation per channel (at least 1e-6).
+    pub std: Vec<f32>,
+}
+
+impl FeatureScale {
+    /// The statistics of features `[n, d, m]` over images and pixels.
+    pub fn fit(features: &[f32], d: usize, m: usize) -> Self {
+        let (mut sum, mut sq) = (vec![0.0f64; d], vec![0.0f64; d]);
+        for (k, &x) in features.iter().enumerate() {
+            let c = (k / m) % d;
+            sum[c] += x as f64;
+            sq[c] += (x as f64).powi(2);
+        }
+        let count = (features.len() / d.max(1)).max(1) as f64;
+        let mean: Vec<f64> = sum.iter().map(|s| s / count).collect();
+        let std = sq.iter().zip(&mean).map(|(q, mu)| ((q / count - mu * mu).max(0.0).sqrt().max(1e-6)) as f32).collect();
+        FeatureScale { mean: mean.into_iter().map(|v| v as f32).collect(), std, }
+    }
+
+    /// Standardises features `[n, d, per_channel]` in place.
+    pub fn apply(&self, features: &mut [f32], per_channel: usize) {
+        let d = self.mean.len();
+        for (k, x) in features.iter_mut().enumerate() {
+            let c = (k / per_channel) % d;
+            *x = (*x - self.mean[c]) / self.std[c];
+        }
+    }
 }
 
 /// The speed model: network, head and the region it averages over.
@@ -414,6 +500,8 @@ pub struct SpeedModel {
     pub mask: Vec<usize>,
     /// Camera the model was trained for.
     pub camera: RgbCameraConfig,
+    /// Standardisation of the embedding before the head (hidden-layer models).
+    pub scale: Option<FeatureScale>,
 }
 
 /// Buffers of [`SpeedModel::predict`] for one image.
@@ -422,6 +510,7 @@ pub struct SpeedModelWorkspace {
     head: SpeedHeadWorkspace,
     pred: Vec<u8>,
     onehot: Vec<f32>,
+    scaled: Vec<f32>,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -432,13 +521,15 @@ struct SpeedModelMeta {
     features: Features,
     mask: Vec<usize>,
     camera: RgbCameraConfig,
+    #[serde(default)]
+    scale: Option<FeatureScale>,
 }
 
 impl SpeedModel {
     /// A workspace for one image at a time.
     pub fn workspace(&self) -> SpeedModelWorkspace {
         let px = self.net.spec.pixels();
-        SpeedModelWorkspace { net: self.net.workspace(1), head: self.head.workspace(1, px, &self.mask), pred: vec![0; px], onehot: vec![0.0; SEG_CLASSES * px] }
+        SpeedModelWorkspace { net: self.net.workspace(1), head: self.head.workspace(1, px, &self.mask), pred: vec![0; px], onehot: vec![0.0; SEG_CLASSES * px], scaled: vec![0.0; if self.scale.is_some() { self.net.spec.embedding * px } else { 0 }] }
     }
 
     fn features<'w>(&self, image: &[f32], ws: &'w mut SpeedModelWorkspace) -> (&'w [f32], &'w mut SpeedHeadWorkspace) {
@@ -450,7 +541,14 @@ impl SpeedModel {
                 one_hot(&ws.pred, 1, SEG_CLASSES, px, &mut ws.onehot);
                 (&ws.onehot, &mut ws.head)
             }
-            _ => (ws.net.embedding(1), &mut ws.head),
+            _ => match &self.scale {
+                Some(scale) => {
+                    ws.scaled.copy_from_slice(ws.net.embedding(1));
+                    scale.apply(&mut ws.scaled, px);
+                    (&ws.scaled, &mut ws.head)
+                }
+                None => (ws.net.embedding(1), &mut ws.head),
+            },
         }
     }
 
@@ -487,7 +585,7 @@ impl SpeedModel {
     pub fn save(&self, stem: &Path) -> Result<(), TaskError> {
         let mut t: TensorMap = self.net.to_tensors("net.");
         t.extend(self.head.to_tensors("head."));
-        let meta = SpeedModelMeta { spec: self.net.spec.clone(), head_in: self.head.in_channels, head_hidden: self.head.hidden, features: self.features, mask: self.mask.clone(), camera: self.camera };
+        let meta = SpeedModelMeta { spec: self.net.spec.clone(), head_in: self.head.in_channels, head_hidden: self.head.hidden, features: self.features, mask: self.mask.clone(), camera: self.camera, scale: self.scale.clone() };
         save_checkpoint(stem, &t, &meta)?;
         Ok(())
     }
@@ -504,6 +602,11 @@ impl SpeedModel {
         if let Some(&bad) = meta.mask.iter().find(|&&p| p >= px) {
             return Err(TaskError::Invalid(format!("{}: mask pixel {bad} outside the {px}-pixel image", stem.display())));
         }
-        Ok(SpeedModel { net, head, features: meta.features, mask: meta.mask, camera: meta.camera })
+        if let Some(sc) = &meta.scale
+            && (sc.mean.len() != meta.head_in || sc.std.len() != meta.head_in)
+        {
+            return Err(TaskError::Invalid(format!("{}: feature scale has {} / {} channels, the head reads {}", stem.display(), sc.mean.len(), sc.std.len(), meta.head_in)));
+        }
+        Ok(SpeedModel { net, head, features: meta.features, mask: meta.mask, camera: meta.camera, scale: meta.scale })
     }
 }

@@ -6,7 +6,7 @@
 //! (`table73.json`: hidden layer vs predicted labels vs from scratch, several seeds).
 
 use super::demos::{record, DemoConfig, DemoSet, SafeSpeeds};
-use super::perception::{fit_head, fit_scratch, pretrain, random_trail, region_features, region_mask, render_labelled, Features, PerceptionConfig, SpeedModel};
+use super::perception::{fit_head, FeatureScale, fit_scratch, pixel_accuracy, pretrain, pretrain_label, random_trail, region_features, region_mask, render_labelled, Features, PerceptionConfig, SpeedModel};
 use super::skill::GaitSelector;
 use super::sweep::{sweep, sweep_text, SweepConfig};
 use super::walker::WalkerConfig;
@@ -102,8 +102,12 @@ pub struct PipelineReport {
     pub render_seconds: f64,
     /// Seconds of pre-training.
     pub pretrain_seconds: f64,
-    /// Final held-out pixel accuracy.
+    /// Final held-out pixel accuracy (pre-training images).
     pub pretrain_accuracy: f32,
+    /// Pixel accuracy of the pre-trained network on the robot's validation frames (the
+    /// distribution shift from the pre-training images shows as the drop from
+    /// `pretrain_accuracy`).
+    pub robot_pixel_accuracy: f32,
     /// Seconds to record the demonstrations (both sets).
     pub demo_seconds: f64,
     /// Demonstration frames and simulated minutes.
@@ -157,6 +161,7 @@ pub fn run(cfg: &PipelineConfig, out: &Path, mut log: impl FnMut(&str)) -> Resul
     let sweep_seconds = t.elapsed().as_secs_f64();
     // 2. pre-training
     let p = &cfg.perception;
+    p.pretrain_conditions.validate("perception.pretrain_conditions")?;
     let t = std::time::Instant::now();
     let (images, labels) = render_labelled(p, p.pretrain_images, p.seed ^ 0x1234);
     let render_seconds = t.elapsed().as_secs_f64();
@@ -181,6 +186,9 @@ pub fn run(cfg: &PipelineConfig, out: &Path, mut log: impl FnMut(&str)) -> Resul
     let val = record(&val_cfg, &[trail("validation_120m")?], &safe, p, &cfg.walker, &cfg.selector)?;
     let demo_seconds = t.elapsed().as_secs_f64();
     log(&format!("demonstrations: {} frames ({:.1} simulated min, {} failures) + {} validation frames in {demo_seconds:.0} s", demos.speeds.len(), demos.seconds / 60.0, demos.failures, val.speeds.len()));
+    let val_labels: Vec<u8> = val.labels.iter().map(|&l| if p.coarse_labels { pretrain_label(l) } else { l }).collect();
+    let robot_pixel_accuracy = pixel_accuracy(&net, &val.images, &val_labels);
+    log(&format!("pre-trained network on the robot's validation frames: pixel accuracy {robot_pixel_accuracy:.3} (pre-training images {pretrain_accuracy:.3})"));
     // 4. fine-tuning on the hidden layer
     let t = std::time::Instant::now();
     let mask = region_mask(p);
@@ -206,7 +214,7 @@ pub fn run(cfg: &PipelineConfig, out: &Path, mut log: impl FnMut(&str)) -> Resul
                 let loss = match method {
                     Features::Scratch => {
                         let (n2, h2, _) = fit_scratch(p, &demos.images, &demos.speeds, &mask, None, seed);
-                        SpeedModel { net: n2, head: h2, features: Features::Scratch, mask: mask.clone(), camera: p.camera }.loss(&val.images, &val.speeds)
+                        SpeedModel { net: n2, head: h2, features: Features::Scratch, mask: mask.clone(), camera: p.camera, scale: None }.loss(&val.images, &val.speeds)
                     }
                     m => finetune(p, &net, &demos, &val, &mask, m, seed)?.0.loss(&val.images, &val.speeds),
                 };
@@ -224,6 +232,7 @@ pub fn run(cfg: &PipelineConfig, out: &Path, mut log: impl FnMut(&str)) -> Resul
         render_seconds,
         pretrain_seconds,
         pretrain_accuracy,
+        robot_pixel_accuracy,
         demo_seconds,
         demo_frames: demos.speeds.len(),
         demo_minutes: demos.seconds / 60.0,
@@ -239,10 +248,15 @@ pub fn run(cfg: &PipelineConfig, out: &Path, mut log: impl FnMut(&str)) -> Resul
 
 /// Fits the head on `kind` features of the pre-trained `net` (Hidden or Labels).
 fn finetune(p: &PerceptionConfig, net: &hilo_learn::nn::segnet::SegNet, demos: &DemoSet, val: &DemoSet, mask: &[usize], kind: Features, seed: u64) -> Result<(SpeedModel, Vec<super::perception::FinetuneEpoch>), TaskError> {
-    let (f, d) = region_features(net, &demos.images, mask, kind);
-    let (fv, _) = region_features(net, &val.images, mask, kind);
+    let (mut f, d) = region_features(net, &demos.images, mask, kind);
+    let (mut fv, _) = region_features(net, &val.images, mask, kind);
+    let scale = (kind == Features::Hidden && p.standardise_embedding).then(|| FeatureScale::fit(&f, d, mask.len()));
+    if let Some(sc) = &scale {
+        sc.apply(&mut f, mask.len());
+        sc.apply(&mut fv, mask.len());
+    }
     let (head, log) = fit_head(p, &f, d, mask.len(), &demos.speeds, Some((&fv, &val.speeds)), seed);
-    Ok((SpeedModel { net: net.clone(), head, features: kind, mask: mask.to_vec(), camera: p.camera }, log))
+    Ok((SpeedModel { net: net.clone(), head, features: kind, mask: mask.to_vec(), camera: p.camera, scale }, log))
 }
 
 #[derive(Serialize, Deserialize)]
