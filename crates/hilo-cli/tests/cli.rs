@@ -388,6 +388,7 @@ fn export_onnx_detects_the_task_and_writes_the_model_and_exact_reference_actions
         let w0: Vec<u8> = match &p.policy {
             Policy::Ppo(ac) => ac.actor.params[..ac.actor.spec.sizes[0] * ac.actor.spec.sizes[1]].iter().flat_map(|x| x.to_le_bytes()).collect(),
             Policy::Es { params, .. } => params[..64].iter().flat_map(|x| x.to_le_bytes()).collect(),
+            Policy::Sac(_) => unreachable!("{dir}: no committed SAC checkpoint is exported"),
         };
         assert!(bytes.windows(w0.len()).any(|w| w == w0), "{dir}: first-layer weights not found verbatim");
         // the reference actions are hilo's inference on the reference observations, exactly

@@ -297,3 +297,75 @@ fn committed_checkpoint_reproduces_its_ramp_return_and_matches_the_default_run_c
     assert!(!s.fell && s.steps == 400);
     assert!((s.ret - want).abs() < 1e-9 * want, "ramp return {} vs {want} before the port", s.ret);
 }
+
+/// The policy observation that ended environment `i`'s last episode (the hook `train` gives).
+fn final_obs(e: &hilo_tasks::vec_env::TaskVecEnv<GaitTransitionTask>, i: usize) -> &[f32] {
+    e.slots()[i].final_obs()
+}
+
+#[test]
+fn sac_trains_resumes_and_loads_as_its_deterministic_actor() {
+    // `hilo train gait-transition --set train.algo=sac task.extended_obs=true` on a tiny budget:
+    // the checkpoint loads as Policy::Sac whose actions are tanh μ of the actor a SacRunner
+    // trains from the same config and seed (bit for bit), the eval and the algorithm table
+    // take it, resume continues to the new total and a bad SAC key is named
+    use hilo_learn::env::VecEnv;
+    use hilo_learn::sac::{deterministic_actions, SacConfig, SacRunner};
+    let dir = std::env::temp_dir().join(format!("hilo-gt-sac-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let task = GaitTransitionConfig { episode_steps: 10, extended_obs: true, reward_scale: 1.0 / 75.0, ..GaitTransitionConfig::default() };
+    let mut cfg = RunConfig { task, train: hilo_tasks::gait_transition::train::train_settings() };
+    cfg.train.algo = TrainAlgo::Sac;
+    (cfg.train.iterations, cfg.train.num_envs) = (2, 2);
+    cfg.train.sac = SacConfig { actor_hidden: vec![16], critic_hidden: vec![16], batch_size: 8, buffer_size: 500, warmup_steps: 12, steps_per_iteration: 8, ..SacConfig::default() };
+    let r = hilo_tasks::run::train::<GaitTransitionTask>(&cfg, &dir, false, &mut |_| {}).unwrap();
+    assert_eq!((r.iterations, r.total_steps), (2, 2 * 8 * 2));
+    let p = load_policy::<GaitTransitionTask>(&dir).unwrap();
+    assert_eq!((p.iteration, p.total_steps), (2, 32));
+    assert_eq!(p.config, cfg);
+    let Policy::Sac(actor) = &p.policy else { panic!("an SAC checkpoint, got {:?}", p.policy) };
+    assert_eq!((actor.spec.input(), actor.spec.output_dim()), (OBS_DIM_EXTENDED, 2 * ACT_DIM));
+    // the same run straight on hilo-learn's runner
+    let env = hilo_tasks::vec_env::TaskVecEnv::new(Arc::new(GaitTransitionTask::new(cfg.task.clone()).unwrap()), 2).unwrap();
+    let rc = hilo_learn::runner::RunnerConfig { seed: cfg.train.seed, save_interval: 0, log_dir: None, progress: false };
+    let mut runner = SacRunner::new(env, cfg.train.sac.clone(), rc).unwrap().with_final_obs(final_obs);
+    let logs = runner.learn(2).unwrap();
+    assert!(logs[1].updates > 0, "the budget reaches gradient steps");
+    assert_eq!(runner.sac.actor.params, actor.params, "the checkpoint's actor is the trained one");
+    // observations from the env (reset, then after random steps), a row of each extended group
+    let mut bufs = hilo_learn::env::StepBuffers::new(runner.env.spec());
+    runner.env.reset(3, &mut bufs);
+    let mut obs = bufs.obs.clone();
+    runner.env.step(&[0.3f32; 2 * ACT_DIM], &mut bufs);
+    obs.extend_from_slice(&bufs.obs);
+    let rows = obs.len() / OBS_DIM_EXTENDED;
+    let mut want = vec![0.0f32; rows * ACT_DIM];
+    deterministic_actions(&runner.sac.actor, &obs, rows, &mut runner.sac.actor.workspace(rows), &mut want);
+    let mut pr = PolicyRunner::new(&p.policy, rows);
+    let got = pr.act(&obs, rows).to_vec();
+    assert_eq!(got, want, "loaded SAC policy acts as tanh mu of the trained actor");
+    assert!(got.iter().all(|a| a.abs() < 1.0) && got.iter().any(|a| a.abs() > 1e-3), "{got:?}");
+    // the stochastic head's mean: not the raw μ (the tanh is applied)
+    let head = runner.sac.actor.forward(&obs, rows, &mut runner.sac.actor.workspace(rows)).to_vec();
+    assert!((0..ACT_DIM).all(|k| (got[k] - head[k].tanh()).abs() < 1e-6) && (0..ACT_DIM).any(|k| (got[k] - head[k]).abs() > 1e-7), "{head:?}");
+    // evaluation: an episode, and the algorithm-table row with its label
+    let mut genv = GaitTransitionEnv::new(p.config.task.clone()).unwrap();
+    let s = run_episode(&mut genv, &p.policy, 7, |_, _| {}).unwrap();
+    assert!(s.steps >= 1 && s.ret.is_finite());
+    let ecfg = hilo_tasks::gait_transition::eval::EvalConfig { bins: vec![0.5], settle_seconds: 0.1, measure_seconds: 0.2, ..Default::default() };
+    let rows = hilo_tasks::gait_transition::eval::algorithm_table(std::slice::from_ref(&dir), &ecfg).unwrap();
+    assert_eq!((rows[0].label.as_str(), rows[0].iterations, rows[0].hidden_init), ("SAC (extended obs)", 2, None));
+    assert!(rows[0].train_seconds > 0.0, "training time from the SAC metrics lines");
+    // resume to 3 iterations: one more metrics line, counters continue
+    cfg.train.iterations = 3;
+    let r = hilo_tasks::run::train::<GaitTransitionTask>(&cfg, &dir, true, &mut |_| {}).unwrap();
+    assert_eq!((r.iterations, r.run_steps), (3, 16));
+    assert_eq!(load_policy::<GaitTransitionTask>(&dir).unwrap().iteration, 3);
+    let lines = std::fs::read_to_string(dir.join("metrics.jsonl")).unwrap();
+    assert_eq!(lines.lines().count(), 3, "{lines}");
+    // an invalid SAC value names its key
+    cfg.train.sac.batch_size = 0;
+    let e = hilo_tasks::run::train::<GaitTransitionTask>(&cfg, &dir.join("bad"), false, &mut |_| {}).unwrap_err().to_string();
+    assert!(e.contains("train.sac.batch_size"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -434,6 +434,7 @@ fn every_pretrained_checkpoint_is_detected_as_its_task_with_its_layouts() {
         let od: usize = p.obs.iter().map(|g| g.len()).sum();
         let (net_in, net_out) = match &p.policy {
             Policy::Ppo(ac) => (ac.actor.spec.input(), ac.act_dim()),
+            Policy::Sac(actor) => (actor.spec.input(), actor.spec.output_dim() / 2),
             Policy::Es { shape, norm, .. } => {
                 assert_eq!(norm.is_some(), normalised, "{dir}: normaliser");
                 assert!(norm.as_ref().is_none_or(|(m, s)| m.len() == od && s.len() == od), "{dir}: normaliser width");

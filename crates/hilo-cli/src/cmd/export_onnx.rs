@@ -63,6 +63,7 @@ pub fn run(a: &OnnxArgs, output: &Path) -> Result<()> {
     let (net, norm) = match &tp.policy {
         Policy::Ppo(ac) => (OnnxNet::Mlp { spec: &ac.actor.spec, params: &ac.actor.params }, None),
         Policy::Es { shape, params, norm } => (OnnxNet::from_es(shape, params), norm.as_ref().map(|(m, s)| ObsNormalizer { mean: m, inv_std: s, clip: ES_OBS_CLIP })),
+        Policy::Sac(_) => bail!("{}: SAC checkpoints have no ONNX export yet (the graph would need the tanh of the head's mean half)", tp.source.display()),
     };
     let bytes = policy_to_onnx(&PolicyExport { net, norm, metadata: &metadata, doc: &doc }).with_context(|| format!("exporting {}", tp.source.display()))?;
     if output.as_os_str() == "-" {
@@ -100,6 +101,7 @@ fn metadata(task: &str, tp: &TaskPolicy) -> Vec<(String, String)> {
         .collect();
     let (algorithm, normalizer) = match &tp.policy {
         Policy::Ppo(_) => ("ppo", "none".to_string()),
+        Policy::Sac(_) => ("sac", "none".to_string()),
         Policy::Es { norm: Some(_), .. } => ("es", format!("clip((obs - obs_mean) * obs_inv_std, -{ES_OBS_CLIP}, {ES_OBS_CLIP}), in the graph")),
         Policy::Es { norm: None, .. } => ("es", "none".to_string()),
     };

@@ -38,7 +38,7 @@ impl LoadedPolicy {
     pub fn from_loaded(p: crate::run::LoadedPolicy<CajunConfig>) -> Result<Self, TaskError> {
         match p.policy {
             Policy::Ppo(ac) => Ok(LoadedPolicy { ac, config: p.config, iteration: p.iteration, total_steps: p.total_steps, source: p.source }),
-            Policy::Es { .. } => Err(TaskError::Invalid(format!("{}: the CAJun evaluation needs a PPO checkpoint", p.source.display()))),
+            Policy::Es { .. } | Policy::Sac(_) => Err(TaskError::Invalid(format!("{}: the CAJun evaluation needs a PPO checkpoint", p.source.display()))),
         }
     }
 }

@@ -166,6 +166,7 @@ pub fn algo_name(a: TrainAlgo) -> &'static str {
         TrainAlgo::Cmaes => "cmaes",
         TrainAlgo::Ars => "ars",
         TrainAlgo::Ppo => "ppo",
+        TrainAlgo::Sac => "sac",
     }
 }
 
@@ -318,9 +319,9 @@ pub struct EvalReport {
     pub fraction_at_most_best: f64,
     /// Bins where the learned policy fell.
     pub learned_falls: usize,
-    /// Mean learned CoT over the bins it did not fall in.
+    /// Mean learned CoT over the bins it did not fall in (NaN if it fell in all).
     pub learned_mean_cot: f64,
-    /// Mean learned speed error s² over the bins.
+    /// Mean learned speed error s² over the bins (NaN if no bin measured one).
     pub learned_mean_speed_error: f64,
     /// The training ramp.
     pub ramp: RampReport,
@@ -457,8 +458,9 @@ pub fn evaluate(p: &LoadedPolicy, ecfg: &EvalConfig, mut progress: impl FnMut(us
         config: ecfg.clone(),
         fraction_at_most_best: bins.iter().filter(|b| b.learned_at_most_best).count() as f64 / nb,
         learned_falls: bins.iter().filter(|b| b.learned.fell).count(),
-        learned_mean_cot: ok.iter().map(|b| b.learned.cot).sum::<f64>() / ok.len().max(1) as f64,
-        learned_mean_speed_error: bins.iter().map(|b| b.learned.speed_error).filter(|x| x.is_finite()).sum::<f64>() / nb,
+        // NaN, not the -0 of an empty sum, when the policy fell in every bin (an SAC run does)
+        learned_mean_cot: if ok.is_empty() { f64::NAN } else { ok.iter().map(|b| b.learned.cot).sum::<f64>() / ok.len() as f64 },
+        learned_mean_speed_error: if bins.iter().all(|b| !b.learned.speed_error.is_finite()) { f64::NAN } else { bins.iter().map(|b| b.learned.speed_error).filter(|x| x.is_finite()).sum::<f64>() / nb },
         bins,
         ramp,
         wall_seconds: t0.elapsed().as_secs_f64(),
@@ -547,14 +549,14 @@ pub fn algorithm_table(checkpoints: &[std::path::PathBuf], ecfg: &EvalConfig) ->
             speed_error_std: se_std,
             ramp_return: r.ramp.ret,
             falls: r.learned_falls,
-            hidden_init: (p.config.train.algo != TrainAlgo::Ppo).then_some(p.config.train.es.hidden_init),
+            hidden_init: matches!(p.config.train.algo, TrainAlgo::Cmaes | TrainAlgo::Ars).then_some(p.config.train.es.hidden_init),
         });
     }
     Ok(rows)
 }
 
 /// Training wall clock up to `iteration`, s: the sum of the per-iteration seconds in the
-/// `metrics.jsonl` beside checkpoint `stem` (ES `iter_s`, PPO `collection_s + learn_s`); NaN
+/// `metrics.jsonl` beside checkpoint `stem` (ES `iter_s`, PPO and SAC `collection_s + learn_s`); NaN
 /// without one.
 fn training_seconds(stem: &Path, iteration: usize) -> f64 {
     let Some(text) = stem.parent().and_then(|d| std::fs::read_to_string(d.join("metrics.jsonl")).ok()) else { return f64::NAN };

@@ -6,7 +6,7 @@
 //! the commanded forward speed at 500 Hz in a hilo-sim [`World`]. The reward is thesis eq. 3.3
 //! with the motor power model of eq. 3.17–3.20 ([`power`]).
 //!
-//! - [`GaitTransitionTask`] is the platform [`crate::task::Task`]: PPO, CMA-ES and ARS train it
+//! - [`GaitTransitionTask`] is the platform [`crate::task::Task`]: PPO, SAC, CMA-ES and ARS train it
 //!   through [`crate::run::train`] (`hilo train gait-transition`), one checkpoint format with
 //!   every other task; [`GaitTransitionEnv`] is one environment for evaluation and play.
 //! - [`train`] holds the default training settings; [`eval`] compares the learned policy with

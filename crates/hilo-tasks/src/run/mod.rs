@@ -1,11 +1,12 @@
 //! Training and loading for any [`Task`]: the run config (`[task]` + `[train]`), PPO through
-//! hilo-learn's on-policy runner on a [`crate::vec_env::TaskVecEnv`] or CMA-ES/ARS through its
-//! ES runner, one checkpoint format (safetensors + TOML whose `env_config` is the full run
+//! hilo-learn's on-policy runner or SAC through its off-policy runner on a
+//! [`crate::vec_env::TaskVecEnv`], or CMA-ES/ARS through its ES runner, one checkpoint format (safetensors + TOML whose `env_config` is the full run
 //! config), resume, and the deterministic policy for evaluation.
 
 mod es;
 mod policy;
 mod ppo;
+mod sac;
 
 pub use es::{es_initial_params, TaskObjective};
 pub use ppo::init_from_checkpoint;
@@ -15,6 +16,7 @@ use crate::error::TaskError;
 use crate::task::{Task, TaskConfig};
 use hilo_learn::policy::ActorCriticConfig;
 use hilo_learn::ppo::PpoConfig;
+use hilo_learn::sac::SacConfig;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -28,6 +30,9 @@ pub enum TrainAlgo {
     Cmaes,
     /// ARS V2-t over the `es` policy.
     Ars,
+    /// SAC (Haarnoja et al. 2018, automatic entropy tuning) on the parallel vector env; the
+    /// tanh actor's actions in [−1, 1] are the task's nominal action range.
+    Sac,
 }
 
 /// Settings of the evolution strategies (`[train.es]`).
@@ -74,9 +79,10 @@ pub enum HiddenInit {
 pub struct TrainSettings {
     /// Algorithm.
     pub algo: TrainAlgo,
-    /// Iterations (PPO updates or ES generations).
+    /// Iterations (PPO updates, ES generations, or SAC iterations of
+    /// `sac.steps_per_iteration` vector steps).
     pub iterations: usize,
-    /// Parallel environments (PPO).
+    /// Parallel environments (PPO, SAC).
     pub num_envs: usize,
     /// Seed of networks, sampling and resets.
     pub seed: u64,
@@ -94,11 +100,13 @@ pub struct TrainSettings {
     pub init_from: String,
     /// Evolution-strategy settings (used when `algo` is cmaes or ars).
     pub es: EsSettings,
+    /// SAC hyperparameters and networks (used when `algo` is sac).
+    pub sac: SacConfig,
 }
 
 impl Default for TrainSettings {
     fn default() -> Self {
-        TrainSettings { algo: TrainAlgo::Ppo, es: EsSettings::default(), iterations: 500, num_envs: 1024, seed: 1, save_interval: 25, ppo: PpoConfig::default(), policy: ActorCriticConfig::default(), init_from: String::new() }
+        TrainSettings { algo: TrainAlgo::Ppo, es: EsSettings::default(), iterations: 500, num_envs: 1024, seed: 1, save_interval: 25, ppo: PpoConfig::default(), policy: ActorCriticConfig::default(), init_from: String::new(), sac: SacConfig::default() }
     }
 }
 
@@ -138,16 +146,24 @@ impl TrainSettings {
             Err(hilo_learn::Error::Config { field, msg }) => return Err(TaskError::Invalid(format!("train.ppo.{field} {msg}"))),
             r => r?,
         }
+        let s = &self.sac;
+        if s.actor_hidden.len() > 8 || s.critic_hidden.len() > 8 || s.actor_hidden.iter().chain(&s.critic_hidden).any(|&h| h > 4096) {
+            return Err(TaskError::Invalid("train.sac hidden widths must be in [1, 4096], at most 8 layers".into()));
+        }
+        match self.sac.validate() {
+            Err(hilo_learn::Error::Config { field, msg }) => return Err(TaskError::Invalid(format!("train.sac.{field} {msg}"))),
+            r => r?,
+        }
         Ok(())
     }
 }
 
 /// Docs of the `[train]` keys, printed by `hilo config`.
 pub const TRAIN_DOCS: &[(&str, &str)] = &[
-    ("train", "training: PPO (rsl_rl semantics) over the task's parallel vector env, or CMA-ES / ARS"),
-    ("train.algo", "ppo, cmaes or ars"),
-    ("train.iterations", "PPO iterations or ES generations"),
-    ("train.num_envs", "parallel environments (PPO)"),
+    ("train", "training: PPO (rsl_rl semantics) or SAC over the task's parallel vector env, or CMA-ES / ARS"),
+    ("train.algo", "ppo, sac, cmaes or ars"),
+    ("train.iterations", "PPO iterations, ES generations or SAC iterations (train.sac.steps_per_iteration vector steps each)"),
+    ("train.num_envs", "parallel environments (PPO, SAC)"),
     ("train.es", "evolution strategies (algo = cmaes | ars): tanh MLP policy over the task's observation"),
     ("train.es.hidden", "hidden widths of the ES policy ([] = linear)"),
     ("train.es.output", "output activation of the ES policy: identity or tanh"),
@@ -172,6 +188,25 @@ pub const TRAIN_DOCS: &[(&str, &str)] = &[
     ("train.ppo", "PPO hyperparameters (hilo-learn PpoConfig; defaults thesis Table 5.1 / legged_gym)"),
     ("train.policy", "actor and critic MLPs (hilo-learn ActorCriticConfig)"),
     ("train.init_from", "start the networks from this checkpoint (same hidden layers; added observation entries get zero weights), e.g. the flat policy for a rough run; \"\" = random"),
+    ("train.sac", "SAC (algo = sac; hilo-learn SacConfig, defaults Haarnoja et al. 2018b): tanh-Gaussian actor, twin Q critics, learned alpha"),
+    ("train.sac.actor_hidden", "hidden widths of the actor"),
+    ("train.sac.critic_hidden", "hidden widths of each Q critic"),
+    ("train.sac.activation", "hidden activation of actor and critics (relu, tanh, elu, ...)"),
+    ("train.sac.actor_lr", "Adam learning rate of the actor"),
+    ("train.sac.critic_lr", "Adam learning rate of the critics"),
+    ("train.sac.alpha_lr", "Adam learning rate of log alpha"),
+    ("train.sac.gamma", "discount"),
+    ("train.sac.tau", "Polyak factor of the target critics"),
+    ("train.sac.batch_size", "transitions per gradient step"),
+    ("train.sac.buffer_size", "replay capacity in transitions (preallocated; not checkpointed)"),
+    ("train.sac.warmup_steps", "transitions (summed over environments) with uniform random actions before the first update"),
+    ("train.sac.updates_per_step", "gradient steps per vector step (with N environments: per N transitions)"),
+    ("train.sac.target_update_interval", "update the target critics every this many gradient steps"),
+    ("train.sac.autotune", "learn alpha towards the target entropy"),
+    ("train.sac.init_alpha", "alpha at the start (throughout without autotune)"),
+    ("train.sac.target_entropy", "target entropy (unset: -act_dim)"),
+    ("train.sac.steps_per_iteration", "vector steps per iteration (one metrics line, the checkpoint unit)"),
+    ("train.sac.final_obs", "next policy observation of time-outs without a hook: critic_obs or drop (task envs give theirs)"),
 ];
 
 /// A task's full run config: what `hilo config TASK` prints and a checkpoint records.
@@ -197,16 +232,16 @@ impl<C: TaskConfig> RunConfig<C> {
     }
 }
 
-/// One iteration as the progress output shows it (PPO or ES).
+/// One iteration as the progress output shows it (PPO, SAC or ES).
 #[derive(Debug, Clone, Serialize)]
 pub struct Progress {
     /// Iterations completed.
     pub iteration: usize,
     /// Environment steps so far.
     pub total_steps: u64,
-    /// Mean return of the episodes (PPO) or of the population (ES).
+    /// Mean return of the episodes (PPO, SAC) or of the population (ES).
     pub mean_return: f64,
-    /// Mean episode length (PPO; NaN for ES).
+    /// Mean episode length (PPO, SAC; NaN for ES).
     pub mean_episode_length: f64,
     /// Environment steps per second of the iteration.
     pub sps: f64,
@@ -260,6 +295,7 @@ pub fn train<T: Task>(cfg: &RunConfig<T::Config>, out: &Path, resume: bool, on_i
     match cfg.train.algo {
         TrainAlgo::Ppo => ppo::train_ppo::<T>(cfg, out, from, on_iter),
         TrainAlgo::Cmaes | TrainAlgo::Ars => es::train_es::<T>(cfg, out, from, on_iter),
+        TrainAlgo::Sac => sac::train_sac::<T>(cfg, out, from, on_iter),
     }
 }
 

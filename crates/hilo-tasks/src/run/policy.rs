@@ -1,12 +1,14 @@
-//! Loading a task checkpoint (PPO or ES) and running its deterministic policy.
+//! Loading a task checkpoint (PPO, SAC or ES) and running its deterministic policy.
 
 use super::RunConfig;
 use crate::error::TaskError;
 use crate::task::Task;
 use crate::vec_env::TaskVecEnv;
 use hilo_learn::env::{StepBuffers, VecEnv};
-use hilo_learn::checkpoint::load_checkpoint;
+use hilo_learn::checkpoint::{load_checkpoint, take_f32};
 use hilo_learn::es::{load_es_policy, EsPolicy, PolicyScratch};
+use hilo_learn::nn::{Mlp, MlpSpec, MlpWorkspace};
+use hilo_learn::sac::SacCheckpointMeta;
 use hilo_learn::policy::{ActorCritic, PolicyInference};
 use hilo_learn::runner::CheckpointMeta;
 use std::path::{Path, PathBuf};
@@ -20,6 +22,9 @@ pub const ES_OBS_CLIP: f32 = 10.0;
 pub enum Policy {
     /// A PPO actor-critic (the actor's mean is the action).
     Ppo(ActorCritic),
+    /// An SAC actor (head `[μ, ℓ]`, 2 · act_dim outputs): the action is `tanh μ`
+    /// ([`hilo_learn::sac::deterministic_actions`]).
+    Sac(Mlp),
     /// An evolution-strategy policy with its observation normaliser (mean, 1/std), if any.
     Es {
         /// Shape.
@@ -66,8 +71,8 @@ pub(crate) fn decode_config<T: Task>(table: Option<toml::Table>, stem: &Path) ->
     Ok(config)
 }
 
-/// Loads a checkpoint written by [`super::train`] for task `T` (PPO or ES, told apart by its
-/// TOML).
+/// Loads a checkpoint written by [`super::train`] for task `T` (PPO, SAC or ES, told apart by
+/// its TOML: `[actor_critic]`, `[sac]`, else ES).
 pub fn load_policy<T: Task>(path: &Path) -> Result<LoadedPolicy<T::Config>, TaskError> {
     let stem = checkpoint_stem(path);
     let toml_path = stem.with_extension("toml");
@@ -88,6 +93,15 @@ pub fn load_policy<T: Task>(path: &Path) -> Result<LoadedPolicy<T::Config>, Task
         let mut ac = ActorCritic::new(&meta.actor_critic, os.policy_dim(), os.critic_dim(), ad, &mut rng);
         ac.load_tensors("ppo.", &tensors).map_err(|e| TaskError::Invalid(format!("{}: {e}", stem.with_extension("safetensors").display())))?;
         Ok(LoadedPolicy { config, policy: Policy::Ppo(ac), iteration: meta.iteration, total_steps: meta.total_steps, source: stem })
+    } else if raw.contains_key("sac") {
+        let (tensors, meta): (_, SacCheckpointMeta) = load_checkpoint(&stem)?;
+        check_widths(&toml_path, "sac.actor_hidden", &meta.sac.actor_hidden)?;
+        let config = decode_config::<T>(meta.env_config, &stem)?;
+        let task = T::new(config.task.clone())?;
+        let (od, ad) = (task.obs_spec().policy_dim(), task.action_spec().dim());
+        let mut actor = Mlp::new(MlpSpec::new(od, &meta.sac.actor_hidden, 2 * ad, meta.sac.activation), &mut hilo_learn::rng::Rng::new(0));
+        actor.params = take_f32(&tensors, "sac.actor.params", actor.params.len()).map_err(|e| TaskError::Invalid(format!("{}: {e}", stem.with_extension("safetensors").display())))?;
+        Ok(LoadedPolicy { config, policy: Policy::Sac(actor), iteration: meta.iteration, total_steps: meta.total_steps, source: stem })
     } else {
         // sizes its parameters only after `EsPolicy::check_size`
         let (meta, params, norm) = load_es_policy(&stem)?;
@@ -101,8 +115,8 @@ pub fn load_policy<T: Task>(path: &Path) -> Result<LoadedPolicy<T::Config>, Task
     }
 }
 
-/// PPO network widths read from a checkpoint must be in [1, 4096], at most 10 layers (what
-/// `train.policy` accepts), before the networks are allocated from them.
+/// PPO / SAC network widths read from a checkpoint must be in [1, 4096], at most 10 layers
+/// (what `train.policy` / `train.sac` accept), before the networks are allocated from them.
 fn check_widths(path: &Path, key: &str, widths: &[usize]) -> Result<(), TaskError> {
     if widths.len() > 10 || widths.iter().any(|w| !(1..=4096).contains(w)) {
         return Err(TaskError::Invalid(format!("{}: {key} {widths:?} must be at most 10 widths in [1, 4096]", path.display())));
@@ -116,6 +130,7 @@ pub struct PolicyRunner {
     policy: Policy,
     inf: Option<PolicyInference>,
     scratch: Option<PolicyScratch>,
+    ws: Option<MlpWorkspace>,
     obs: Vec<f32>,
     act: Vec<f32>,
     batch: usize,
@@ -125,8 +140,9 @@ impl PolicyRunner {
     /// For up to `batch` observation rows.
     pub fn new(policy: &Policy, batch: usize) -> Self {
         match policy {
-            Policy::Ppo(ac) => PolicyRunner { inf: Some(PolicyInference::new(ac, batch)), scratch: None, obs: Vec::new(), act: Vec::new(), batch, policy: policy.clone() },
-            Policy::Es { shape, .. } => PolicyRunner { inf: None, scratch: Some(shape.scratch()), obs: vec![0.0; shape.obs_dim()], act: vec![0.0; batch * shape.act_dim()], batch, policy: policy.clone() },
+            Policy::Ppo(ac) => PolicyRunner { inf: Some(PolicyInference::new(ac, batch)), scratch: None, ws: None, obs: Vec::new(), act: Vec::new(), batch, policy: policy.clone() },
+            Policy::Sac(actor) => PolicyRunner { inf: None, scratch: None, ws: Some(actor.workspace(batch)), obs: Vec::new(), act: vec![0.0; batch * actor.spec.output_dim() / 2], batch, policy: policy.clone() },
+            Policy::Es { shape, .. } => PolicyRunner { inf: None, scratch: Some(shape.scratch()), ws: None, obs: vec![0.0; shape.obs_dim()], act: vec![0.0; batch * shape.act_dim()], batch, policy: policy.clone() },
         }
     }
 
@@ -148,6 +164,7 @@ impl PolicyRunner {
     pub fn act_dim(&self) -> usize {
         match &self.policy {
             Policy::Ppo(ac) => ac.act_dim(),
+            Policy::Sac(actor) => actor.spec.output_dim() / 2,
             Policy::Es { shape, .. } => shape.act_dim(),
         }
     }
@@ -157,6 +174,11 @@ impl PolicyRunner {
         assert!(rows <= self.batch, "more rows than the runner was sized for");
         match &self.policy {
             Policy::Ppo(ac) => self.inf.as_mut().expect("PPO inference").act(ac, obs, rows),
+            Policy::Sac(actor) => {
+                let ad = actor.spec.output_dim() / 2;
+                hilo_learn::sac::deterministic_actions(actor, &obs[..rows * actor.spec.input()], rows, self.ws.as_mut().expect("SAC workspace"), &mut self.act[..rows * ad]);
+                &self.act[..rows * ad]
+            }
             Policy::Es { shape, params, norm } => {
                 let (od, ad) = (shape.obs_dim(), shape.act_dim());
                 let scratch = self.scratch.as_mut().expect("ES scratch");

@@ -23,5 +23,5 @@ pub fn train_settings() -> TrainSettings {
         ars: ArsConfig { num_directions: 16, top_directions: 8, noise: 0.03, step_size: 0.02, normalize_obs: true, seed: 0 },
     };
     let policy = ActorCriticConfig { actor_hidden: vec![256], critic_hidden: vec![256], activation: Activation::Tanh, init_noise_std: 0.3, actor_output_scale: 0.01 };
-    TrainSettings { algo: TrainAlgo::Ars, iterations: 250, num_envs: 32, seed: 1, save_interval: 10, ppo: PpoConfig::default(), policy, init_from: String::new(), es }
+    TrainSettings { algo: TrainAlgo::Ars, iterations: 250, num_envs: 32, seed: 1, save_interval: 10, ppo: PpoConfig::default(), policy, init_from: String::new(), es, sac: Default::default() }
 }
