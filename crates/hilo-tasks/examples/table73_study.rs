@@ -31,8 +31,8 @@ fn main() {
     let p = PerceptionConfig { coarse_labels: coarse, ..PerceptionConfig::default() };
     let mut demos_cfg = DemoConfig::default();
     if fixed_light {
-        demos_cfg.session_brightness = [1.0, 1.0];
-        demos_cfg.session_white_balance = 0.0;
+        demos_cfg.lighting.brightness = [1.0, 1.0];
+        demos_cfg.lighting.white_balance = 0.0;
     }
     let safe = load_safe(&std::fs::read_to_string("checkpoints/semantic_skills/safe_speeds.toml").unwrap(), Path::new("safe")).unwrap();
     let net_stem = cache.join("net");

@@ -177,3 +177,17 @@ fn feature_scale_standardises_each_channel() {
     s.apply(&mut g, 2);
     assert!((g[0] + 3.0 / 5.0f32.sqrt()).abs() < 1e-6 && (g[5] - 3.0 / 5.0f32.sqrt()).abs() < 1e-6 && g[2] == 0.0, "{g:?}");
 }
+
+#[test]
+fn session_lighting_draws_inside_its_range_and_names_bad_keys() {
+    let l = hilo_tasks::semantic::demos::SessionLighting::default();
+    assert!(l.validate("demos.lighting").is_ok());
+    let mut rng = SplitMix64::new(3);
+    for _ in 0..100 {
+        let j = l.sample(&mut rng);
+        assert!((0.95..=1.05).contains(&j.brightness) && j.channel.iter().all(|c| (0.98..=1.02).contains(c)), "{j:?}");
+    }
+    let bad = hilo_tasks::semantic::demos::SessionLighting { brightness: [1.2, 1.0], white_balance: 0.0 };
+    let e = bad.validate("demos.lighting").unwrap_err().to_string();
+    assert!(e.contains("demos.lighting") && e.contains("1.2"), "{e}");
+}

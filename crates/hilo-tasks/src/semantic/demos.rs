@@ -78,6 +78,42 @@ impl Operator {
     }
 }
 
+/// The lighting of the robot's camera over one recording or run, drawn once per run (frames
+/// add only pixel noise). Default brightness 0.95–1.05 and white balance ±0.02: the robot's
+/// camera runs auto exposure and auto white balance (the D435i's default), which leave a
+/// residual between sessions; the pre-training images span a whole dataset's lighting
+/// instead ([`super::perception::ImageConditions`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SessionLighting {
+    /// Brightness gain range.
+    pub brightness: [f64; 2],
+    /// Each channel's gain is 1 ± up to this.
+    pub white_balance: f64,
+}
+
+impl Default for SessionLighting {
+    fn default() -> Self {
+        SessionLighting { brightness: [0.95, 1.05], white_balance: 0.02 }
+    }
+}
+
+impl SessionLighting {
+    /// One run's colour jitter.
+    pub fn sample(&self, rng: &mut SplitMix64) -> ColourJitter {
+        ColourJitter::sample_in(rng, self.brightness, self.white_balance)
+    }
+
+    /// Checks 0 < low <= high brightness and white balance in [0, 1); `field` names the key.
+    pub fn validate(&self, field: &str) -> Result<(), TaskError> {
+        let b = self.brightness;
+        if !(b[0] > 0.0 && b[0] <= b[1] && b[1].is_finite()) || !(0.0..1.0).contains(&self.white_balance) {
+            return Err(TaskError::Invalid(format!("{field}: brightness {b:?} must be 0 < low <= high and white_balance {} in [0, 1)", self.white_balance)));
+        }
+        Ok(())
+    }
+}
+
 /// Recorded demonstrations.
 #[derive(Debug, Clone, Default)]
 pub struct DemoSet {
@@ -106,18 +142,15 @@ pub struct DemoConfig {
     pub trails: usize,
     /// The operator.
     pub operator: OperatorConfig,
-    /// Brightness gain of one recording's lighting (drawn once per trail, like a session
-    /// outdoors; frames add only pixel noise).
-    pub session_brightness: [f64; 2],
-    /// White balance of one recording: each channel's gain 1 ± up to this.
-    pub session_white_balance: f64,
+    /// The camera's lighting, drawn once per trail (a session outdoors).
+    pub lighting: SessionLighting,
     /// Seed of the trails and noise.
     pub seed: u64,
 }
 
 impl Default for DemoConfig {
     fn default() -> Self {
-        DemoConfig { minutes: 40.0, trails: 8, operator: OperatorConfig::default(), session_brightness: [0.75, 1.25], session_white_balance: 0.1, seed: 1 }
+        DemoConfig { minutes: 40.0, trails: 8, operator: OperatorConfig::default(), lighting: SessionLighting::default(), seed: 1 }
     }
 }
 
@@ -127,10 +160,7 @@ pub fn record(cfg: &DemoConfig, trails: &[Trail], safe: &SafeSpeeds, perception:
     if trails.is_empty() || cfg.minutes.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
         return Err(TaskError::Invalid("demonstrations need trails and minutes > 0".into()));
     }
-    let b = cfg.session_brightness;
-    if !(b[0] > 0.0 && b[0] <= b[1] && b[1].is_finite()) || !(0.0..1.0).contains(&cfg.session_white_balance) {
-        return Err(TaskError::Invalid(format!("demos.session_brightness {b:?} must be 0 < low <= high and demos.session_white_balance {} in [0, 1)", cfg.session_white_balance)));
-    }
+    cfg.lighting.validate("demos.lighting")?;
     let seconds_each = cfg.minutes * 60.0 / trails.len() as f64;
     let parts: Vec<Result<DemoSet, TaskError>> = trails
         .par_iter()
@@ -140,7 +170,7 @@ pub fn record(cfg: &DemoConfig, trails: &[Trail], safe: &SafeSpeeds, perception:
             let cam = RgbCamera::new(perception.camera);
             let px = cam.pixels();
             let mut rng = SplitMix64::new(seed ^ 0xC0FFEE);
-            let jitter = ColourJitter::sample_in(&mut rng, cfg.session_brightness, cfg.session_white_balance);
+            let jitter = cfg.lighting.sample(&mut rng);
             let mut w = SkillWalker::new(walker, trail, 0.0, seed)?;
             let mut op = Operator::new(cfg.operator.clone(), seed);
             let terrain = Terrain::Trail(trail.clone());

@@ -35,7 +35,7 @@ fn string(key: &str, v: &toml::Value) -> Result<String, TaskError> {
     v.as_str().map(str::to_string).ok_or_else(|| TaskError::Invalid(format!("{key} must be a string, got {v}")))
 }
 
-const EVAL_KEYS: &str = "sweep, selector_search, gif, gif_from, gif_seconds, ground_orientation, stance_impedance, speeds, trials, distance, classes, trail, trails, table71, plots, seconds_per_metre";
+const EVAL_KEYS: &str = "sweep, selector_search, gif, gif_from, gif_seconds, ground_orientation, stance_impedance, speeds, trials, distance, classes, trail, trails, table71, plots, seconds_per_metre, lighting.brightness, lighting.white_balance";
 
 /// `hilo eval semantic-skills [--checkpoint DIR]`: Tables 7.1 and 7.2 and Fig. 7.8 with the
 /// model in `checkpoint` (default [`PRETRAINED`]); `--set sweep=true` runs the safe-speed
@@ -73,6 +73,11 @@ pub fn eval(checkpoint: Option<&Path>, sets: &[String], seed: u64) -> Result<(se
             "table71" => ec.table71 = boolean(&k, &v)?,
             "plots" => plots = Some(PathBuf::from(string(&k, &v)?)),
             "seconds_per_metre" => ec.seconds_per_metre = as_number(&k, &v)?,
+            "lighting.brightness" => {
+                let b = numbers(&k, &v)?;
+                ec.lighting.brightness = b.as_slice().try_into().map_err(|_| TaskError::Invalid(format!("{k} must be [low, high], got {v}")))?;
+            }
+            "lighting.white_balance" => ec.lighting.white_balance = as_number(&k, &v)?,
             _ => return Err(TaskError::Invalid(format!("unknown option `{k}` (semantic-skills takes {EVAL_KEYS})"))),
         }
     }
@@ -87,6 +92,7 @@ pub fn eval(checkpoint: Option<&Path>, sets: &[String], seed: u64) -> Result<(se
         let json = serde_json::to_value(&r).map_err(|e| TaskError::Invalid(e.to_string()))?;
         return Ok((json, text));
     }
+    ec.lighting.validate("lighting")?;
     if !(ec.seconds_per_metre > 0.0 && ec.seconds_per_metre <= 60.0) {
         return Err(TaskError::Invalid(format!("seconds_per_metre {} is outside (0, 60]", ec.seconds_per_metre)));
     }

@@ -2,7 +2,7 @@
 //! Table 7.2-style runs on trails with held-out classes, Fig. 7.8 (the learned policy's speed on
 //! each class against the sweep's safe maximum), plots and camera/speed-map PNGs.
 
-use super::demos::SafeSpeeds;
+use super::demos::{SafeSpeeds, SessionLighting};
 use super::perception::SpeedModel;
 use super::pipeline::trail;
 use super::skill::GaitSelector;
@@ -80,11 +80,13 @@ pub struct EvalConfig {
     pub seed: u64,
     /// Run Table 7.1.
     pub table71: bool,
+    /// The camera's lighting per run (as in the demonstrations).
+    pub lighting: SessionLighting,
 }
 
 impl Default for EvalConfig {
     fn default() -> Self {
-        EvalConfig { trail: "mixed_450m".into(), other_trails: vec!["heldout_400m".into(), "mud_200m".into()], seconds_per_metre: 5.0, walker: WalkerConfig::default(), selector: GaitSelector::THESIS, seed: 1000, table71: true }
+        EvalConfig { trail: "mixed_450m".into(), other_trails: vec!["heldout_400m".into(), "mud_200m".into()], seconds_per_metre: 5.0, walker: WalkerConfig::default(), selector: GaitSelector::THESIS, seed: 1000, table71: true, lighting: SessionLighting::default() }
     }
 }
 
@@ -113,10 +115,10 @@ pub fn evaluate(model: &SpeedModel, safe: &SafeSpeeds, cfg: &EvalConfig) -> Resu
     let decision_ms = decision_time_ms(model);
     let main = trail(&cfg.trail)?;
     let limit = |len: f64| len * cfg.seconds_per_metre;
-    let rows: Vec<Result<TrailRun, TaskError>> = if cfg.table71 { table71_policies().par_iter().map(|&p| run_trail(p, Some(model), Some(safe), &main, &cfg.walker, &cfg.selector, cfg.seed, limit(main.length()))).collect() } else { Vec::new() };
+    let rows: Vec<Result<TrailRun, TaskError>> = if cfg.table71 { table71_policies().par_iter().map(|&p| run_trail(p, Some(model), Some(safe), &main, &cfg.walker, &cfg.selector, &cfg.lighting, cfg.seed, limit(main.length()))).collect() } else { Vec::new() };
     let table71 = (cfg.trail.clone(), rows.into_iter().collect::<Result<Vec<_>, _>>()?);
     let others: Vec<(String, hilo_sim::Trail)> = cfg.other_trails.iter().map(|n| trail(n).map(|t| (n.clone(), t))).collect::<Result<_, _>>()?;
-    let table72: Vec<Result<(String, TrailRun), TaskError>> = others.par_iter().map(|(n, t)| run_trail(SkillPolicy::FullyAdaptive, Some(model), Some(safe), t, &cfg.walker, &cfg.selector, cfg.seed + 1, limit(t.length())).map(|r| (n.clone(), r))).collect();
+    let table72: Vec<Result<(String, TrailRun), TaskError>> = others.par_iter().map(|(n, t)| run_trail(SkillPolicy::FullyAdaptive, Some(model), Some(safe), t, &cfg.walker, &cfg.selector, &cfg.lighting, cfg.seed + 1, limit(t.length())).map(|r| (n.clone(), r))).collect();
     let table72 = table72.into_iter().collect::<Result<Vec<_>, _>>()?;
     let choices: Vec<Result<ClassChoice, TaskError>> = TerrainClass::ALL
         .par_iter()
@@ -124,7 +126,7 @@ pub fn evaluate(model: &SpeedModel, safe: &SafeSpeeds, cfg: &EvalConfig) -> Resu
             let mut t = uniform_trail(class, cfg.seed + class.index() as u64);
             t.start_x = 0.0;
             t.segments[0].length = 30.0;
-            let r = run_trail(SkillPolicy::FullyAdaptive, Some(model), Some(safe), &t, &cfg.walker, &cfg.selector, cfg.seed + 7, limit(30.0))?;
+            let r = run_trail(SkillPolicy::FullyAdaptive, Some(model), Some(safe), &t, &cfg.walker, &cfg.selector, &cfg.lighting, cfg.seed + 7, limit(30.0))?;
             // skip the first 2 s (the start from rest)
             let sel: Vec<f64> = r.decisions.iter().filter(|d| d.time > 2.0).map(|d| d.skill.speed).collect();
             let n = sel.len().max(1) as f64;
@@ -260,7 +262,7 @@ pub fn write_gif(model: &SpeedModel, trail: &hilo_sim::Trail, walker: &WalkerCon
     let ground = Ground::Heights { height: &height, floor: -0.3, tile: 0.05 };
     let every = (0.04 / walker.control_dt).round().max(1.0) as usize;
     let mut rng = hilo_model::config::SplitMix64::new(seed);
-    let jitter = ColourJitter::sample(&mut rng);
+    let jitter = SessionLighting::default().sample(&mut rng);
     let t0 = w.time();
     let mut tick = 0usize;
     let mut err = None;

@@ -57,7 +57,8 @@ pub struct PerceptionConfig {
     pub finetune_epochs: usize,
     /// Fine-tuning batch (thesis: 32).
     pub finetune_batch: usize,
-    /// Hidden units of the speed head (SL: 20).
+    /// Hidden units of the speed head (SL: 20; default 4: on the 16-channel embedding 20 units
+    /// fit the demonstrations below the labels' floor and lose it on the validation trail).
     pub head_hidden: usize,
     /// AdamW weight decay of the speed head's fine-tuning (decoupled, per step × lr).
     pub head_weight_decay: f32,
@@ -130,9 +131,9 @@ impl Default for PerceptionConfig {
             lr: 1e-3,
             finetune_epochs: 60,
             finetune_batch: 32,
-            head_hidden: 20,
+            head_hidden: 4,
             head_weight_decay: 0.0,
-            standardise_embedding: false,
+            standardise_embedding: true,
             scratch_epochs: 4,
             coarse_labels: false,
             pretrain_conditions: ImageConditions::default(),

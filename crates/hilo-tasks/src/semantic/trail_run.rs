@@ -2,13 +2,13 @@
 //! the camera frame, the walker follows; failures are counted and the robot is stood up where
 //! it failed. The run ends at the trail's end or at a time limit.
 
-use super::demos::{Operator, OperatorConfig, SafeSpeeds};
+use super::demos::{Operator, OperatorConfig, SafeSpeeds, SessionLighting};
 use super::perception::SpeedModel;
 use super::skill::{GaitSelector, Skill};
 use super::walker::{Failure, SkillWalker, WalkerConfig};
 use crate::error::TaskError;
 use hilo_model::config::SplitMix64;
-use hilo_sim::{ColourJitter, RgbCamera, Terrain, TerrainClass, Trail};
+use hilo_sim::{RgbCamera, Terrain, TerrainClass, Trail};
 use serde::{Deserialize, Serialize};
 
 /// How speed and gait are chosen (the rows of Table 7.1).
@@ -112,9 +112,10 @@ pub struct TrailRun {
 }
 
 /// Runs `policy` over `trail`. `model` is needed for the learned policies, `safe` for the
-/// operator. The limit is `time_limit` simulated seconds.
+/// operator; the camera's lighting is drawn once from `lighting`. The limit is `time_limit`
+/// simulated seconds.
 #[allow(clippy::too_many_arguments, reason = "one run's inputs, each a different thing")]
-pub fn run_trail(policy: SkillPolicy, model: Option<&SpeedModel>, safe: Option<&SafeSpeeds>, trail: &Trail, walker: &WalkerConfig, selector: &GaitSelector, seed: u64, time_limit: f64) -> Result<TrailRun, TaskError> {
+pub fn run_trail(policy: SkillPolicy, model: Option<&SpeedModel>, safe: Option<&SafeSpeeds>, trail: &Trail, walker: &WalkerConfig, selector: &GaitSelector, lighting: &SessionLighting, seed: u64, time_limit: f64) -> Result<TrailRun, TaskError> {
     if policy.needs_model() && model.is_none() {
         return Err(TaskError::Invalid(format!("{} needs a speed model", policy.name())));
     }
@@ -125,7 +126,7 @@ pub fn run_trail(policy: SkillPolicy, model: Option<&SpeedModel>, safe: Option<&
     let px = camera.as_ref().map_or(0, |c| c.pixels());
     let (mut image, mut labels) = (vec![0.0f32; 3 * px], vec![0u8; px]);
     let mut rng = SplitMix64::new(seed ^ 0x5EED);
-    let jitter = ColourJitter::sample(&mut rng);
+    let jitter = lighting.sample(&mut rng);
     let mut operator = Operator::new(OperatorConfig::default(), seed);
     let dt = w.decision_dt();
     let end = trail.end_x();
