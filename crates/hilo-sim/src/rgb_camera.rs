@@ -87,9 +87,14 @@ impl ColourJitter {
     /// No jitter.
     pub const NONE: ColourJitter = ColourJitter { brightness: 1.0, channel: [1.0; 3], noise: 0.0 };
 
+    /// Brightness range of [`ColourJitter::sample`] (an augmented dataset's lighting).
+    pub const BRIGHTNESS: [f64; 2] = [0.75, 1.25];
+    /// White-balance range of [`ColourJitter::sample`]: channel gains 1 ± this.
+    pub const WHITE_BALANCE: f64 = 0.1;
+
     /// Brightness U[0.75, 1.25], channel gains U[0.9, 1.1], pixel noise 0.02.
     pub fn sample(rng: &mut SplitMix64) -> Self {
-        Self::sample_in(rng, [0.75, 1.25], 0.1)
+        Self::sample_in(rng, Self::BRIGHTNESS, Self::WHITE_BALANCE)
     }
 
     /// Brightness uniform in `brightness`, each channel gain uniform in 1 ± `white_balance`,

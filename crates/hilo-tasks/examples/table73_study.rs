@@ -7,7 +7,7 @@
 
 use hilo_learn::nn::segnet::SpeedHead;
 use hilo_tasks::semantic::demos::{record, DemoConfig, DemoSet};
-use hilo_tasks::semantic::perception::{fit_head, head_loss, pixel_accuracy, pretrain, pretrain_label, random_trail, region_features, region_mask, render_labelled, Features, PerceptionConfig, SpeedModel};
+use hilo_tasks::semantic::perception::{fit_head, head_loss, FeatureScale, pixel_accuracy, pretrain, pretrain_label, random_trail, region_features, region_mask, render_labelled, Features, PerceptionConfig, SpeedModel};
 use hilo_tasks::semantic::pipeline::{load_safe, trail};
 use hilo_tasks::semantic::{GaitSelector, WalkerConfig};
 use hilo_sim::TerrainClass;
@@ -74,23 +74,10 @@ fn main() {
         let (f, d) = region_features(&net, &demos.images, &mask, kind);
         let (fv, _) = region_features(&net, &val.images, &mask, kind);
         // per-channel standardisation by the demonstrations' statistics
-        let n = demos.speeds.len();
-        let (mut mu, mut sd) = (vec![0.0f64; d], vec![0.0f64; d]);
-        for i in 0..n {
-            for c in 0..d {
-                for j in 0..m {
-                    let x = f[(i * d + c) * m + j] as f64;
-                    mu[c] += x;
-                    sd[c] += x * x;
-                }
-            }
-        }
-        for c in 0..d {
-            mu[c] /= (n * m) as f64;
-            sd[c] = (sd[c] / (n * m) as f64 - mu[c] * mu[c]).max(1e-12).sqrt();
-        }
-        let stdz = |g: &[f32]| -> Vec<f32> { g.iter().enumerate().map(|(k, &x)| ((x as f64 - mu[(k / m) % d]) / sd[(k / m) % d]) as f32).collect() };
-        let (fs, fvs) = (stdz(&f), stdz(&fv));
+        let scale = FeatureScale::fit(&f, d, m);
+        let (mut fs, mut fvs) = (f.clone(), fv.clone());
+        scale.apply(&mut fs, m);
+        scale.apply(&mut fvs, m);
         let (fs, fvs) = (&fs, &fvs);
         let variants: Vec<(&str, PerceptionConfig)> = vec![
             ("base", p.clone()),

@@ -103,7 +103,7 @@ pub fn eval(checkpoint: Option<&Path>, sets: &[String], seed: u64) -> Result<(se
             return Err(TaskError::Invalid(format!("gif_seconds {gif_seconds} is outside (0, 120]")));
         }
         let t = super::pipeline::trail(&ec.trail)?;
-        let n = write_gif(&model, &t, &ec.walker, &ec.selector, gif_from, gif_seconds, seed, &path)?;
+        let n = write_gif(&model, &t, &ec.walker, &ec.selector, &ec.lighting, gif_from, gif_seconds, seed, &path)?;
         let text = format!("wrote {} ({n} frames, Fully-Adaptive on {} from x = {gif_from} m for {gif_seconds} s)\n", path.display(), ec.trail);
         return Ok((serde_json::json!({ "gif": path, "frames": n }), text));
     }

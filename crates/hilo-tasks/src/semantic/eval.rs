@@ -242,9 +242,9 @@ pub fn speed_map_sheet(model: &SpeedModel, path: &Path) -> Result<(), TaskError>
 /// A GIF of the Fully-Adaptive policy on `trail` from `x0` for `seconds` (25 fps): the robot
 /// over the trail's visible surface, and top left the camera frame, the predicted classes and
 /// the speed map (region pixels bright) with the chosen speed and the class underfoot.
-/// Returns the frame count.
+/// The camera's lighting is drawn once from `lighting`. Returns the frame count.
 #[allow(clippy::too_many_arguments, reason = "one recording's inputs, each a different thing")]
-pub fn write_gif(model: &SpeedModel, trail: &hilo_sim::Trail, walker: &WalkerConfig, selector: &GaitSelector, x0: f64, seconds: f64, seed: u64, path: &Path) -> Result<usize, TaskError> {
+pub fn write_gif(model: &SpeedModel, trail: &hilo_sim::Trail, walker: &WalkerConfig, selector: &GaitSelector, lighting: &SessionLighting, x0: f64, seconds: f64, seed: u64, path: &Path) -> Result<usize, TaskError> {
     use super::walker::SkillWalker;
     use hilo_viz::animation::{Ground, RobotGif};
     use hilo_viz::Rgb;
@@ -262,7 +262,7 @@ pub fn write_gif(model: &SpeedModel, trail: &hilo_sim::Trail, walker: &WalkerCon
     let ground = Ground::Heights { height: &height, floor: -0.3, tile: 0.05 };
     let every = (0.04 / walker.control_dt).round().max(1.0) as usize;
     let mut rng = hilo_model::config::SplitMix64::new(seed);
-    let jitter = SessionLighting::default().sample(&mut rng);
+    let jitter = lighting.sample(&mut rng);
     let t0 = w.time();
     let mut tick = 0usize;
     let mut err = None;

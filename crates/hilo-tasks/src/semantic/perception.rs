@@ -98,7 +98,7 @@ pub struct ImageConditions {
 
 impl Default for ImageConditions {
     fn default() -> Self {
-        ImageConditions { height: [0.24, 0.32], pitch: [-0.08, 0.08], roll: [-0.05, 0.05], yaw: [-0.3, 0.3], brightness: [0.75, 1.25], white_balance: 0.1 }
+        ImageConditions { height: [0.24, 0.32], pitch: [-0.08, 0.08], roll: [-0.05, 0.05], yaw: [-0.3, 0.3], brightness: ColourJitter::BRIGHTNESS, white_balance: ColourJitter::WHITE_BALANCE }
     }
 }
 
@@ -475,7 +475,7 @@ impl FeatureScale {
         let count = (features.len() / d.max(1)).max(1) as f64;
         let mean: Vec<f64> = sum.iter().map(|s| s / count).collect();
         let std = sq.iter().zip(&mean).map(|(q, mu)| ((q / count - mu * mu).max(0.0).sqrt().max(1e-6)) as f32).collect();
-        FeatureScale { mean: mean.into_iter().map(|v| v as f32).collect(), std, }
+        FeatureScale { mean: mean.into_iter().map(|v| v as f32).collect(), std }
     }
 
     /// Standardises features `[n, d, per_channel]` in place.
