@@ -369,3 +369,31 @@ fn sac_trains_resumes_and_loads_as_its_deterministic_actor() {
     assert!(e.contains("train.sac.batch_size"), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn the_mpc_lateral_weight_decides_whether_three_legs_share_the_walks_load() {
+    use hilo_tasks::gait_transition::eval::{run_bin, Driver, EvalConfig};
+    // the config reaches the controller, and a bad value names the field
+    let loose = GaitTransitionConfig { mpc_lateral_velocity_weight: Some(0.01), ..GaitTransitionConfig::default() };
+    assert_eq!(GaitTransitionTask::default_controller(&loose).stance.mpc.state_weight[10], 0.01);
+    assert_eq!(GaitTransitionTask::default_controller(&GaitTransitionConfig::default()).stance.mpc.state_weight[10], hilo_control::params::TUNED_MPC_STATE_WEIGHT[10]);
+    let bad = GaitTransitionConfig { mpc_lateral_velocity_weight: Some(-1.0), ..GaitTransitionConfig::default() };
+    assert!(GaitTransitionTask::new(bad).unwrap_err().to_string().contains("mpc_lateral_velocity_weight"));
+    // Table 3.1 walk at 0.5 m/s: with the tuned v_y weight the body holds its line and the
+    // weight rests on a diagonal pair (the third stance foot carries < 0.35 of the largest
+    // load); free to sway, the three share it (> 0.4). Measured 0.29 / 0.52 over 4 s.
+    let ec = EvalConfig { settle_seconds: 1.0, measure_seconds: 2.0, ..EvalConfig::default() };
+    let walk = hand_gaits()[0].1;
+    let share = |cfg: &GaitTransitionConfig| {
+        let r = run_bin(cfg, &ec, Driver::Fixed(walk), 0.5).unwrap();
+        assert!(!r.fell);
+        let b = r.breakdown;
+        // the ledger accounts for the CoT: stance + swing battery = the eq. 3.20 energy
+        assert!((b.stance + b.swing - r.cot).abs() < 1e-6 * r.cot.max(1.0), "{b:?} vs CoT {}", r.cot);
+        assert!(b.heat > b.work_pos && b.joints[2] > b.joints[0], "{b:?}");
+        assert!((b.legs_in_stance[1] - 0.8).abs() < 0.03, "{b:?}");
+        b.three_leg_share
+    };
+    let (tight, free) = (share(&GaitTransitionConfig::default()), share(&loose));
+    assert!(tight < 0.35 && free > 0.4, "three-leg load share {tight:.3} (tuned) vs {free:.3} (v_y weight 0.01)");
+}

@@ -79,6 +79,13 @@ crate::config_struct! {
         /// reference's zero output (f = 2 Hz, swing 0.5, all offsets 0: a pronk, which falls
         /// within ~1.6 s).
         pub trot_prior: bool = true;
+        /// Weight of the lateral velocity v_y in the MPC's state cost (unset: hilo's tuned 30;
+        /// FE 0.1). Three-leg support shares the load only when the body may sway sideways:
+        /// at 0.01 the walk's least-loaded stance foot carries 0.44–0.52 of the most-loaded
+        /// one's force, at 30 0.17–0.29 (docs/decisions.md, `examples/gait_energy.rs`).
+        pub mpc_lateral_velocity_weight: Option<f64> = None;
+        /// Swing apex above the higher of lift-off and landing, m (unset: hilo's tuned 0.06).
+        pub swing_clearance: Option<f64> = None;
         /// Factor on every reward term as the learner sees it (1: the thesis's returns, max
         /// 30 000 per episode; PPO trains better near 1/75, which makes a policy step's
         /// reward O(1)). Evaluation reports the unscaled terms.
@@ -123,6 +130,12 @@ impl TaskConfig for GaitTransitionConfig {
         let sub = (self.control_dt / self.sim_dt).round();
         if sub < 1.0 || (sub * self.sim_dt - self.control_dt).abs() > 1e-9 {
             return Err(TaskError::Invalid(format!("control_dt {} is not a multiple of sim_dt {}", self.control_dt, self.sim_dt)));
+        }
+        if let Some(w) = self.mpc_lateral_velocity_weight.filter(|w| !(w.is_finite() && (0.0..=1e4).contains(w))) {
+            return Err(TaskError::Invalid(format!("mpc_lateral_velocity_weight {w} is outside [0, 10000]")));
+        }
+        if let Some(c) = self.swing_clearance.filter(|c| !(c.is_finite() && (0.0..=0.3).contains(c))) {
+            return Err(TaskError::Invalid(format!("swing_clearance {c} is outside [0, 0.3] m")));
         }
         for (k, v) in [("alpha", self.alpha), ("reward_mass", self.reward_mass)] {
             if let Some(x) = v.filter(|x| !(x.is_finite() && *x >= 0.0 && *x <= 1e3)) {

@@ -53,6 +53,12 @@ pub fn registry_eval(p: &LoadedPolicy, o: &RunOptions) -> Result<(serde_json::Va
         let hand: Vec<String> = b.hand.iter().map(|h| if h.run.fell { "fell".into() } else { format!("{:.2}({})", h.run.cot, h.frequency_hz) }).collect();
         text += &format!("{:>5.1} | {:>7.3} {:>7.4} {:>6.3} {:>9} {:>5} | {:>7.3} {:<10} | {}\n", b.speed, l.cot, l.speed_error, l.speed_abs_error, l.pattern.name(), l.fell, b.best_hand_cot, b.best_hand_gait, hand.join(" "));
     }
+    text += "learned gait's CoT by part: v | heat work+ work- | stance swing | hip thigh calf | legs in stance 2/3/4 | 3-leg load share\n";
+    for b in r.bins.iter().filter(|b| !b.learned.fell) {
+        let e = &b.learned.breakdown;
+        let [l2, l3, l4] = e.legs_in_stance;
+        text += &format!("{:>5.1} | {:.2} {:.2} {:.2} | {:.2} {:.2} | {:.2} {:.2} {:.2} | {:.2}/{:.2}/{:.2} | {:.2}\n", b.speed, e.heat, e.work_pos, e.work_neg, e.stance, e.swing, e.joints[0], e.joints[1], e.joints[2], l2, l3, l4, e.three_leg_share);
+    }
     text += &format!("learned CoT <= best hand-tuned in {:.0} % of bins; falls in {} bins; mean CoT {:.4}, mean s^2 {:.4}\n", 100.0 * r.fraction_at_most_best, r.learned_falls, r.learned_mean_cot, r.learned_mean_speed_error);
     let sw: Vec<String> = r.ramp.switches.iter().map(|s| format!("{} -> {} at {:.2} m/s", s.from.name(), s.to.name(), s.speed)).collect();
     text += &format!("ramp: return {:.0} ({} steps{}), switches: {}\n", r.ramp.ret, r.ramp.steps, if r.ramp.fell { ", FELL" } else { "" }, if sw.is_empty() { "none".into() } else { sw.join(", ") });

@@ -7,6 +7,7 @@
 //! ticks; the battery power is integrated at the physics rate and the reward terms summed over
 //! the ticks, and the fall check runs after every tick (FE gait_change_env.py).
 
+use super::energy::EnergyLedger;
 use super::{power, GaitAction, GaitTransitionConfig, RewardWeights, ACT_DIM, REWARD_TERMS};
 use crate::core::{CoreConfig, EnvCore};
 use crate::error::TaskError;
@@ -72,6 +73,10 @@ pub struct GaitState {
     pub frames: Vec<PlayFrame>,
     /// Policy steps of the episode.
     pub steps: usize,
+    /// Energy breakdown per joint and leg phase, filled every physics substep while set
+    /// (cleared, not removed, by a reset). A tick's energy goes to the phases the controller
+    /// planned on the tick before (one 2 ms tick late at each lift-off and touch-down).
+    pub ledger: Option<Box<EnergyLedger>>,
     raw: [f64; 3],
     next_frame: f64,
 }
@@ -98,6 +103,34 @@ pub struct GaitTransitionTask {
 }
 
 impl GaitTransitionTask {
+    /// The controller settings [`Task::new`] gives `cfg`: hilo's tuned locomotion controller
+    /// with the convex-MPC stance solver (and `cfg`'s MPC lateral-velocity weight and swing
+    /// clearance where set).
+    pub fn default_controller(cfg: &GaitTransitionConfig) -> ControllerConfig {
+        let mut ctrl = ControllerConfig { gait: GaitPreset::SlowTrot.params(), use_truth: cfg.use_truth, ..ControllerConfig::default() };
+        ctrl.stance.solver = StanceSolver::Mpc;
+        if let Some(w) = cfg.mpc_lateral_velocity_weight {
+            ctrl.stance.mpc.state_weight[10] = w;
+        }
+        if let Some(c) = cfg.swing_clearance {
+            ctrl.swing.clearance = c;
+        }
+        ctrl
+    }
+
+    /// This task with the controller settings `ctrl` and commanded base height `height` (m)
+    /// instead (studies of the low level, e.g. `examples/gait_energy.rs`).
+    pub fn with_controller(mut self, ctrl: ControllerConfig, height: f64) -> Self {
+        self.ctrl = ctrl;
+        self.height = height;
+        self
+    }
+
+    /// Commanded base height, m.
+    pub fn height(&self) -> f64 {
+        self.height
+    }
+
     /// α of eq. 3.20 in use.
     pub fn alpha(&self) -> f64 {
         self.alpha
@@ -125,9 +158,16 @@ impl GaitTransitionTask {
             let v_des = st.desired_speed(&self.cfg, core.world().time() + dt);
             let mut p_mean = 0.0;
             let alpha = self.alpha;
+            let planned = core.controller().map(|c| c.info().contacts).unwrap_or([true; 4]);
+            let joints: [[usize; 3]; 4] = std::array::from_fn(|l| core.model().legs.get(l).map_or([0; 3], |g| g.joints));
+            let mut ledger = st.ledger.as_deref_mut();
             core.control_tick_with(&Command::walk(v_des, 0.0, 0.0, self.height), |w| {
                 let s = w.sensors();
                 p_mean += power(&s.joint_torque[..nj], &s.joint_vel[..nj], alpha) / sub;
+                if let Some(l) = ledger.as_deref_mut() {
+                    let fz = std::array::from_fn(|k| s.foot_force.get(k).map_or(0.0, |f| f.z));
+                    l.add(&s.joint_torque, &s.joint_vel, &joints, planned, fz, s.base_position.z, alpha, dt / sub);
+                }
             })?;
             if st.log_contacts {
                 st.contact_log.push(core.controller().expect("controller").info().contacts);
@@ -186,8 +226,7 @@ impl Task for GaitTransitionTask {
             controller: true,
             ..CoreConfig::default()
         };
-        let mut ctrl = ControllerConfig { gait: GaitPreset::SlowTrot.params(), use_truth: cfg.use_truth, ..ControllerConfig::default() };
-        ctrl.stance.solver = StanceSolver::Mpc;
+        let ctrl = Self::default_controller(&cfg);
         let weights = RewardWeights { alive: cfg.alive, w_speed: cfg.w_speed, w_energy: cfg.w_energy, mass: cfg.mass_for(&model), min_speed: cfg.min_speed };
         Ok(GaitTransitionTask { alpha: cfg.alpha_for(&model), weights, height: model.standing_height - 0.02, core, ctrl, cfg })
     }
@@ -231,7 +270,7 @@ impl Task for GaitTransitionTask {
         // the gait is set before the controller restarts, so its clock starts on it
         core.controller_mut().expect("controller").set_gait(GaitPreset::SlowTrot.params());
         core.reset_standing(rng.next_u64(), [0.0; 3])?;
-        *st = GaitState { hold_speed: st.hold_speed, log_contacts: st.log_contacts, frame_every: st.frame_every, ..GaitState::default() };
+        *st = GaitState { hold_speed: st.hold_speed, log_contacts: st.log_contacts, frame_every: st.frame_every, ledger: st.ledger.as_ref().map(|_| Box::default()), ..GaitState::default() };
         Ok(())
     }
     fn step(&self, core: &mut EnvCore, st: &mut GaitState, action: &[f32], _rng: &mut Rng) -> Result<(), TaskError> {
@@ -291,7 +330,11 @@ impl std::fmt::Debug for GaitTransitionEnv {
 impl GaitTransitionEnv {
     /// A new environment (call [`GaitTransitionEnv::reset_episode`] before stepping).
     pub fn new(cfg: GaitTransitionConfig) -> Result<Self, TaskError> {
-        let task = Arc::new(GaitTransitionTask::new(cfg)?);
+        Self::with_task(GaitTransitionTask::new(cfg)?)
+    }
+    /// An environment of `task` (e.g. one with another controller).
+    pub fn with_task(task: GaitTransitionTask) -> Result<Self, TaskError> {
+        let task = Arc::new(task);
         let slot = Slot::new(&*task, 0, 0)?;
         Ok(GaitTransitionEnv { task, slot })
     }
@@ -382,14 +425,14 @@ pub struct EpisodeSummary {
 
 /// Runs one episode of `policy` (deterministic actions) from a reset with `seed`; `on_step`
 /// sees the env and the decoded gait after every step.
-pub fn run_episode(env: &mut GaitTransitionEnv, policy: &Policy, seed: u64, mut on_step: impl FnMut(&GaitTransitionEnv, &GaitAction)) -> Result<EpisodeSummary, TaskError> {
+pub fn run_episode(env: &mut GaitTransitionEnv, policy: &Policy, seed: u64, mut on_step: impl FnMut(&mut GaitTransitionEnv, &GaitAction)) -> Result<EpisodeSummary, TaskError> {
     let mut runner = PolicyRunner::new(policy, 1);
     env.reset_episode(seed)?;
     let mut s = EpisodeSummary::default();
     for step in 0..env.cfg().episode_steps {
         let act = runner.act_checked(env.obs(), 1, step)?.to_vec();
         let ended = env.step_action(&act);
-        on_step(env, &GaitAction::from_action(&act));
+        on_step(&mut *env, &GaitAction::from_action(&act));
         let last = env.last();
         for k in 0..3 {
             s.terms[k] += last.terms[k];

@@ -11,6 +11,7 @@
 
 use crate::error::TaskError;
 use crate::run::{load_policy, TrainAlgo};
+use super::energy::CotBreakdown;
 use super::{run_episode, GaitAction, GaitTransitionConfig, GaitTransitionEnv, GaitTransitionTask, HiddenInit};
 use hilo_control::gait::GaitPreset;
 use rayon::prelude::*;
@@ -155,6 +156,8 @@ pub struct RunResult {
     pub offsets: [f64; 3],
     /// Fraction of the window with all feet planned in swing.
     pub flight: f64,
+    /// Where the window's energy went, as CoT contributions (issue #19 item 1).
+    pub breakdown: CotBreakdown,
 }
 
 /// A trained gait policy with the run config that made it.
@@ -194,7 +197,10 @@ pub fn run_bin(env_cfg: &GaitTransitionConfig, ecfg: &EvalConfig, driver: Driver
     let mut k = 0usize;
     let mass = env.weights().mass;
     let per = env_cfg.policy_every as f64;
-    let mut measure = |env: &GaitTransitionEnv, g: &GaitAction| {
+    let mut measure = |env: &mut GaitTransitionEnv, g: &GaitAction| {
+        if k + 1 == measure_from {
+            env.state_mut().ledger = Some(Box::default());
+        }
         if k >= measure_from {
             let m = env.last();
             let log = &env.state().contact_log;
@@ -217,7 +223,7 @@ pub fn run_bin(env_cfg: &GaitTransitionConfig, ecfg: &EvalConfig, driver: Driver
             let mut fell = false;
             for _ in 0..steps {
                 fell = env.step_gait(&g);
-                measure(&env, &g);
+                measure(&mut env, &g);
                 if fell {
                     break;
                 }
@@ -240,6 +246,7 @@ pub fn run_bin(env_cfg: &GaitTransitionConfig, ecfg: &EvalConfig, driver: Driver
         swing_ratio: g.swing_ratio,
         offsets: g.offsets,
         flight,
+        breakdown: env.state().ledger.as_deref().map(|l| l.cot_breakdown(mass * 9.8, dist)).unwrap_or_default(),
     })
 }
 

@@ -19,6 +19,7 @@
 //! 400 · 25 · 3 = 30 000).
 
 mod config;
+pub mod energy;
 pub mod entry;
 mod env;
 pub mod eval;
