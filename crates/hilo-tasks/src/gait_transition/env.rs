@@ -60,6 +60,10 @@ pub struct PlayFrame {
 pub struct GaitState {
     /// Desired-speed override: `Some(v)` holds v̄ = v after a 1 m/s² ramp (evaluation bins).
     pub hold_speed: Option<f64>,
+    /// Desired-speed schedule: piecewise-linear v̄(t) through the points (t s since the reset,
+    /// v̄ m/s), held at the first and last values outside them (generalisation tests,
+    /// [`super::generalise::schedule_speed`]); takes precedence over `hold_speed`.
+    pub speed_schedule: Option<Vec<(f64, f64)>>,
     /// Record planned contacts into `contact_log`.
     pub log_contacts: bool,
     /// Record a [`PlayFrame`] every this many seconds of simulated time (play).
@@ -77,8 +81,12 @@ pub struct GaitState {
 }
 
 impl GaitState {
-    /// Desired speed at time `t` under `cfg` (or the held speed), m/s.
+    /// Desired speed at time `t` (s since the reset) under `cfg`, or the schedule, or the held
+    /// speed, m/s.
     pub fn desired_speed(&self, cfg: &GaitTransitionConfig, t: f64) -> f64 {
+        if let Some(points) = &self.speed_schedule {
+            return super::generalise::schedule_speed(points, t);
+        }
         match self.hold_speed {
             Some(v) => v.min(t * 1.0),
             None => cfg.profile.at(t),
@@ -231,7 +239,7 @@ impl Task for GaitTransitionTask {
         // the gait is set before the controller restarts, so its clock starts on it
         core.controller_mut().expect("controller").set_gait(GaitPreset::SlowTrot.params());
         core.reset_standing(rng.next_u64(), [0.0; 3])?;
-        *st = GaitState { hold_speed: st.hold_speed, log_contacts: st.log_contacts, frame_every: st.frame_every, ..GaitState::default() };
+        *st = GaitState { hold_speed: st.hold_speed, speed_schedule: st.speed_schedule.take(), log_contacts: st.log_contacts, frame_every: st.frame_every, ..GaitState::default() };
         Ok(())
     }
     fn step(&self, core: &mut EnvCore, st: &mut GaitState, action: &[f32], _rng: &mut Rng) -> Result<(), TaskError> {
@@ -360,6 +368,11 @@ impl GaitTransitionEnv {
     pub fn step_action(&mut self, action: &[f32]) -> bool {
         self.slot.step(&*self.task, action);
         matches!(self.slot.end, Some(crate::task::EpisodeEnd::Terminated(_)))
+    }
+    /// Replaces the world's terrain (flat at z = 0 from the constructor; courses run along +x
+    /// from the start at the origin); call before [`GaitTransitionEnv::reset_episode`].
+    pub fn set_terrain(&mut self, terrain: hilo_sim::Terrain) -> Result<(), TaskError> {
+        self.slot.core.set_terrain(terrain)
     }
 }
 

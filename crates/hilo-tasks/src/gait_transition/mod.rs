@@ -10,7 +10,9 @@
 //!   through [`crate::run::train`] (`hilo train gait-transition`), one checkpoint format with
 //!   every other task; [`GaitTransitionEnv`] is one environment for evaluation and play.
 //! - [`train`] holds the default training settings; [`eval`] compares the learned policy with
-//!   the hand-tuned gaits of thesis Table 3.1; [`entry`] is the registry's eval and play.
+//!   the hand-tuned gaits of thesis Table 3.1; [`generalise`] runs the generalisation tests of
+//!   thesis Fig. 3.6 (abrupt speed changes, an 8 cm step, grass); [`entry`] is the registry's eval
+//!   and play.
 //!
 //! Choices (see `docs/gait_transition.md`): the desired speed ramps 0 → 2.5 m/s over 15 s and
 //! holds for 5 s (the reference code's profile, not the thesis text's 1 m/s², so that every speed
@@ -22,6 +24,7 @@ mod config;
 pub mod entry;
 mod env;
 pub mod eval;
+pub mod generalise;
 pub mod train;
 
 pub use crate::run::HiddenInit;
