@@ -1,25 +1,34 @@
 //! Gait transitions in the registry: eval (`measure_seconds=4`, `hand=false`, `plots=DIR`,
-//! `table=[DIR, ...]`, `table_out=FILE`) and play (`hold_speed=v`) from `RunOptions`.
+//! `table=[DIR, ...]`, `table_out=FILE`, `generalise=true`, `generalise.trials=N`) and play
+//! (`hold_speed=v`) from `RunOptions`.
 
 use super::eval::{algorithm_table, evaluate, table_markdown, write_plots, EvalConfig, LoadedPolicy};
+use super::generalise::{evaluate_generalisation, report_text, write_generalise_plots, GeneraliseConfig, MAX_TRIALS};
 use super::{run_episode, GaitTransitionEnv};
 use crate::error::TaskError;
-use crate::registry::{as_number, Recording, RunOptions};
+use crate::registry::{as_bool, as_number, Recording, RunOptions};
 use std::path::PathBuf;
 
 /// `hilo eval gait-transition`: the learned policy against the hand-tuned gaits per speed bin
 /// and on the training ramp; with `table=[...]`, the algorithm table (thesis Table 3.2) of
-/// those checkpoints instead.
+/// those checkpoints instead; with `generalise=true`, only the generalisation tests of thesis
+/// Fig. 3.6 ([`super::generalise`]; `generalise.trials=N` randomised trials per case).
 pub fn registry_eval(p: &LoadedPolicy, o: &RunOptions) -> Result<(serde_json::Value, String), TaskError> {
     let mut ecfg = EvalConfig::default();
     let (mut plots, mut table, mut table_out) = (None, Vec::new(), None);
-    for (k, v) in o.values("gait-transition", &["measure_seconds", "hand", "plots", "table", "table_out"])? {
+    let (mut generalise, mut gen_trials, mut bin_keys) = (false, None, Vec::new());
+    for (k, v) in o.values("gait-transition", &["measure_seconds", "hand", "plots", "table", "table_out", "generalise", "generalise.trials"])? {
         let text = || v.as_str().map(PathBuf::from).ok_or_else(|| TaskError::Invalid(format!("{k} must be a path, got {v}")));
+        if !matches!(k.as_str(), "plots" | "generalise" | "generalise.trials") {
+            bin_keys.push(k.clone());
+        }
         match k.as_str() {
             "measure_seconds" => ecfg.measure_seconds = as_number(&k, &v)?,
             "hand" => ecfg.hand = v.as_bool().ok_or_else(|| TaskError::Invalid(format!("hand must be true or false, got {v}")))?,
             "plots" => plots = Some(text()?),
             "table_out" => table_out = Some(text()?),
+            "generalise" => generalise = as_bool(&k, &v)?,
+            "generalise.trials" => gen_trials = Some(trial_count(&k, &v)?),
             _ => {
                 let dirs = v.as_array().map(|a| a.iter().filter_map(|x| x.as_str().map(PathBuf::from)).collect::<Vec<_>>()).unwrap_or_default();
                 if dirs.is_empty() {
@@ -28,6 +37,9 @@ pub fn registry_eval(p: &LoadedPolicy, o: &RunOptions) -> Result<(serde_json::Va
                 table = dirs;
             }
         }
+    }
+    if generalise || gen_trials.is_some() {
+        return generalisation(p, generalise, gen_trials, &bin_keys, plots);
     }
     if !(ecfg.measure_seconds > 0.0 && ecfg.measure_seconds <= 60.0) {
         return Err(TaskError::Invalid(format!("measure_seconds {} is outside (0, 60]", ecfg.measure_seconds)));
@@ -58,6 +70,33 @@ pub fn registry_eval(p: &LoadedPolicy, o: &RunOptions) -> Result<(serde_json::Va
     text += &format!("ramp: return {:.0} ({} steps{}), switches: {}\n", r.ramp.ret, r.ramp.steps, if r.ramp.fell { ", FELL" } else { "" }, if sw.is_empty() { "none".into() } else { sw.join(", ") });
     if let Some(dir) = plots {
         let pngs = write_plots(&r, &dir)?;
+        text += &format!("wrote {}\n", pngs.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "));
+    }
+    let json = serde_json::to_value(&r).map_err(|e| TaskError::Invalid(e.to_string()))?;
+    Ok((json, text))
+}
+
+/// A whole number of randomised trials in [1, [`MAX_TRIALS`]], or an error naming `key`.
+fn trial_count(key: &str, v: &toml::Value) -> Result<usize, TaskError> {
+    match v.as_integer() {
+        Some(n) if (1..=MAX_TRIALS as i64).contains(&n) => Ok(n as usize),
+        _ => Err(TaskError::Invalid(format!("{key} must be a whole number of trials in [1, {MAX_TRIALS}], got {v}"))),
+    }
+}
+
+/// `generalise=true`: the Fig. 3.6 cases only, as a table (and plots into `plots`).
+fn generalisation(p: &LoadedPolicy, on: bool, trials: Option<usize>, bin_keys: &[String], plots: Option<PathBuf>) -> Result<(serde_json::Value, String), TaskError> {
+    if !on {
+        return Err(TaskError::Invalid("generalise.trials needs generalise=true".into()));
+    }
+    if let Some(k) = bin_keys.first() {
+        return Err(TaskError::Invalid(format!("{k} does not apply with generalise=true (it runs only the generalisation cases; plots and generalise.trials do)")));
+    }
+    let cfg = GeneraliseConfig { randomised_trials: trials.unwrap_or(GeneraliseConfig::default().randomised_trials), record: plots.is_some(), ..GeneraliseConfig::default() };
+    let r = evaluate_generalisation(p, &cfg)?;
+    let mut text = report_text(&r);
+    if let Some(dir) = plots {
+        let pngs = write_generalise_plots(&r, &dir)?;
         text += &format!("wrote {}\n", pngs.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "));
     }
     let json = serde_json::to_value(&r).map_err(|e| TaskError::Invalid(e.to_string()))?;
