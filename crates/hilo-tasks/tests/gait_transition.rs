@@ -369,3 +369,218 @@ fn sac_trains_resumes_and_loads_as_its_deterministic_actor() {
     assert!(e.contains("train.sac.batch_size"), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+// ---- generalisation tests (thesis Fig. 3.6, `gait_transition::generalise`) ----
+
+use hilo_tasks::gait_transition::eval::Driver;
+use hilo_tasks::gait_transition::generalise::{run_setup, schedule_speed, validate_schedule, Case, Failure, GrassPatch, Setup, SpeedSteps, StepCourse};
+
+fn committed_policy() -> hilo_tasks::gait_transition::eval::LoadedPolicy {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../checkpoints/gait_transition");
+    load_policy::<GaitTransitionTask>(std::path::Path::new(dir)).unwrap()
+}
+
+/// Runs `setup` with `driver`, printing the truth every 0.1 s (t, x, z, pitch, v̄, v, f, swing).
+fn probe_run(label: &str, cfg: &GaitTransitionConfig, driver: Driver<'_>, setup: &Setup) {
+    let dt = cfg.control_dt * cfg.policy_every as f64;
+    let steps = (setup.duration() / dt).ceil() as usize;
+    let noise = std::env::var("GEN_NOISE").map_or(true, |v| v != "0");
+    let mut env = GaitTransitionEnv::new(GaitTransitionConfig { episode_steps: steps, noise, ..cfg.clone() }).unwrap();
+    if let Some(t) = setup.terrain() {
+        env.set_terrain(t).unwrap();
+    }
+    match setup {
+        Setup::SpeedSteps(s) => env.state_mut().speed_schedule = Some(s.schedule()),
+        Setup::Step(c) => env.state_mut().hold_speed = Some(c.speed),
+        Setup::Grass(g) => env.state_mut().hold_speed = Some(g.speed),
+    }
+    env.state_mut().frame_every = Some(0.1);
+    env.reset_episode(0).unwrap();
+    let mut runner = match driver {
+        Driver::Policy(p) => Some(PolicyRunner::new(&p.policy, 1)),
+        Driver::Fixed(_) => None,
+    };
+    for k in 0..steps {
+        let (ended, g) = match (&mut runner, driver) {
+            (Some(r), _) => {
+                let a = r.act_checked(env.obs(), 1, k).unwrap();
+                let g = GaitAction::from_action(a);
+                (env.step_action(a), g)
+            }
+            (None, Driver::Fixed(g)) => (env.step_gait(&g), g),
+            _ => unreachable!(),
+        };
+        for f in &env.state().frames {
+            let rpy = hilo_model::rpy::quaternion_wxyz_to_rpy([f.q[3], f.q[4], f.q[5], f.q[6]]);
+            eprintln!("{label}: t {:.2} x {:.3} z {:.3} pitch {:+.3} roll {:+.3} vdes {:.2} v {:.2} f {:.2} sw {:.2} off {:.2?} c {:?}", f.time, f.q[0], f.q[2], rpy.y, rpy.x, f.v_des, env.last().v, g.frequency_hz, g.swing_ratio, g.offsets, f.contacts);
+        }
+        if ended {
+            eprintln!("{label}: ENDED at {:.2} fell {}", env.time(), env.last().fell);
+            break;
+        }
+    }
+}
+
+#[test]
+#[ignore = "probe: cargo nextest run -p hilo-tasks --run-ignored only -E 'test(probe_generalisation)' --no-capture"]
+fn probe_generalisation() {
+    let p = committed_policy();
+    let cfg = p.config.task.clone();
+    let which = std::env::var("GEN_PROBE").unwrap_or_default();
+    let fly = GaitAction::from_params(&hilo_control::gait::GaitPreset::FlyTrot.params());
+    if which.contains("step") {
+        let s = Setup::Step(StepCourse::nominal());
+        probe_run("policy", &cfg, Driver::Policy(&p), &s);
+        probe_run("trot", &cfg, Driver::Fixed(trot_prior()), &s);
+        let t = GaitTransitionConfig { use_truth: true, ..cfg.clone() };
+        probe_run("trot-truth", &t, Driver::Fixed(trot_prior()), &s);
+        probe_run("policy-truth", &t, Driver::Policy(&p), &s);
+    }
+    if which.contains("sweep") {
+        let rapid = GaitAction::from_params(&hilo_control::gait::GaitPreset::RapidTrot.params());
+        for h in [0.02, 0.04, 0.05, 0.06, 0.07, 0.08, 0.10] {
+            let s = Setup::Step(StepCourse { height: h, ..StepCourse::nominal() });
+            for (name, d) in [("policy", Driver::Policy(&p)), ("trot", Driver::Fixed(trot_prior())), ("rapid", Driver::Fixed(rapid))] {
+                let r = run_setup(&cfg, d, &s, 0, false).unwrap();
+                eprintln!("step {h:.2} {name}: success {} {:?}", r.success, r.failure);
+            }
+        }
+        for (top, dur) in [(2.0, 1.0), (2.0, 0.9), (2.0, 0.8), (2.0, 0.7), (2.0, 0.5), (1.5, 0.5), (1.5, 1.0), (2.5, 1.0)] {
+            let s = Setup::SpeedSteps(SpeedSteps { top_speed: top, accel_s: dur, brake_s: dur, ..SpeedSteps::nominal() });
+            for (name, d) in [("policy", Driver::Policy(&p)), ("fly", Driver::Fixed(fly)), ("rapid", Driver::Fixed(rapid))] {
+                let r = run_setup(&cfg, d, &s, 0, false).unwrap();
+                eprintln!("speed {top:.1} over {dur:.1} s ({:.1} m/s2) {name}: success {} {:?} top {:?} final {:?}", top / dur, r.success, r.failure, r.top_mean_speed, r.final_speed);
+            }
+        }
+    }
+    if which.contains("wall") {
+        // what the simulator reports when a trot walks into a 35 cm wall
+        let task = GaitTransitionTask::new(GaitTransitionConfig { noise: true, ..cfg.clone() }).unwrap();
+        let wall = StepCourse { height: 0.35, ..StepCourse::nominal() };
+        let mut core = hilo_tasks::core::EnvCore::new(task.core_config(), wall.terrain(), task.controller_config()).unwrap();
+        let mut st = task.new_state(0);
+        st.hold_speed = Some(wall.speed);
+        task.reset(&mut core, &mut st, &mut hilo_learn::rng::Rng::new(0), 0).unwrap();
+        let rapid = GaitAction::from_params(&hilo_control::gait::GaitPreset::RapidTrot.params());
+        for _ in 0..200 {
+            if let Err(e) = task.step_gait(&mut core, &mut st, &rapid) {
+                eprintln!("wall: t {:.3} x {:.3}: {e}", core.world().time(), core.world().sensors().base_position.x);
+                break;
+            }
+            if st.last.fell {
+                eprintln!("wall: fell at {:.3}", st.last.time);
+                break;
+            }
+        }
+    }
+    if which.contains("speed") {
+        let s = Setup::SpeedSteps(SpeedSteps { accel_s: 0.6, top_speed: 1.67, ..SpeedSteps::nominal() });
+        probe_run("policy", &cfg, Driver::Policy(&p), &s);
+        probe_run("fly", &cfg, Driver::Fixed(fly), &s);
+        probe_run("trot", &cfg, Driver::Fixed(trot_prior()), &s);
+    }
+}
+
+#[test]
+fn speed_schedule_interpolates_at_hand_computed_points() {
+    let pts = SpeedSteps::nominal().schedule();
+    assert_eq!(pts, vec![(0.0, 0.0), (0.5, 0.0), (1.5, 2.0), (4.5, 2.0), (5.5, 0.0), (7.5, 0.0)]);
+    // before, on and between the corners: 2 m/s² up from 0.5 s, 2 m/s² down from 4.5 s
+    for (t, want) in [(-1.0, 0.0), (0.25, 0.0), (0.5, 0.0), (1.0, 1.0), (1.25, 1.5), (1.5, 2.0), (3.0, 2.0), (4.75, 1.5), (5.0, 1.0), (5.5, 0.0), (20.0, 0.0)] {
+        assert!((schedule_speed(&pts, t) - want).abs() < 1e-12, "v̄({t}) = {} != {want}", schedule_speed(&pts, t));
+    }
+    assert_eq!(schedule_speed(&[], 3.0), 0.0);
+    // equal times make a jump: the earlier value up to the corner, the later after it
+    let jump = [(0.0, 0.5), (1.0, 0.5), (1.0, 2.0)];
+    assert_eq!((schedule_speed(&jump, 1.0), schedule_speed(&jump, 1.0 + 1e-9)), (0.5, 2.0));
+    assert!(validate_schedule(&pts).is_ok() && validate_schedule(&jump).is_ok());
+    for bad in [vec![], vec![(1.0, 0.0), (0.5, 1.0)], vec![(0.0, f64::NAN)], vec![(0.0, 6.0)]] {
+        let e = validate_schedule(&bad).unwrap_err().to_string();
+        assert!(e.contains("speed_schedule"), "{e}");
+    }
+    // the env follows the schedule (over hold_speed) and keeps it across resets
+    let mut env = GaitTransitionEnv::new(GaitTransitionConfig::default()).unwrap();
+    env.state_mut().hold_speed = Some(0.3);
+    env.state_mut().speed_schedule = Some(pts.clone());
+    env.reset_episode(3).unwrap();
+    assert_eq!(env.state().speed_schedule.as_ref(), Some(&pts), "kept across reset");
+    assert_eq!(env.state().desired_speed(env.cfg(), 1.25), 1.5);
+    for _ in 0..20 {
+        assert!(!env.step_gait(&trot_prior()));
+    }
+    assert!((env.last().v_des - 1.0).abs() < 1e-9, "v̄ at t = 1.0 s: {}", env.last().v_des);
+}
+
+#[test]
+fn generalisation_settings_are_the_documented_ones() {
+    let (s, seed) = Setup::draw(Case::Step, 3, false);
+    assert_eq!((s, seed), (Setup::Step(StepCourse { speed: 0.8, riser_x: 1.25, height: 0.08 }), 3));
+    // time limit: ramp 0.8 s + 1.5 · 2.25 m / 0.8 m/s + 1 s
+    assert!((s.duration() - (0.8 + 1.5 * 2.25 / 0.8 + 1.0)).abs() < 1e-12);
+    let t = s.terrain().unwrap();
+    assert_eq!((t.height(1.24, 0.0), t.height(1.26, 0.3), t.height(50.0, 0.0)), (0.0, 0.08, 0.08), "one riser, flat top");
+    assert_eq!(Setup::draw(Case::SpeedSteps, 4, false).0.duration(), 7.5);
+    let (g, _) = Setup::draw(Case::Grass, 2, false);
+    assert_eq!(g, Setup::Grass(GrassPatch { speed: 0.8, start_x: 1.5, length: 3.0, class: hilo_sim::material::TerrainClass::ShallowGrass, seed: 2 }));
+    let Some(hilo_sim::Terrain::Trail(trail)) = g.terrain() else { panic!("a trail") };
+    assert_eq!((trail.class_at(1.0).name(), trail.class_at(3.0).name(), trail.class_at(5.0).name()), ("asphalt", "shallow_grass", "asphalt"));
+    assert!((g.target_x().unwrap() - 5.0).abs() < 1e-12);
+    // randomised draws: reproducible, inside the documented ranges, not all alike
+    let mut deep = 0;
+    for k in 0..50 {
+        for case in Case::ALL {
+            assert_eq!(Setup::draw(case, k, true), Setup::draw(case, k, true));
+        }
+        let Setup::SpeedSteps(s) = Setup::draw(Case::SpeedSteps, k, true).0 else { panic!() };
+        assert!((0.2..=1.0).contains(&s.stand_s) && (1.5..=2.5).contains(&s.top_speed) && (0.5..=1.0).contains(&s.accel_s) && (0.5..=1.0).contains(&s.brake_s), "{s:?}");
+        assert_eq!((s.hold_s, s.rest_s), (3.0, 2.0));
+        let Setup::Step(c) = Setup::draw(Case::Step, k, true).0 else { panic!() };
+        assert!((0.5..=1.2).contains(&c.speed) && (1.0..=1.5).contains(&c.riser_x) && (0.06..=0.10).contains(&c.height), "{c:?}");
+        let Setup::Grass(g) = Setup::draw(Case::Grass, k, true).0 else { panic!() };
+        assert!((0.5..=1.5).contains(&g.speed) && (1.0..=2.0).contains(&g.start_x) && (2.0..=4.0).contains(&g.length), "{g:?}");
+        deep += usize::from(g.class == hilo_sim::material::TerrainClass::DeepGrass);
+    }
+    assert!((10..=40).contains(&deep), "deep grass in {deep} of 50");
+    assert_ne!(Setup::draw(Case::Step, 0, true), Setup::draw(Case::Step, 1, true));
+}
+
+#[test]
+fn step_case_passes_a_low_step_with_a_hand_tuned_trot_and_fails_at_a_wall() {
+    // the Table 3.1 rapid trot at the nominal 0.8 m/s: a 5 cm riser is passed (it passes up to
+    // 7 cm, the slow trot up to 5 cm: docs/gait_transition.md), a 35 cm wall is not
+    let cfg = GaitTransitionConfig::default();
+    let rapid = GaitAction::from_params(&hilo_control::gait::GaitPreset::RapidTrot.params());
+    let low = Setup::Step(StepCourse { height: 0.05, ..StepCourse::nominal() });
+    let r = run_setup(&cfg, Driver::Fixed(rapid), &low, 0, false).unwrap();
+    assert!(r.success && r.failure.is_none(), "{:?}", r.failure);
+    assert!(r.final_x >= 2.25 && r.final_x < 2.4, "stops once 1 m past the riser: x {}", r.final_x);
+    assert!(r.time < low.duration(), "{} s", r.time);
+    let wall = Setup::Step(StepCourse { height: 0.35, ..StepCourse::nominal() });
+    let r = run_setup(&cfg, Driver::Fixed(rapid), &wall, 0, false).unwrap();
+    assert!(!r.success, "walked over a 35 cm wall: {r:?}");
+    match r.failure {
+        // walking into the wall ends in a fall or (the trunk inside the wall) a divergence
+        Some(Failure::Fell { x, .. } | Failure::Diverged { x, .. } | Failure::ShortOfTarget { x, .. }) => assert!(x < 1.25, "the base stays before the wall: x {x}"),
+        f => panic!("unexpected failure {f:?}"),
+    }
+}
+
+#[test]
+fn generalise_options_are_checked() {
+    use hilo_tasks::gait_transition::entry::registry_eval;
+    use hilo_tasks::registry::RunOptions;
+    let p = committed_policy();
+    let opts = |sets: &[&str]| RunOptions { seconds: None, seed: 0, sets: sets.iter().map(|s| s.to_string()).collect() };
+    for (sets, want) in [
+        (&["generalise=1"][..], "generalise must be true or false"),
+        (&["generalise=true", "generalise.trials=0"][..], "generalise.trials must be a whole number of trials in [1, 10000], got 0"),
+        (&["generalise=true", "generalise.trials=2.5"][..], "generalise.trials must be a whole number"),
+        (&["generalise=true", "generalise.trials=lots"][..], "got \"lots\""),
+        (&["generalise.trials=3"][..], "generalise.trials needs generalise=true"),
+        (&["generalise=true", "hand=false"][..], "hand does not apply with generalise=true"),
+        (&["generalise.seed=3"][..], "unknown option `generalise.seed`"),
+    ] {
+        let e = registry_eval(&p, &opts(sets)).unwrap_err().to_string();
+        assert!(e.contains(want), "{sets:?}: {e}");
+    }
+}
