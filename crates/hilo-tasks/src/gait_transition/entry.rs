@@ -73,7 +73,7 @@ pub fn registry_eval(p: &LoadedPolicy, o: &RunOptions) -> Result<(serde_json::Va
     }
     text += &format!("learned CoT <= best hand-tuned in {:.0} % of bins; falls in {} bins; mean CoT {:.4}, mean s^2 {:.4}\n", 100.0 * r.fraction_at_most_best, r.learned_falls, r.learned_mean_cot, r.learned_mean_speed_error);
     let sw: Vec<String> = r.ramp.switches.iter().map(|s| format!("{} -> {} at {:.2} m/s", s.from.name(), s.to.name(), s.speed)).collect();
-    text += &format!("ramp: return {:.0} ({} steps{}), switches: {}\n", r.ramp.ret, r.ramp.steps, if r.ramp.fell { ", FELL" } else { "" }, if sw.is_empty() { "none".into() } else { sw.join(", ") });
+    text += &format!("ramp: return {:.0} ({} steps{}), episode CoT {:.3}, switches: {}\n", r.ramp.ret, r.ramp.steps, if r.ramp.fell { ", FELL" } else { "" }, r.ramp.cot, if sw.is_empty() { "none".into() } else { sw.join(", ") });
     if let Some(dir) = plots {
         let pngs = write_plots(&r, &dir)?;
         text += &format!("wrote {}\n", pngs.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "));

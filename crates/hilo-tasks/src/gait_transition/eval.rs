@@ -302,6 +302,9 @@ pub struct RampReport {
     pub fell: bool,
     /// Policy steps.
     pub steps: usize,
+    /// Cost of transport of the whole episode: eq. 3.20 energy / (m g × forward distance),
+    /// the reward's m; NaN if it fell or barely moved.
+    pub cot: f64,
     /// Gait class per 0.5 s window: (time, v̄, class, f, swing ratio).
     pub windows: Vec<(f64, f64, GaitClass, f64, f64)>,
     /// Class changes that persist for at least 1 s.
@@ -381,7 +384,8 @@ pub fn run_ramp(p: &LoadedPolicy) -> Result<RampReport, TaskError> {
             _ => {}
         }
     }
-    Ok(RampReport { ret: s.ret, terms: s.terms, fell: s.fell, steps: s.steps, windows, switches, contacts })
+    let cot = if !s.fell && s.distance > 0.05 { s.energy / (env.weights().mass * 9.8 * s.distance) } else { f64::NAN };
+    Ok(RampReport { ret: s.ret, terms: s.terms, fell: s.fell, steps: s.steps, cot, windows, switches, contacts })
 }
 
 /// Evaluates a loaded policy.
