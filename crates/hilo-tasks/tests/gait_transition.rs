@@ -380,8 +380,9 @@ fn the_mpc_lateral_weight_decides_whether_three_legs_share_the_walks_load() {
     let bad = GaitTransitionConfig { mpc_lateral_velocity_weight: Some(-1.0), ..GaitTransitionConfig::default() };
     assert!(GaitTransitionTask::new(bad).unwrap_err().to_string().contains("mpc_lateral_velocity_weight"));
     // Table 3.1 walk at 0.5 m/s: with the tuned v_y weight the body holds its line and the
-    // weight rests on a diagonal pair (the third stance foot carries < 0.35 of the largest
-    // load); free to sway, the three share it (> 0.4). Measured 0.29 / 0.52 over 4 s.
+    // weight rests on a diagonal pair (the third stance foot carries < 0.38 of the largest
+    // load); free to sway, the three share it (> 0.44). Measured 0.295 / 0.524 over this 2 s
+    // window (0.29 / 0.52 over the eval's 4 s).
     let ec = EvalConfig { settle_seconds: 1.0, measure_seconds: 2.0, ..EvalConfig::default() };
     let walk = hand_gaits()[0].1;
     let share = |cfg: &GaitTransitionConfig| {
@@ -395,7 +396,7 @@ fn the_mpc_lateral_weight_decides_whether_three_legs_share_the_walks_load() {
         b.three_leg_share
     };
     let (tight, free) = (share(&GaitTransitionConfig::default()), share(&loose));
-    assert!(tight < 0.35 && free > 0.4, "three-leg load share {tight:.3} (tuned) vs {free:.3} (v_y weight 0.01)");
+    assert!(tight < 0.38 && free > 0.44, "three-leg load share {tight:.3} (tuned) vs {free:.3} (v_y weight 0.01)");
 }
 
 // ---- generalisation tests (thesis Fig. 3.6, `gait_transition::generalise`) ----
