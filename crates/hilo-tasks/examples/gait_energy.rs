@@ -5,21 +5,9 @@
 //! [-- variant ...]` (variants: tuned fe-mpc stance-kd0 no-vfb fe-swing fe-height fe).
 use hilo_control::controller::ControllerConfig;
 use hilo_control::swing::SwingConfig;
-use hilo_tasks::gait_transition::energy::EnergyLedger;
-use hilo_tasks::gait_transition::eval::{hand_gaits, EvalConfig};
-use hilo_tasks::gait_transition::{GaitAction, GaitTransitionConfig, GaitTransitionEnv, GaitTransitionTask};
-use hilo_tasks::task::Task;
+use hilo_tasks::gait_transition::eval::{hand_gaits, run_bin_with, Driver, EvalConfig, RunResult};
+use hilo_tasks::gait_transition::{GaitAction, GaitTransitionConfig, GaitTransitionTask};
 use rayon::prelude::*;
-
-struct Run {
-    cot: f64,
-    reward: f64,
-    fell: bool,
-    ledger: EnergyLedger,
-    dist: f64,
-    freq: f64,
-    speed: f64,
-}
 
 fn variant(name: &str, cfg: &GaitTransitionConfig) -> (ControllerConfig, Option<f64>, Option<f64>) {
     let mut c = GaitTransitionTask::default_controller(cfg);
@@ -57,36 +45,12 @@ fn variant(name: &str, cfg: &GaitTransitionConfig) -> (ControllerConfig, Option<
     (c, h, ws)
 }
 
-fn run(cfg: &GaitTransitionConfig, ctrl: ControllerConfig, height: Option<f64>, g: GaitAction, speed: f64) -> Run {
-    let ec = EvalConfig::default();
-    let dt_pol = cfg.control_dt * cfg.policy_every as f64;
-    let steps = ((speed + ec.settle_seconds + ec.measure_seconds) / dt_pol).ceil() as usize;
-    let measure_from = steps - (ec.measure_seconds / dt_pol).round() as usize;
-    let task = GaitTransitionTask::new(GaitTransitionConfig { episode_steps: steps, ..cfg.clone() }).unwrap();
-    let h = height.unwrap_or(task.height());
-    let mut env = GaitTransitionEnv::with_task(task.with_controller(ctrl, h)).unwrap();
-    env.state_mut().hold_speed = Some(speed);
-    env.reset_episode(7).unwrap();
-    let mass = env.weights().mass;
-    let (mut energy, mut dist, mut rew, mut n, mut fell) = (0.0, 0.0, 0.0, 0, false);
-    for k in 0..steps {
-        if k == measure_from {
-            env.state_mut().ledger = Some(Box::default());
-        }
-        fell = env.step_gait(&g);
-        if k >= measure_from {
-            let m = env.last();
-            energy += m.energy;
-            dist += m.distance;
-            rew += m.terms.iter().sum::<f64>();
-            n += 1;
-        }
-        if fell {
-            break;
-        }
-    }
-    let ledger = env.state().ledger.as_deref().cloned().unwrap_or_default();
-    Run { cot: if fell { f64::NAN } else { energy / (mass * 9.8 * dist) }, reward: rew / n.max(1) as f64, fell, ledger, dist, freq: g.frequency_hz, speed: dist / ec.measure_seconds }
+fn run(cfg: &GaitTransitionConfig, ctrl: ControllerConfig, height: Option<f64>, g: GaitAction, speed: f64) -> RunResult {
+    run_bin_with(cfg, &EvalConfig::default(), Driver::Fixed(g), speed, |t| {
+        let h = height.unwrap_or(t.height());
+        t.with_controller(ctrl, h)
+    })
+    .unwrap()
 }
 
 fn main() {
@@ -96,8 +60,6 @@ fn main() {
     let speeds: Vec<f64> = std::env::var("SPEEDS").map(|s| s.split(',').map(|x| x.parse().unwrap()).collect()).unwrap_or(vec![0.3, 0.5, 0.7, 0.9, 1.3]);
     let keep = std::env::var("GAITS").unwrap_or("walk,slow-trot".into());
     let gaits: Vec<_> = hand_gaits().into_iter().filter(|(n, _)| keep.split(',').any(|k| k == *n)).collect();
-    let model = hilo_model::robots::by_name(&cfg.robot).unwrap();
-    let mg = cfg.mass_for(&model) * 9.8;
     for vname in &variants {
         let (ctrl, h, ws) = variant(vname, &cfg);
         println!("== variant {vname}");
@@ -108,18 +70,18 @@ fn main() {
                 g.swing_ratio = ws.unwrap_or(g.swing_ratio);
             }
             let jobs: Vec<(f64, f64)> = speeds.iter().flat_map(|&v| [-1.0, -0.5, 0.0, 0.5, 1.0].map(|df| (v, (g.frequency_hz + df).clamp(1.0, 4.0)))).collect();
-            let runs: Vec<(f64, Run)> = jobs.par_iter().map(|&(v, f)| (v, run(&cfg, ctrl, h, GaitAction { frequency_hz: f, ..g }, v))).collect();
+            let runs: Vec<(f64, RunResult)> = jobs.par_iter().map(|&(v, f)| (v, run(&cfg, ctrl, h, GaitAction { frequency_hz: f, ..g }, v))).collect();
             for &v in &speeds {
                 let best = runs.iter().filter(|(s, r)| *s == v && !r.fell).max_by(|a, b| a.1.reward.total_cmp(&b.1.reward));
                 let Some((_, r)) = best else {
                     println!("{gname:>10} {v:>4.1} fell at every frequency");
                     continue;
                 };
-                let b = r.ledger.cot_breakdown(mg, r.dist);
+                let b = r.breakdown;
                 println!(
                     "{gname:>10} {v:>4.1} {:>4.1} | {:>5.2} | {:>5.2} {:>5.2} {:>6.2} | {:>5.2} {:>5.2} | {:>5.2} {:>5.2} {:>5.2} | {:>4.2} {:>4.2} {:>4.2} | {:>5.3} {:>6.1} {:>5.3}",
-                    r.freq, r.cot, b.heat, b.work_pos, b.work_neg, b.stance, b.swing, b.joints[0], b.joints[1], b.joints[2],
-                    b.legs_in_stance[0], b.legs_in_stance[1], b.three_leg_share, b.height, b.rms_normal_force, r.speed
+                    r.frequency_hz, r.cot, b.heat, b.work_pos, b.work_neg, b.stance, b.swing, b.joints[0], b.joints[1], b.joints[2],
+                    b.legs_in_stance[0], b.legs_in_stance[1], b.three_leg_share, b.height, b.rms_normal_force, r.mean_speed
                 );
             }
         }

@@ -166,9 +166,13 @@ impl GaitTransitionTask {
             let v_des = st.desired_speed(&self.cfg, core.world().time() + dt);
             let mut p_mean = 0.0;
             let alpha = self.alpha;
-            let planned = core.controller().map(|c| c.info().contacts).unwrap_or([true; 4]);
-            let joints: [[usize; 3]; 4] = std::array::from_fn(|l| core.model().legs.get(l).map_or([0; 3], |g| g.joints));
             let mut ledger = st.ledger.as_deref_mut();
+            let (planned, joints) = if ledger.is_some() {
+                let planned = core.controller().map(|c| c.info().contacts).unwrap_or([true; 4]);
+                (planned, std::array::from_fn(|l| core.model().legs.get(l).map_or([0; 3], |g| g.joints)))
+            } else {
+                ([true; 4], [[0; 3]; 4])
+            };
             core.control_tick_with(&Command::walk(v_des, 0.0, 0.0, self.height), |w| {
                 let s = w.sensors();
                 p_mean += power(&s.joint_torque[..nj], &s.joint_vel[..nj], alpha) / sub;

@@ -11,6 +11,7 @@
 
 use crate::error::TaskError;
 use crate::run::{load_policy, TrainAlgo};
+use crate::task::Task;
 use super::energy::CotBreakdown;
 use super::{run_episode, GaitAction, GaitTransitionConfig, GaitTransitionEnv, GaitTransitionTask, HiddenInit};
 use hilo_control::gait::GaitPreset;
@@ -184,12 +185,18 @@ pub enum Driver<'a> {
 
 /// Runs one speed bin.
 pub fn run_bin(env_cfg: &GaitTransitionConfig, ecfg: &EvalConfig, driver: Driver<'_>, speed: f64) -> Result<RunResult, TaskError> {
+    run_bin_with(env_cfg, ecfg, driver, speed, |t| t)
+}
+
+/// Runs one speed bin on the task that `adjust` makes of the bin's (e.g. another controller
+/// through [`GaitTransitionTask::with_controller`]; `examples/gait_energy.rs`).
+pub fn run_bin_with(env_cfg: &GaitTransitionConfig, ecfg: &EvalConfig, driver: Driver<'_>, speed: f64, adjust: impl FnOnce(GaitTransitionTask) -> GaitTransitionTask) -> Result<RunResult, TaskError> {
     let dt_pol = env_cfg.control_dt * env_cfg.policy_every as f64;
     let total = speed + ecfg.settle_seconds + ecfg.measure_seconds;
     let steps = (total / dt_pol).ceil() as usize;
     let measure_from = steps.saturating_sub((ecfg.measure_seconds / dt_pol).round() as usize);
     let cfg = GaitTransitionConfig { episode_steps: steps, ..env_cfg.clone() };
-    let mut env = GaitTransitionEnv::new(cfg)?;
+    let mut env = GaitTransitionEnv::with_task(adjust(GaitTransitionTask::new(cfg)?))?;
     env.state_mut().hold_speed = Some(speed);
     env.state_mut().log_contacts = true;
     let (mut energy, mut dist, mut s2, mut abs, mut v, mut rew, mut nsteps, mut n) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0usize, 0usize);
