@@ -214,7 +214,7 @@ pub fn tasks() -> &'static [&'static dyn TaskEntry] {
     static GAIT: PpoTask<crate::gait_transition::GaitTransitionTask> = PpoTask {
         name: "gait-transition",
         summary: "energy-efficient gait transitions (thesis ch. 3): CMA-ES gait policy (20 Hz) over convex MPC, A1 on a 0-2.5 m/s ramp",
-        pretrained: &["checkpoints/gait_transition"],
+        pretrained: &["checkpoints/gait_transition", "checkpoints/gait_transition_levers", "checkpoints/gait_transition_baselines/e2e", "checkpoints/gait_transition_baselines/pmtg"],
         train: crate::gait_transition::train::train_settings,
         eval: crate::gait_transition::entry::registry_eval,
         play: crate::gait_transition::entry::registry_play,

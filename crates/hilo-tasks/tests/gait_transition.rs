@@ -209,6 +209,65 @@ fn extended_observation_has_imu_joints_and_phases() {
 }
 
 #[test]
+fn flat_baselines_drive_the_joints_through_the_pd_and_observe_imu_and_joints() {
+    use hilo_tasks::gait_transition::flat::{E2E_SCALE, PMTG_ACT_DIM};
+    use hilo_tasks::gait_transition::footfall::analyse;
+    let base = GaitTransitionConfig { episode_steps: 60, ..GaitTransitionConfig::default() };
+    for (arch, od, ad) in [(Architecture::Hierarchical, 4, 8), (Architecture::E2e, 22, 12), (Architecture::Pmtg, 24, PMTG_ACT_DIM)] {
+        let task = GaitTransitionTask::new(GaitTransitionConfig { architecture: arch, ..base.clone() }).unwrap();
+        assert_eq!((task.obs_spec().policy_dim(), task.action_spec().dim()), (od, ad), "{arch:?}");
+        assert_eq!(task.action_prior().is_some(), arch == Architecture::Hierarchical, "only the gait policy starts from the trot prior");
+    }
+    let bad = GaitTransitionConfig { architecture: Architecture::E2e, extended_obs: true, ..base.clone() };
+    assert!(GaitTransitionTask::new(bad).unwrap_err().to_string().contains("extended_obs"));
+
+    // E2E: zero action holds the standing pose; an action on FR's calf moves it to its target
+    let mut env = GaitTransitionEnv::new(GaitTransitionConfig { architecture: Architecture::E2e, ..base.clone() }).unwrap();
+    let q0: Vec<f64> = env.model().default_joint_pos.clone();
+    env.reset_episode(1).unwrap();
+    assert!(env.step_gait(&trot_prior()), "a fixed gait needs the MPC: step_gait reports failure");
+    env.reset_episode(1).unwrap();
+    for _ in 0..20 {
+        assert!(!env.step_action(&[0.0; 12]));
+    }
+    let obs = env.obs().to_vec();
+    assert_eq!(obs.len(), 22);
+    // within the PD's sag under the robot's weight (kp 100: ≈ 0.06 rad at the calves)
+    for j in 0..12 {
+        assert!((obs[10 + j] as f64 - q0[j]).abs() < 0.1, "joint {j}: {} vs {}", obs[10 + j], q0[j]);
+    }
+    assert!(obs[4].abs() < 0.02 && obs[5].abs() < 0.05, "roll/pitch {:?}", &obs[4..6]);
+    assert!(env.last().v.abs() < 0.05 && !env.last().fell);
+    let mut a = [0.0f32; 12];
+    a[2] = 0.25;
+    for _ in 0..4 {
+        env.step_action(&a);
+    }
+    let target = q0[2] + 0.25 * E2E_SCALE[2];
+    let (before, q) = (obs[12] as f64, env.obs()[12] as f64);
+    assert!((q - target).abs() < 0.1 && q - before > 0.08, "FR calf {q} vs target {target} (before {before})");
+
+    // PMTG: zero action runs the trot TG at 2 Hz; all four feet step and the phase is observed
+    let cfg = GaitTransitionConfig { architecture: Architecture::Pmtg, ..base };
+    let dt_pol = cfg.control_dt * cfg.policy_every as f64;
+    let mut env = GaitTransitionEnv::new(cfg).unwrap();
+    env.state_mut().log_contacts = true;
+    env.reset_episode(1).unwrap();
+    let mut feet = Vec::new();
+    let n = 40;
+    for _ in 0..n {
+        assert!(!env.step_action(&[0.0; PMTG_ACT_DIM]), "the TG trot fell");
+        feet.extend_from_slice(&env.state().foot_log);
+    }
+    let f = analyse(&feet[feet.len() / 2..], 0.002);
+    assert_eq!(f.stepping_legs, 4, "{f:?}");
+    assert!((f.frequency_hz - 2.0).abs() < 0.15, "{f:?}");
+    let phase = (std::f64::consts::TAU * 2.0 * n as f64 * dt_pol).rem_euclid(std::f64::consts::TAU);
+    let o = env.obs();
+    assert!((o[22] as f64 - phase.sin()).abs() < 1e-4 && (o[23] as f64 - phase.cos()).abs() < 1e-4, "{:?} vs {phase}", &o[22..]);
+}
+
+#[test]
 fn cmaes_improves_the_objective_on_a_tiny_budget() {
     use hilo_learn::es::{Cmaes, CmaesConfig};
     // 2 s episodes ramping to 1.5 m/s; start from the reference's zero output (a 2 Hz pronk),
@@ -279,6 +338,35 @@ fn ppo_logs_every_reward_term() {
     assert!(terms[0] > 0.0 && terms[0] <= len + 1e-6 && terms[0] > len - 1.0, "{terms:?} vs length {len}");
     assert!(terms[1] <= 0.0 && terms[2] < 0.0, "{terms:?}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn committed_baselines_reproduce_fig_3_7_e2e_stands_and_pmtg_trots_behind_the_command() {
+    // docs/gait_transition.md "Non-hierarchical baselines": the ramp returns and what the
+    // measured foot contacts show
+    use hilo_tasks::gait_transition::eval::run_ramp;
+    use hilo_tasks::gait_transition::footfall::analyse;
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../../checkpoints/gait_transition_baselines");
+    let load = |d: &str| load_policy::<GaitTransitionTask>(&std::path::Path::new(root).join(d)).unwrap();
+    let (e2e, pmtg) = (load("e2e"), load("pmtg"));
+    assert_eq!((e2e.config.task.architecture, pmtg.config.task.architecture), (Architecture::E2e, Architecture::Pmtg));
+    let to_rows = |c: &[Vec<bool>]| c.iter().map(|r| [r[0], r[1], r[2], r[3]]).collect::<Vec<_>>();
+    let r = run_ramp(&e2e).unwrap();
+    assert!(!r.fell && (r.ret - 19694.0).abs() < 1.0, "E2E ramp return {}", r.ret);
+    let stands = r.windows.iter().filter(|w| w.2 == GaitClass::Stand).count();
+    assert!(stands as f64 >= 0.9 * r.windows.len() as f64, "E2E stands in {stands} of {} windows", r.windows.len());
+    let top = r.speed_trace.iter().map(|x| x.2).fold(f64::MIN, f64::max);
+    assert!(top < 0.3, "E2E never moves faster than {top} m/s");
+    let r = run_ramp(&pmtg).unwrap();
+    assert!(!r.fell && (r.ret - 25086.0).abs() < 1.0, "PMTG ramp return {}", r.ret);
+    // the measured contacts (every 10 ms) of the last 5 s at v̄ 2.5 m/s: a four-legged trot
+    let n = r.foot_contacts.len();
+    let f = analyse(&to_rows(&r.foot_contacts[n - 500..]), r.contact_dt);
+    assert_eq!(f.stepping_legs, 4, "{f:?}");
+    assert!(matches!(f.pattern, GaitClass::Trot | GaitClass::FlyTrot), "{f:?}");
+    let tail: Vec<f64> = r.speed_trace.iter().rev().take(100).map(|x| x.2).collect();
+    let mean = tail.iter().sum::<f64>() / tail.len() as f64;
+    assert!(mean > 1.5 && mean < 2.0, "PMTG holds {mean} m/s of the 2.5 asked for");
 }
 
 #[test]

@@ -421,6 +421,8 @@ fn every_pretrained_checkpoint_is_detected_as_its_task_with_its_layouts() {
         ("cajun/e2e_pronk", "cajun", true, false),
         ("cajun/e2e_bound", "cajun", true, false),
         ("gait_transition", "gait-transition", false, false),
+        ("gait_transition_baselines/e2e", "gait-transition", false, false),
+        ("gait_transition_baselines/pmtg", "gait-transition", false, false),
         ("velocity_tracking/flat", "velocity-tracking", true, false),
         ("velocity_tracking/rough", "velocity-tracking", true, false),
         ("versatile_jumping/residual", "versatile-jumping", false, true),

@@ -365,9 +365,16 @@ impl EnvCore {
     /// One control tick holding the motor command of [`EnvCore::command_mut`] (no controller):
     /// `control_every` physics steps. Contacts accumulate as in [`EnvCore::control_tick`].
     pub fn command_tick(&mut self) -> Result<(), TaskError> {
+        self.command_tick_with(|_| {})
+    }
+
+    /// [`EnvCore::command_tick`] calling `after_physics(world)` after each of its physics steps
+    /// (as [`EnvCore::control_tick_with`], for joint-space policies).
+    pub fn command_tick_with(&mut self, mut after_physics: impl FnMut(&World)) -> Result<(), TaskError> {
         self.world.set_command(&self.cmd)?;
         for _ in 0..self.cfg.control_every {
             self.physics_step()?;
+            after_physics(&self.world);
         }
         Ok(())
     }

@@ -37,6 +37,11 @@ crate::config_struct! {
     pub struct GaitTransitionConfig {
         /// Built-in robot ("a1" as in the thesis, or "go1").
         pub robot: String = "a1".into();
+        /// What the policy commands: `hierarchical` (a gait for the convex MPC, the thesis's
+        /// framework), or the non-hierarchical baselines of thesis §3.4.4, `e2e` (joint targets)
+        /// and `pmtg` (a trot trajectory generator modulated by the policy, plus joint
+        /// residuals); the baselines also observe IMU and joint angles (docs/gait_transition.md).
+        pub architecture: super::Architecture = super::Architecture::Hierarchical;
         /// Extended observation (IMU, joint angles, gait phases).
         pub extended_obs: bool = false;
         /// Physics step, s (1 or 2 ms).
@@ -96,7 +101,17 @@ crate::config_struct! {
 impl GaitTransitionConfig {
     /// Observation width.
     pub fn obs_dim(&self) -> usize {
-        if self.extended_obs { super::OBS_DIM_EXTENDED } else { super::OBS_DIM }
+        match self.architecture {
+            super::Architecture::Hierarchical if self.extended_obs => super::OBS_DIM_EXTENDED,
+            super::Architecture::Hierarchical => super::OBS_DIM,
+            super::Architecture::E2e => super::OBS_DIM + 6 + 12,
+            super::Architecture::Pmtg => super::OBS_DIM + 6 + 12 + 2,
+        }
+    }
+
+    /// Action width.
+    pub fn act_dim(&self) -> usize {
+        self.architecture.act_dim()
     }
 
     /// Episode length in seconds.
@@ -130,6 +145,9 @@ impl TaskConfig for GaitTransitionConfig {
         let sub = (self.control_dt / self.sim_dt).round();
         if sub < 1.0 || (sub * self.sim_dt - self.control_dt).abs() > 1e-9 {
             return Err(TaskError::Invalid(format!("control_dt {} is not a multiple of sim_dt {}", self.control_dt, self.sim_dt)));
+        }
+        if self.architecture.is_flat() && self.extended_obs {
+            return Err(TaskError::Invalid(format!("extended_obs applies to the hierarchical architecture only; {} always observes IMU and joint angles", self.architecture.name())));
         }
         if let Some(w) = self.mpc_lateral_velocity_weight.filter(|w| !(w.is_finite() && (0.0..=1e4).contains(w))) {
             return Err(TaskError::Invalid(format!("mpc_lateral_velocity_weight {w} is outside [0, 10000]")));

@@ -1,8 +1,9 @@
 //! Gait transitions in the registry: eval (`measure_seconds=4`, `hand=false`, `plots=DIR`,
 //! `table=[DIR, ...]`, `table_out=FILE`, `generalise=true`, `generalise.trials=N`) and play
-//! (`hold_speed=v`) from `RunOptions`.
+//! (`hold_speed=v`) from `RunOptions`. With `table=[...]`, `plots=DIR` writes thesis Fig. 3.7
+//! (every checkpoint's ramp speed and measured foot contacts).
 
-use super::eval::{algorithm_table, evaluate, table_markdown, write_plots, EvalConfig, LoadedPolicy};
+use super::eval::{algorithm_table_reports, evaluate, table_markdown, write_plots, write_table_plots, EvalConfig, LoadedPolicy};
 use super::generalise::{evaluate_generalisation, report_text, write_generalise_plots, GeneraliseConfig, MAX_TRIALS};
 use super::{run_episode, GaitTransitionEnv};
 use crate::error::TaskError;
@@ -45,33 +46,44 @@ pub fn registry_eval(p: &LoadedPolicy, o: &RunOptions) -> Result<(serde_json::Va
         return Err(TaskError::Invalid(format!("measure_seconds {} is outside (0, 60]", ecfg.measure_seconds)));
     }
     if !table.is_empty() {
-        let rows = algorithm_table(&table, &ecfg)?;
+        let reports = algorithm_table_reports(&table, &ecfg)?;
+        let rows: Vec<_> = reports.iter().map(|(row, _)| row.clone()).collect();
         let md = table_markdown(&rows);
         let mut text = md.clone();
+        for (row, r) in &reports {
+            let sw: Vec<String> = r.ramp.switches.iter().map(|s| format!("{} -> {} at {:.2} m/s", s.from.name(), s.to.name(), s.speed)).collect();
+            let legs = r.bins.iter().filter(|b| !b.learned.fell).map(|b| b.learned.footfall.stepping_legs.to_string()).collect::<Vec<_>>().join(" ");
+            text += &format!("{}: ramp {}, switches: {}; measured gait per bin: {}; stepping legs per bin: {}\n", row.label, if r.ramp.fell { "FELL" } else { "no fall" }, if sw.is_empty() { "none".into() } else { sw.join(", ") }, r.bins.iter().map(|b| if b.learned.fell { "fell" } else { b.learned.footfall.pattern.name() }).collect::<Vec<_>>().join(" "), legs);
+        }
         if let Some(path) = table_out {
             let names: Vec<String> = table.iter().map(|p| p.display().to_string()).collect();
             let doc = format!("# Gait-transition algorithm table (thesis Table 3.2)\n\nWritten by `hilo eval gait-transition --set table=[{}]`; CoT and s² are means ± std over the speed bins 0.3 … 2.5 m/s (A1, hilo-sim).\n\n{md}", names.join(", "));
             hilo_learn::checkpoint::write_atomic(&path, doc.as_bytes())?;
             text += &format!("wrote {}\n", path.display());
         }
+        if let Some(dir) = plots {
+            let pngs = write_table_plots(&reports, &dir)?;
+            text += &format!("wrote {}\n", pngs.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "));
+        }
         let json = serde_json::to_value(&rows).map_err(|e| TaskError::Invalid(e.to_string()))?;
         return Ok((json, text));
     }
     let r = evaluate(p, &ecfg, |_, _| {})?;
-    let mut text = format!("{} policy ({}), {} bins, {:.1} s\n", r.algo, r.robot, r.bins.len(), r.wall_seconds);
-    text += &format!("{:>5} | {:>7} {:>7} {:>6} {:>9} {:>5} | {:>7} {:<10} | hand CoT (f Hz): walk slow-trot rapid-trot fly-trot\n", "v", "CoT", "s^2", "|dv|", "pattern", "fell", "bestCoT", "best gait");
+    let mut text = format!("{} policy ({}), {} bins, {:.1} s\n", r.label(), r.robot, r.bins.len(), r.wall_seconds);
+    text += &format!("{:>5} | {:>7} {:>7} {:>6} {:>9} {:>9} {:>4} {:>5} | {:>7} {:<10} | hand CoT (f Hz): walk slow-trot rapid-trot fly-trot\n", "v", "CoT", "s^2", "|dv|", "pattern", "measured", "legs", "fell", "bestCoT", "best gait");
     for b in &r.bins {
         let l = &b.learned;
         let hand: Vec<String> = b.hand.iter().map(|h| if h.run.fell { "fell".into() } else { format!("{:.2}({})", h.run.cot, h.frequency_hz) }).collect();
-        text += &format!("{:>5.1} | {:>7.3} {:>7.4} {:>6.3} {:>9} {:>5} | {:>7.3} {:<10} | {}\n", b.speed, l.cot, l.speed_error, l.speed_abs_error, l.pattern.name(), l.fell, b.best_hand_cot, b.best_hand_gait, hand.join(" "));
+        text += &format!("{:>5.1} | {:>7.3} {:>7.4} {:>6.3} {:>9} {:>9} {:>4} {:>5} | {:>7.3} {:<10} | {}\n", b.speed, l.cot, l.speed_error, l.speed_abs_error, l.pattern.name(), l.footfall.pattern.name(), l.footfall.stepping_legs, l.fell, b.best_hand_cot, b.best_hand_gait, hand.join(" "));
     }
     text += "learned gait's CoT by part: v | heat work+ work- | stance swing | hip thigh calf | legs in stance 2/3/4 | 3-leg load share\n";
-    for b in r.bins.iter().filter(|b| !b.learned.fell) {
+    for b in r.bins.iter().filter(|b| !b.learned.fell && b.learned.cot.is_finite()) {
         let e = &b.learned.breakdown;
         let [l2, l3, l4] = e.legs_in_stance;
         text += &format!("{:>5.1} | {:.2} {:.2} {:.2} | {:.2} {:.2} | {:.2} {:.2} {:.2} | {:.2}/{:.2}/{:.2} | {:.2}\n", b.speed, e.heat, e.work_pos, e.work_neg, e.stance, e.swing, e.joints[0], e.joints[1], e.joints[2], l2, l3, l4, e.three_leg_share);
     }
-    text += &format!("learned CoT <= best hand-tuned in {:.0} % of bins; falls in {} bins; mean CoT {:.4}, mean s^2 {:.4}\n", 100.0 * r.fraction_at_most_best, r.learned_falls, r.learned_mean_cot, r.learned_mean_speed_error);
+    let vs_hand = if ecfg.hand { format!("learned CoT <= best hand-tuned in {:.0} % of bins; ", 100.0 * r.fraction_at_most_best) } else { String::new() };
+    text += &format!("{vs_hand}falls in {} bins; mean CoT {:.4}, mean s^2 {:.4}\n", r.learned_falls, r.learned_mean_cot, r.learned_mean_speed_error);
     let sw: Vec<String> = r.ramp.switches.iter().map(|s| format!("{} -> {} at {:.2} m/s", s.from.name(), s.to.name(), s.speed)).collect();
     text += &format!("ramp: return {:.0} ({} steps{}), episode CoT {:.3}, switches: {}\n", r.ramp.ret, r.ramp.steps, if r.ramp.fell { ", FELL" } else { "" }, r.ramp.cot, if sw.is_empty() { "none".into() } else { sw.join(", ") });
     if let Some(dir) = plots {

@@ -8,7 +8,8 @@
 //! the ticks, and the fall check runs after every tick (FE gait_change_env.py).
 
 use super::energy::EnergyLedger;
-use super::{power, GaitAction, GaitTransitionConfig, RewardWeights, ACT_DIM, REWARD_TERMS};
+use super::flat::JointDriver;
+use super::{power, GaitAction, GaitTransitionConfig, RewardWeights, REWARD_TERMS};
 use crate::core::{CoreConfig, EnvCore};
 use crate::error::TaskError;
 use crate::run::{Policy, PolicyRunner};
@@ -19,7 +20,7 @@ use hilo_control::gait::GaitPreset;
 use hilo_control::stance::StanceSolver;
 use hilo_learn::rng::Rng;
 use hilo_model::Model;
-use hilo_sim::SensorNoise;
+use hilo_sim::{SensorNoise, World};
 use serde::Serialize;
 use std::sync::Arc;
 
@@ -30,7 +31,7 @@ pub struct StepMetrics {
     pub time: f64,
     /// Desired speed at the end of the step, m/s.
     pub v_des: f64,
-    /// Mean forward speed over the step (truth, yaw frame), m/s.
+    /// Mean forward speed over the step (truth; yaw frame, or world x for a flat baseline), m/s.
     pub v: f64,
     /// Battery energy of the step (eq. 3.20 power × dt), J.
     pub energy: f64,
@@ -71,8 +72,12 @@ pub struct GaitState {
     pub frame_every: Option<f64>,
     /// Metrics of the last policy step.
     pub last: StepMetrics,
-    /// Planned contacts of the last policy step, one row per controller step.
+    /// Planned contacts of the last policy step, one row per controller step (the MPC's gait;
+    /// PMTG's trajectory generator; E2E plans nothing and logs the simulator's contacts).
     pub contact_log: Vec<[bool; 4]>,
+    /// The simulator's foot contacts of the last policy step, one row per controller step
+    /// (logged with `contact_log`).
+    pub foot_log: Vec<[bool; 4]>,
     /// Frames recorded during the last policy step.
     pub frames: Vec<PlayFrame>,
     /// Policy steps of the episode.
@@ -81,6 +86,9 @@ pub struct GaitState {
     /// (cleared, not removed, by a reset). A tick's energy goes to the phases the controller
     /// planned on the tick before (one 2 ms tick late at each lift-off and touch-down).
     pub ledger: Option<Box<EnergyLedger>>,
+    /// Joint targets and trajectory generator of a non-hierarchical policy (`None` for the
+    /// hierarchical one).
+    pub flat: Option<JointDriver>,
     raw: [f64; 3],
     next_frame: f64,
 }
@@ -108,6 +116,7 @@ pub struct GaitTransitionTask {
     alpha: f64,
     weights: RewardWeights,
     height: f64,
+    driver: Option<JointDriver>,
 }
 
 impl GaitTransitionTask {
@@ -149,10 +158,19 @@ impl GaitTransitionTask {
         self.weights
     }
 
-    /// Sets gait `g` and runs one policy step (fills `st.last`, the contact log and frames).
+    /// Sets gait `g` and runs one policy step (fills `st.last`, the contact log and frames);
+    /// an error for the non-hierarchical architectures, which have no gait to set.
     pub fn step_gait(&self, core: &mut EnvCore, st: &mut GaitState, g: &GaitAction) -> Result<(), TaskError> {
-        core.controller_mut().expect("the gait task runs the controller").set_gait(g.params());
+        let arch = self.cfg.architecture;
+        core.controller_mut().ok_or_else(|| TaskError::Invalid(format!("a fixed gait needs the hierarchical architecture, this task is {}", arch.name())))?.set_gait(g.params());
+        self.run_ticks(core, st, None)
+    }
+
+    /// One policy step: `policy_every` control ticks under the MPC with the gait in force
+    /// (`joint_action` `None`) or under the joint PD of a non-hierarchical policy's action.
+    fn run_ticks(&self, core: &mut EnvCore, st: &mut GaitState, joint_action: Option<&[f32]>) -> Result<(), TaskError> {
         st.contact_log.clear();
+        st.foot_log.clear();
         st.frames.clear();
         st.raw = [0.0; 3];
         let dt = self.cfg.control_dt;
@@ -167,34 +185,52 @@ impl GaitTransitionTask {
             let mut p_mean = 0.0;
             let alpha = self.alpha;
             let mut ledger = st.ledger.as_deref_mut();
+            // the flat policies plan no stance: their ledger splits by the simulator's contacts
             let (planned, joints) = if ledger.is_some() {
-                let planned = core.controller().map(|c| c.info().contacts).unwrap_or([true; 4]);
+                let planned = core.controller().map(|c| c.info().contacts).unwrap_or_else(|| foot_contacts(core.world()));
                 (planned, std::array::from_fn(|l| core.model().legs.get(l).map_or([0; 3], |g| g.joints)))
             } else {
                 ([true; 4], [[0; 3]; 4])
             };
-            core.control_tick_with(&Command::walk(v_des, 0.0, 0.0, self.height), |w| {
+            let mut after = |w: &World| {
                 let s = w.sensors();
                 p_mean += power(&s.joint_torque[..nj], &s.joint_vel[..nj], alpha) / sub;
                 if let Some(l) = ledger.as_deref_mut() {
                     let fz = std::array::from_fn(|k| s.foot_force.get(k).map_or(0.0, |f| f.z));
                     l.add(&s.joint_torque, &s.joint_vel, &joints, planned, fz, s.base_position.z, alpha, dt / sub);
                 }
-            })?;
+            };
+            match (joint_action, st.flat.as_mut()) {
+                (Some(a), Some(d)) => {
+                    d.tick(a, dt, core.command_mut());
+                    core.command_tick_with(&mut after)?;
+                }
+                (Some(_), None) => return Err(TaskError::Invalid("a joint action needs a flat architecture".into())),
+                (None, _) => core.control_tick_with(&Command::walk(v_des, 0.0, 0.0, self.height), &mut after)?,
+            }
             if st.log_contacts {
-                st.contact_log.push(core.controller().expect("controller").info().contacts);
+                let foot = foot_contacts(core.world());
+                let plan = match (core.controller(), st.flat.as_ref()) {
+                    (Some(c), _) => c.info().contacts,
+                    (None, Some(d)) if self.cfg.architecture == super::Architecture::Pmtg => std::array::from_fn(|l| d.planned_stance(l)),
+                    _ => foot,
+                };
+                st.contact_log.push(plan);
+                st.foot_log.push(foot);
             }
             let world = core.world();
             let s = world.sensors();
             if let Some(every) = st.frame_every.filter(|_| s.time + 1e-9 >= st.next_frame) {
                 st.next_frame += every;
-                let contacts = std::array::from_fn(|l| s.foot_contact.get(l).copied().unwrap_or(false));
+                let contacts = foot_contacts(world);
                 st.frames.push(PlayFrame { time: s.time, q: world.q().to_vec(), contacts, v_des });
             }
             let r = hilo_model::config::base_rotation(&world.q()[..7]);
             let yaw = r[(1, 0)].atan2(r[(0, 0)]);
             let vw = s.base_linear_velocity_world;
-            let v = yaw.cos() * vw.x + yaw.sin() * vw.y;
+            // the MPC holds the heading, so its yaw frame is the command's +x; a flat policy has
+            // no heading control and, scored in its own yaw frame, learns to run in circles
+            let v = if st.flat.is_some() { vw.x } else { yaw.cos() * vw.x + yaw.sin() * vw.y };
             let raw = self.weights.raw(v_des, v, p_mean);
             let terms = self.weights.terms(v_des, v, p_mean);
             for k in 0..3 {
@@ -220,6 +256,12 @@ impl GaitTransitionTask {
     }
 }
 
+/// The simulator's foot contacts (FR, FL, RR, RL).
+fn foot_contacts(w: &World) -> [bool; 4] {
+    let s = w.sensors();
+    std::array::from_fn(|l| s.foot_contact.get(l).copied().unwrap_or(false))
+}
+
 impl Task for GaitTransitionTask {
     type Config = GaitTransitionConfig;
     type State = GaitState;
@@ -235,12 +277,13 @@ impl Task for GaitTransitionTask {
             control_every: (cfg.control_dt / cfg.sim_dt).round() as usize,
             policy_every: cfg.policy_every,
             sensor_noise,
-            controller: true,
+            controller: !cfg.architecture.is_flat(),
             ..CoreConfig::default()
         };
         let ctrl = Self::default_controller(&cfg);
         let weights = RewardWeights { alive: cfg.alive, w_speed: cfg.w_speed, w_energy: cfg.w_energy, mass: cfg.mass_for(&model), min_speed: cfg.min_speed };
-        Ok(GaitTransitionTask { alpha: cfg.alpha_for(&model), weights, height: model.standing_height - 0.02, core, ctrl, cfg })
+        let driver = if cfg.architecture.is_flat() { Some(JointDriver::new(&model, cfg.architecture)?) } else { None };
+        Ok(GaitTransitionTask { alpha: cfg.alpha_for(&model), weights, height: model.standing_height - 0.02, core, ctrl, cfg, driver })
     }
     fn config(&self) -> &GaitTransitionConfig {
         &self.cfg
@@ -249,16 +292,31 @@ impl Task for GaitTransitionTask {
         &self.core
     }
     fn controller_config(&self) -> Option<ControllerConfig> {
-        Some(self.ctrl)
+        (!self.cfg.architecture.is_flat()).then_some(self.ctrl)
     }
     fn obs_spec(&self) -> ObsSpec {
-        let g = vec![ObsGroup::vector("speeds", super::OBS_DIM)];
-        let g = if self.cfg.extended_obs { [g, vec![ObsGroup::vector("imu", 6), ObsGroup::vector("joints", 12), ObsGroup::vector("phases", 8)]].concat() } else { g };
+        use super::Architecture::*;
+        let mut g = vec![ObsGroup::vector("speeds", super::OBS_DIM)];
+        if self.cfg.extended_obs || self.cfg.architecture.is_flat() {
+            g.extend([ObsGroup::vector("imu", 6), ObsGroup::vector("joints", 12)]);
+        }
+        match self.cfg.architecture {
+            Hierarchical if self.cfg.extended_obs => g.push(ObsGroup::vector("phases", 8)),
+            Pmtg => g.push(ObsGroup::vector("tg_phase", 2)),
+            _ => {}
+        }
         ObsSpec { policy: g.clone(), critic: g }
     }
     fn action_spec(&self) -> ActionSpec {
-        let names = ["frequency", "sin_FL", "cos_FL", "sin_RR", "cos_RR", "sin_RL", "cos_RL", "swing_ratio"];
-        ActionSpec { names: names.map(String::from).to_vec(), low: vec![-1.0; ACT_DIM], high: vec![1.0; ACT_DIM] }
+        let joints = || hilo_model::LEG_NAMES.iter().flat_map(|l| ["hip", "thigh", "calf"].map(|j| format!("{l}_{j}"))).collect::<Vec<_>>();
+        let names: Vec<String> = match self.cfg.architecture {
+            super::Architecture::Hierarchical => ["frequency", "sin_FL", "cos_FL", "sin_RR", "cos_RR", "sin_RL", "cos_RL", "swing_ratio"].map(String::from).to_vec(),
+            super::Architecture::E2e => joints(),
+            super::Architecture::Pmtg => ["tg_frequency", "tg_stride", "tg_lift"].map(String::from).into_iter().chain(joints().into_iter().map(|j| format!("residual_{j}"))).collect(),
+        };
+        let n = names.len();
+        debug_assert_eq!(n, self.cfg.act_dim());
+        ActionSpec { names, low: vec![-1.0; n], high: vec![1.0; n] }
     }
     fn metric_names(&self) -> Vec<&'static str> {
         vec!["v_des", "v", "energy"]
@@ -273,30 +331,44 @@ impl Task for GaitTransitionTask {
         self.cfg.reward_scale
     }
     fn action_prior(&self) -> Option<Vec<f32>> {
-        self.cfg.trot_prior.then(|| super::prior_action(&super::trot_prior()).to_vec())
+        (self.cfg.trot_prior && !self.cfg.architecture.is_flat()).then(|| super::prior_action(&super::trot_prior()).to_vec())
     }
     fn new_state(&self, _index: usize) -> GaitState {
-        GaitState::default()
+        GaitState { flat: self.driver.clone(), ..GaitState::default() }
     }
     fn reset(&self, core: &mut EnvCore, st: &mut GaitState, rng: &mut Rng, _level: usize) -> Result<(), TaskError> {
         // the gait is set before the controller restarts, so its clock starts on it
-        core.controller_mut().expect("controller").set_gait(GaitPreset::SlowTrot.params());
+        if let Some(c) = core.controller_mut() {
+            c.set_gait(GaitPreset::SlowTrot.params());
+        }
         core.reset_standing(rng.next_u64(), [0.0; 3])?;
-        *st = GaitState { hold_speed: st.hold_speed, speed_schedule: st.speed_schedule.take(), log_contacts: st.log_contacts, frame_every: st.frame_every, ledger: st.ledger.as_ref().map(|_| Box::default()), ..GaitState::default() };
+        let flat = st.flat.take().map(|mut d| {
+            d.reset();
+            d
+        });
+        *st = GaitState { hold_speed: st.hold_speed, speed_schedule: st.speed_schedule.take(), log_contacts: st.log_contacts, frame_every: st.frame_every, ledger: st.ledger.as_ref().map(|_| Box::default()), flat, ..GaitState::default() };
         Ok(())
     }
     fn step(&self, core: &mut EnvCore, st: &mut GaitState, action: &[f32], _rng: &mut Rng) -> Result<(), TaskError> {
-        self.step_gait(core, st, &GaitAction::from_action(action))
+        if self.cfg.architecture.is_flat() {
+            self.run_ticks(core, st, Some(action))
+        } else {
+            self.step_gait(core, st, &GaitAction::from_action(action))
+        }
     }
     fn observe(&self, core: &EnvCore, st: &GaitState, _rng: &mut Rng, policy: &mut [f32], critic: &mut [f32]) {
         let s = core.world().sensors();
-        let ctrl = core.controller().expect("controller");
-        let est = if self.cfg.use_truth { s.base_linear_velocity_world } else { ctrl.estimate().velocity };
+        let ctrl = core.controller();
+        // the flat baselines have no estimator: they see the simulator's velocity
+        let est = match ctrl {
+            Some(c) if !self.cfg.use_truth => c.estimate().velocity,
+            _ => s.base_linear_velocity_world,
+        };
         policy[0] = st.desired_speed(&self.cfg, core.world().time()) as f32;
         for k in 0..3 {
             policy[1 + k] = est[k] as f32;
         }
-        if self.cfg.extended_obs {
+        if self.cfg.extended_obs || st.flat.is_some() {
             let rpy = hilo_model::rpy::quaternion_wxyz_to_rpy(s.imu.quaternion);
             for k in 0..3 {
                 policy[4 + k] = rpy[k] as f32;
@@ -305,11 +377,20 @@ impl Task for GaitTransitionTask {
             for j in 0..12 {
                 policy[10 + j] = s.joint_pos_measured.get(j).copied().unwrap_or(0.0) as f32;
             }
-            for l in 0..4 {
-                let ph = ctrl.gait().leg_phase(l).cycle_phase;
-                policy[22 + 2 * l] = ph.sin() as f32;
-                policy[23 + 2 * l] = ph.cos() as f32;
+        }
+        match (st.flat.as_ref(), ctrl) {
+            (Some(d), _) if self.cfg.architecture == super::Architecture::Pmtg => {
+                policy[22] = d.phase().sin() as f32;
+                policy[23] = d.phase().cos() as f32;
             }
+            (None, Some(ctrl)) if self.cfg.extended_obs => {
+                for l in 0..4 {
+                    let ph = ctrl.gait().leg_phase(l).cycle_phase;
+                    policy[22 + 2 * l] = ph.sin() as f32;
+                    policy[23 + 2 * l] = ph.cos() as f32;
+                }
+            }
+            _ => {}
         }
         critic.copy_from_slice(policy);
     }

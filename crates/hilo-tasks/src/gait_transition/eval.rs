@@ -13,6 +13,7 @@ use crate::error::TaskError;
 use crate::run::{load_policy, TrainAlgo};
 use crate::task::Task;
 use super::energy::CotBreakdown;
+use super::footfall::{analyse, Footfall};
 use super::{run_episode, GaitAction, GaitTransitionConfig, GaitTransitionEnv, GaitTransitionTask, HiddenInit};
 use hilo_control::gait::GaitPreset;
 use rayon::prelude::*;
@@ -58,8 +59,10 @@ pub enum GaitClass {
     Trot,
     /// Trot with flight phases (swing ratio > 0.5).
     FlyTrot,
-    /// Anything else (pace, pronk, bound, three-beat, ...).
+    /// Anything else (pace, pronk, bound, three-beat, some legs not stepping, ...).
     Other,
+    /// No foot lifts off (measured contacts only, [`super::footfall`]).
+    Stand,
 }
 
 impl GaitClass {
@@ -70,6 +73,7 @@ impl GaitClass {
             GaitClass::Trot => "trot",
             GaitClass::FlyTrot => "fly-trot",
             GaitClass::Other => "other",
+            GaitClass::Stand => "stand",
         }
     }
 }
@@ -159,6 +163,9 @@ pub struct RunResult {
     pub flight: f64,
     /// Where the window's energy went, as CoT contributions (issue #19 item 1).
     pub breakdown: CotBreakdown,
+    /// The gait the simulator's foot contacts show in the window (for the flat baselines the
+    /// source of `pattern`, frequency, swing ratio, offsets and flight).
+    pub footfall: Footfall,
 }
 
 /// A trained gait policy with the run config that made it.
@@ -201,6 +208,7 @@ pub fn run_bin_with(env_cfg: &GaitTransitionConfig, ecfg: &EvalConfig, driver: D
     env.state_mut().log_contacts = true;
     let (mut energy, mut dist, mut s2, mut abs, mut v, mut rew, mut nsteps, mut n) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0usize, 0usize);
     let mut acc = GaitAccum::default();
+    let mut feet = Vec::new();
     let mut k = 0usize;
     let mass = env.weights().mass;
     let per = env_cfg.policy_every as f64;
@@ -220,6 +228,7 @@ pub fn run_bin_with(env_cfg: &GaitTransitionConfig, ecfg: &EvalConfig, driver: D
             nsteps += log.len();
             n += 1;
             acc.push(g, log);
+            feet.extend_from_slice(&env.state().foot_log);
         }
         k += 1;
     };
@@ -239,7 +248,17 @@ pub fn run_bin_with(env_cfg: &GaitTransitionConfig, ecfg: &EvalConfig, driver: D
         }
     };
     let ns = nsteps.max(1) as f64;
-    let (g, flight) = acc.mean();
+    let footfall = analyse(&feet, env_cfg.control_dt);
+    let (g, flight) = if env_cfg.architecture.is_flat() {
+        (GaitAction { frequency_hz: footfall.frequency_hz, swing_ratio: footfall.swing_ratio, offsets: footfall.offsets }, footfall.flight)
+    } else {
+        acc.mean()
+    };
+    let pattern = match (n, env_cfg.architecture.is_flat()) {
+        (0, _) => GaitClass::Other,
+        (_, true) => footfall.pattern,
+        _ => classify(g.offsets, g.swing_ratio, flight),
+    };
     Ok(RunResult {
         speed,
         cot: if !fell && dist > 0.05 { energy / (mass * 9.8 * dist) } else { f64::NAN },
@@ -248,12 +267,13 @@ pub fn run_bin_with(env_cfg: &GaitTransitionConfig, ecfg: &EvalConfig, driver: D
         mean_speed: if n > 0 { v / ns } else { f64::NAN },
         reward: if n > 0 { rew / ns } else { f64::NAN },
         fell,
-        pattern: if n > 0 { classify(g.offsets, g.swing_ratio, flight) } else { GaitClass::Other },
+        pattern,
         frequency_hz: g.frequency_hz,
         swing_ratio: g.swing_ratio,
         offsets: g.offsets,
         flight,
         breakdown: env.state().ledger.as_deref().map(|l| l.cot_breakdown(mass * 9.8, dist)).unwrap_or_default(),
+        footfall,
     })
 }
 
@@ -316,9 +336,17 @@ pub struct RampReport {
     pub windows: Vec<(f64, f64, GaitClass, f64, f64)>,
     /// Class changes that persist for at least 1 s.
     pub switches: Vec<Switch>,
-    /// Planned contacts every 10 ms (for the gait diagram).
+    /// Planned contacts every 10 ms (for the gait diagram; the measured ones for a flat
+    /// baseline, which plans none).
     #[serde(skip)]
     pub contacts: Vec<Vec<bool>>,
+    /// Measured foot contacts every 10 ms.
+    #[serde(skip)]
+    pub foot_contacts: Vec<Vec<bool>>,
+    /// Period of the rows of `contacts` and `foot_contacts`, s.
+    pub contact_dt: f64,
+    /// Per policy step: (time s, desired speed m/s, mean forward speed m/s).
+    pub speed_trace: Vec<(f64, f64, f64)>,
 }
 
 /// Full report.
@@ -326,6 +354,8 @@ pub struct RampReport {
 pub struct EvalReport {
     /// Checkpoint algorithm.
     pub algo: String,
+    /// What the policy commands (the thesis's gait, or a flat baseline's joints).
+    pub architecture: super::Architecture,
     /// Robot.
     pub robot: String,
     /// Evaluation settings.
@@ -346,6 +376,13 @@ pub struct EvalReport {
     pub wall_seconds: f64,
 }
 
+impl EvalReport {
+    /// The algorithm, with the architecture when it is a flat baseline ("cmaes", "cmaes e2e").
+    pub fn label(&self) -> String {
+        if self.architecture.is_flat() { format!("{} {}", self.algo, self.architecture.name()) } else { self.algo.clone() }
+    }
+}
+
 /// The four hand-tuned gaits of thesis Table 3.1.
 pub fn hand_gaits() -> Vec<(&'static str, GaitAction)> {
     [("walk", GaitPreset::Walk), ("slow-trot", GaitPreset::SlowTrot), ("rapid-trot", GaitPreset::RapidTrot), ("fly-trot", GaitPreset::FlyTrot)]
@@ -358,22 +395,34 @@ pub fn hand_gaits() -> Vec<(&'static str, GaitAction)> {
 pub fn run_ramp(p: &LoadedPolicy) -> Result<RampReport, TaskError> {
     let mut env = GaitTransitionEnv::new(p.config.task.clone())?;
     env.state_mut().log_contacts = true;
-    let mut windows = Vec::new();
-    let mut contacts = Vec::new();
+    let (mut windows, mut contacts, mut foot_contacts, mut speed_trace) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let mut acc = GaitAccum::default();
-    let per_window = 10;
+    let mut feet = Vec::new();
+    let flat = p.config.task.architecture.is_flat();
+    let dt = p.config.task.control_dt;
+    // 0.5 s windows and a row every 10 ms at the configured rates
+    let per_window = ((0.5 / (dt * p.config.task.policy_every as f64)).round() as usize).max(1);
+    let every = ((0.01 / dt).round() as usize).max(1);
     let mut k = 0;
     let s = run_episode(&mut env, &p.policy, 7, |e, g| {
-        let log = &e.state().contact_log;
+        let (log, foot) = (&e.state().contact_log, &e.state().foot_log);
         acc.push(g, log);
-        for c in log.iter().step_by(5) {
-            contacts.push(c.to_vec());
-        }
+        feet.extend_from_slice(foot);
+        contacts.extend(log.iter().step_by(every).map(|c| c.to_vec()));
+        foot_contacts.extend(foot.iter().step_by(every).map(|c| c.to_vec()));
+        speed_trace.push((e.time(), e.last().v_des, e.last().v));
         k += 1;
         if k % per_window == 0 {
-            let (m, flight) = acc.mean();
-            windows.push((e.time(), e.last().v_des, classify(m.offsets, m.swing_ratio, flight), m.frequency_hz, m.swing_ratio));
+            let w = if flat {
+                let f = analyse(&feet, dt);
+                (e.time(), e.last().v_des, f.pattern, f.frequency_hz, f.swing_ratio)
+            } else {
+                let (m, flight) = acc.mean();
+                (e.time(), e.last().v_des, classify(m.offsets, m.swing_ratio, flight), m.frequency_hz, m.swing_ratio)
+            };
+            windows.push(w);
             acc = GaitAccum::default();
+            feet.clear();
         }
     })?;
     // A switch is a change to a class that then holds for ≥ 2 windows (1 s).
@@ -392,13 +441,15 @@ pub fn run_ramp(p: &LoadedPolicy) -> Result<RampReport, TaskError> {
         }
     }
     let cot = if !s.fell && s.distance > 0.05 { s.energy / (env.weights().mass * 9.8 * s.distance) } else { f64::NAN };
-    Ok(RampReport { ret: s.ret, terms: s.terms, fell: s.fell, steps: s.steps, cot, windows, switches, contacts })
+    Ok(RampReport { ret: s.ret, terms: s.terms, fell: s.fell, steps: s.steps, cot, windows, switches, contacts, foot_contacts, contact_dt: every as f64 * dt, speed_trace })
 }
 
 /// Evaluates a loaded policy.
 pub fn evaluate(p: &LoadedPolicy, ecfg: &EvalConfig, mut progress: impl FnMut(usize, usize) + Send) -> Result<EvalReport, TaskError> {
     let t0 = std::time::Instant::now();
     let env_cfg = p.config.task.clone();
+    // the hand-tuned gaits run on the MPC whatever the policy under test commands
+    let hand_cfg = GaitTransitionConfig { architecture: super::Architecture::Hierarchical, extended_obs: false, ..env_cfg.clone() };
     let gaits = hand_gaits();
     // Jobs: (bin index, None = learned | Some((gait index, freq))).
     let mut jobs: Vec<(usize, Option<(usize, f64)>)> = Vec::new();
@@ -421,11 +472,10 @@ pub fn evaluate(p: &LoadedPolicy, ecfg: &EvalConfig, mut progress: impl FnMut(us
     let results: Vec<Result<RunResult, TaskError>> = jobs
         .par_iter()
         .map(|&(b, j)| {
-            let driver = match j {
-                None => Driver::Policy(p),
-                Some((gi, f)) => Driver::Fixed(GaitAction { frequency_hz: f, ..gaits[gi].1 }),
+            let r = match j {
+                None => run_bin(&env_cfg, ecfg, Driver::Policy(p), ecfg.bins[b]),
+                Some((gi, f)) => run_bin(&hand_cfg, ecfg, Driver::Fixed(GaitAction { frequency_hz: f, ..gaits[gi].1 }), ecfg.bins[b]),
             };
-            let r = run_bin(&env_cfg, ecfg, driver, ecfg.bins[b]);
             let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
             if let Ok(mut pr) = progress.lock() {
                 (*pr)(d, total);
@@ -472,6 +522,7 @@ pub fn evaluate(p: &LoadedPolicy, ecfg: &EvalConfig, mut progress: impl FnMut(us
     let ok: Vec<&BinReport> = bins.iter().filter(|b| !b.learned.fell && b.learned.cot.is_finite()).collect();
     Ok(EvalReport {
         algo: algo_name(p.config.train.algo).into(),
+        architecture: env_cfg.architecture,
         robot: env_cfg.robot.clone(),
         config: ecfg.clone(),
         fraction_at_most_best: bins.iter().filter(|b| b.learned_at_most_best).count() as f64 / nb,
@@ -485,25 +536,72 @@ pub fn evaluate(p: &LoadedPolicy, ecfg: &EvalConfig, mut progress: impl FnMut(us
     })
 }
 
-/// Writes `cot_vs_speed.png` and `gait_diagram.png` into `dir`.
+/// Writes `cot_vs_speed.png`, `gait_diagram.png` (planned contacts along the ramp; measured for
+/// a flat baseline), `foot_contacts.png` (measured) and `speed_tracking.png` into `dir`.
 pub fn write_plots(r: &EvalReport, dir: &Path) -> Result<Vec<std::path::PathBuf>, TaskError> {
     use hilo_viz::gait_diagram::GaitDiagram;
     use hilo_viz::plot::{LinePlot, Series};
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
-    let mut plot = LinePlot::new(&format!("cost of transport, {} ({})", r.robot, r.algo), "speed [m/s]", "CoT");
+    let who = r.label();
+    let mut plot = LinePlot::new(&format!("cost of transport, {} ({who})", r.robot), "speed [m/s]", "CoT");
     let pts = |f: &dyn Fn(&BinReport) -> Option<f64>| -> Vec<(f64, f64)> { r.bins.iter().filter_map(|b| f(b).filter(|c| c.is_finite()).map(|c| (b.speed, c))).collect() };
     plot = plot.with(Series::line_markers("learned", pts(&|b| (!b.learned.fell).then_some(b.learned.cot))));
     for (name, _) in hand_gaits() {
         plot = plot.with(Series::line_markers(name, pts(&|b| b.hand.iter().find(|h| h.gait == name).filter(|h| !h.run.fell).map(|h| h.run.cot))));
     }
     let p1 = dir.join("cot_vs_speed.png");
-    plot.save(&p1).map_err(|e| format!("{}: {e}", p1.display()))?;
+    let mut out = Vec::new();
+    // a policy that never moves (the E2E baseline stands) has no CoT to plot without the hand gaits
+    if r.bins.iter().any(|b| b.learned.cot.is_finite() || b.hand.iter().any(|h| h.run.cot.is_finite())) {
+        plot.save(&p1).map_err(|e| format!("{}: {e}", p1.display()))?;
+        out.push(p1);
+    }
     let p2 = dir.join("gait_diagram.png");
     // Short enough for the 900 px diagram with two switches.
     let switches: Vec<String> = r.ramp.switches.iter().map(|s| format!("{}->{} {:.2} m/s", s.from.name(), s.to.name(), s.speed)).collect();
     let title = format!("0-2.5 m/s ramp: {}", if switches.is_empty() { "no switch".to_string() } else { switches.join(", ") });
-    GaitDiagram { title, legs: ["FR", "FL", "RR", "RL"].map(String::from).to_vec(), dt: 0.01, contacts: r.ramp.contacts.clone() }.save(&p2).map_err(|e| format!("{}: {e}", p2.display()))?;
-    Ok(vec![p1, p2])
+    GaitDiagram { title, legs: ["FR", "FL", "RR", "RL"].map(String::from).to_vec(), dt: r.ramp.contact_dt, contacts: r.ramp.contacts.clone() }.save(&p2).map_err(|e| format!("{}: {e}", p2.display()))?;
+    let p3 = dir.join("foot_contacts.png");
+    let title = format!("0-2.5 m/s ramp, measured foot contacts ({who})");
+    GaitDiagram { title, legs: ["FR", "FL", "RR", "RL"].map(String::from).to_vec(), dt: r.ramp.contact_dt, contacts: r.ramp.foot_contacts.clone() }.save(&p3).map_err(|e| format!("{}: {e}", p3.display()))?;
+    let p4 = dir.join("speed_tracking.png");
+    speed_plot(&format!("speed tracking on the ramp ({who})"), &[(who.as_str(), &r.ramp)]).save(&p4).map_err(|e| format!("{}: {e}", p4.display()))?;
+    out.extend([p2, p3, p4]);
+    Ok(out)
+}
+
+/// Desired speed (of the first run) and each run's forward speed over the ramp (thesis Fig. 3.7
+/// right).
+pub fn speed_plot(title: &str, runs: &[(&str, &RampReport)]) -> hilo_viz::plot::LinePlot {
+    use hilo_viz::plot::{LinePlot, Series};
+    let mut plot = LinePlot::new(title, "time [s]", "forward speed [m/s]");
+    if let Some((_, r)) = runs.first() {
+        plot = plot.with(Series::line("desired", r.speed_trace.iter().map(|&(t, vd, _)| (t, vd)).collect()));
+    }
+    for (name, r) in runs {
+        plot = plot.with(Series::line(name, r.speed_trace.iter().map(|&(t, _, v)| (t, v)).collect()));
+    }
+    plot
+}
+
+/// Thesis Fig. 3.7 from the algorithm table's runs: `fig37_speed_tracking.png` (every row's
+/// ramp speed) and `fig37_gait_<row>.png` (every row's measured foot contacts on the ramp) in
+/// `dir`.
+pub fn write_table_plots(rows: &[(AlgoRow, EvalReport)], dir: &Path) -> Result<Vec<std::path::PathBuf>, TaskError> {
+    use hilo_viz::gait_diagram::GaitDiagram;
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    let runs: Vec<(&str, &RampReport)> = rows.iter().map(|(a, r)| (a.label.as_str(), &r.ramp)).collect();
+    let p = dir.join("fig37_speed_tracking.png");
+    speed_plot("speed tracking on the 0-2.5 m/s ramp", &runs).save(&p).map_err(|e| format!("{}: {e}", p.display()))?;
+    let mut out = vec![p];
+    for (i, (a, r)) in rows.iter().enumerate() {
+        let slug: String = a.label.chars().map(|c| if c.is_ascii_alphanumeric() { c.to_ascii_lowercase() } else { '_' }).collect();
+        let p = dir.join(format!("fig37_gait_{i}_{slug}.png"));
+        let title = format!("{}: measured foot contacts on the ramp{}", a.label, if r.ramp.fell { " (fell)" } else { "" });
+        GaitDiagram { title, legs: ["FR", "FL", "RR", "RL"].map(String::from).to_vec(), dt: r.ramp.contact_dt, contacts: r.ramp.foot_contacts.clone() }.save(&p).map_err(|e| format!("{}: {e}", p.display()))?;
+        out.push(p);
+    }
+    Ok(out)
 }
 
 /// One row of the algorithm table (thesis Table 3.2).
@@ -537,6 +635,11 @@ pub struct AlgoRow {
 
 /// Evaluates each checkpoint (learned policy only) and returns the table rows.
 pub fn algorithm_table(checkpoints: &[std::path::PathBuf], ecfg: &EvalConfig) -> Result<Vec<AlgoRow>, TaskError> {
+    Ok(algorithm_table_reports(checkpoints, ecfg)?.into_iter().map(|(row, _)| row).collect())
+}
+
+/// [`algorithm_table`] with each checkpoint's evaluation report beside its row.
+pub fn algorithm_table_reports(checkpoints: &[std::path::PathBuf], ecfg: &EvalConfig) -> Result<Vec<(AlgoRow, EvalReport)>, TaskError> {
     let ecfg = EvalConfig { hand: false, ..ecfg.clone() };
     let mut rows = Vec::new();
     for c in checkpoints {
@@ -554,8 +657,13 @@ pub fn algorithm_table(checkpoints: &[std::path::PathBuf], ecfg: &EvalConfig) ->
         let s2: Vec<f64> = r.bins.iter().map(|b| b.learned.speed_error).filter(|x| x.is_finite()).collect();
         let (cot, cot_std) = ms(&cots);
         let (se, se_std) = ms(&s2);
-        let label = format!("{}{}", algo_name(p.config.train.algo).to_uppercase().replace("CMAES", "CMA-ES"), if p.config.task.extended_obs { " (extended obs)" } else { "" });
-        rows.push(AlgoRow {
+        let arch = match p.config.task.architecture {
+            super::Architecture::Hierarchical => "",
+            super::Architecture::E2e => " E2E",
+            super::Architecture::Pmtg => " PMTG",
+        };
+        let label = format!("{}{arch}{}", algo_name(p.config.train.algo).to_uppercase().replace("CMAES", "CMA-ES"), if p.config.task.extended_obs { " (extended obs)" } else { "" });
+        rows.push((AlgoRow {
             label,
             checkpoint: c.display().to_string(),
             iterations: p.iteration,
@@ -568,7 +676,7 @@ pub fn algorithm_table(checkpoints: &[std::path::PathBuf], ecfg: &EvalConfig) ->
             ramp_return: r.ramp.ret,
             falls: r.learned_falls,
             hidden_init: matches!(p.config.train.algo, TrainAlgo::Cmaes | TrainAlgo::Ars).then_some(p.config.train.es.hidden_init),
-        });
+        }, r));
     }
     Ok(rows)
 }

@@ -12,7 +12,8 @@
 //! - [`train`] holds the default training settings; [`eval`] compares the learned policy with
 //!   the hand-tuned gaits of thesis Table 3.1; [`generalise`] runs the generalisation tests of
 //!   thesis Fig. 3.6 (abrupt speed changes, an 8 cm step, grass); [`entry`] is the registry's eval
-//!   and play.
+//!   and play; [`flat`] holds the non-hierarchical baselines of thesis §3.4.4 (E2E, PMTG),
+//!   selected by `task.architecture`.
 //!
 //! Choices (see `docs/gait_transition.md`): the desired speed ramps 0 → 2.5 m/s over 15 s and
 //! holds for 5 s (the reference code's profile, not the thesis text's 1 m/s², so that every speed
@@ -25,11 +26,14 @@ pub mod energy;
 pub mod entry;
 mod env;
 pub mod eval;
+pub mod flat;
+pub mod footfall;
 pub mod generalise;
 pub mod train;
 
 pub use crate::run::HiddenInit;
 pub use config::{GaitTransitionConfig, SpeedProfile, A1_MOTOR_R_OVER_K2};
+pub use flat::Architecture;
 pub use env::{run_episode, EpisodeSummary, GaitState, GaitTransitionEnv, GaitTransitionTask, PlayFrame, StepMetrics};
 
 use hilo_control::gait::{GaitConvention, GaitParams};

@@ -15,6 +15,11 @@
 //!   gradient step per 4 transitions, 120 000 transitions in about 15 min on the 2-core VM),
 //!   with `task.extended_obs=true` for the extended-observation row. The actor starts from
 //!   scratch (no trot prior: `tanh μ ≈ 0` commands a pronk).
+//!
+//! The non-hierarchical baselines of thesis §3.4.4 train with the same CMA-ES through
+//! `task.architecture=e2e` or `task.architecture=pmtg` ([`super::flat`]; the same [256] tanh
+//! policy, wider in and out, from a zero output: E2E stands, PMTG runs its trot trajectory
+//! generator); docs/gait_transition.md lists the σ0, reward and rate variants tried.
 
 use super::{SIGMA_FAN_IN, SIGMA_REFERENCE};
 use crate::run::{EsSettings, HiddenInit, TrainAlgo, TrainSettings};
