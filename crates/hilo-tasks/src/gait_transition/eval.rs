@@ -4,7 +4,9 @@
 //! [`EvalConfig::measure_seconds`] are measured. Per bin: cost of transport (battery energy of
 //! eq. 3.20 over m g d, the quantity the energy penalty of eq. 3.3 estimates, with the same m),
 //! speed tracking error (the mean speed penalty s² of eq. 3.3 and the mean |v − v̄|), falls, and
-//! the gait classified from the commanded parameters as walk / trot / fly-trot / other. The hand
+//! the gait classified from the commanded parameters as walk / trot / fly-trot / other (from the
+//! simulator's foot contacts for the flat baselines, which command none; the measured class is
+//! reported beside the commanded one for every policy, [`super::footfall`]). The hand
 //! gaits get their stepping frequency per bin by grid search on the reward, as the thesis does.
 //! The learned policy also runs the training ramp; its gait along the ramp gives the switching
 //! speeds and the gait diagram (thesis Fig. 3.3).
