@@ -370,6 +370,20 @@ fn committed_baselines_reproduce_fig_3_7_e2e_stands_and_pmtg_trots_behind_the_co
 }
 
 #[test]
+fn the_three_levers_seeds_reproduce_their_ramps() {
+    // docs/gait_transition.md "Retrained with both levers": seeds 1, 2, 3, same settings
+    use hilo_tasks::gait_transition::eval::run_ramp;
+    let root = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../checkpoints/gait_transition_levers"));
+    for (dir, seed, ret, cot) in [("", 1, 25505.0, 1.020), ("seed2", 2, 25477.0, 1.023), ("seed3", 3, 25477.0, 1.020)] {
+        let p = load_policy::<GaitTransitionTask>(&root.join(dir)).unwrap();
+        let t = &p.config.task;
+        assert_eq!((p.config.train.seed, t.mpc_lateral_velocity_weight, t.swing_clearance), (seed, Some(0.01), Some(0.04)), "{dir}");
+        let r = run_ramp(&p).unwrap();
+        assert!(!r.fell && (r.ret - ret).abs() < 1.0 && (r.cot - cot).abs() < 5e-4, "seed {seed}: return {} CoT {}", r.ret, r.cot);
+    }
+}
+
+#[test]
 fn committed_checkpoint_reproduces_its_ramp_return_and_matches_the_default_run_config() {
     // the checkpoint migrated from the pre-platform format: the ramp episode's return is the
     // one recorded by the evaluation before the port (eval.json), and `hilo train
