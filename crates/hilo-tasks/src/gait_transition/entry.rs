@@ -140,9 +140,15 @@ pub fn registry_play(p: &LoadedPolicy, o: &RunOptions) -> Result<Recording, Task
     env.state_mut().hold_speed = hold;
     env.state_mut().frame_every = Some(1.0 / fps);
     let mut frames = Vec::new();
-    let mut last = (0.0, 0.0);
+    let mut last = (0.0, None);
     let summary = run_episode(&mut env, &p.policy, o.seed, |e, g| {
-        last = (e.last().v, g.frequency_hz);
+        // the commanded stepping frequency: the gait's, PMTG's trajectory generator's; E2E has none
+        let f = match (e.cfg().architecture, e.state().flat.as_ref()) {
+            (super::Architecture::Hierarchical, _) => Some(g.frequency_hz),
+            (super::Architecture::Pmtg, Some(d)) => Some(d.tg().frequency_hz),
+            _ => None,
+        };
+        last = (e.last().v, f);
         for f in &e.state().frames {
             let yaw = hilo_model::rpy::quaternion_wxyz_to_rpy([f.q[3], f.q[4], f.q[5], f.q[6]]).z;
             frames.push((f.q.clone(), f.contacts, [yaw.cos() * f.v_des, yaw.sin() * f.v_des, 0.0]));
