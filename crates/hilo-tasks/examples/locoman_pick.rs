@@ -3,7 +3,7 @@
 //!
 //! `cargo run --release -p hilo-tasks --example locoman_pick [TRIALS [SEED]] [--json]`
 //! (defaults 20 trials, seed 1). Environment overrides of the settings, for studies:
-//! `PICK_SIDE`, `PICK_PITCH`, `PICK_GAP`, `PICK_GRASP_H`, `PICK_JITTER`, `PICK_YAW_JITTER`.
+//! `PICK_CARRY=1` runs the carry task instead (pick, then 2 m of loco-manipulation); `PICK_SIDE`, `PICK_PITCH`, `PICK_GAP`, `PICK_GRASP_H`, `PICK_JITTER`, `PICK_YAW_JITTER`.
 //! `PICK_TRACE=N` runs trial N alone and prints its phases; `PICK_REACH=1` prints a reach map of
 //! the gripper at the grasp orientation (lists `RX`, `RY`, `RZ`, `RB` = jaw pitch; torso offset
 //! `PICK_TORSO="dx,dz,pitch"`).
@@ -17,7 +17,7 @@ fn main() {
     let trials = nums.first().copied().unwrap_or(20) as usize;
     let seed = nums.get(1).copied().unwrap_or(1);
     let model = hilo_model::robots::by_name("locoman").expect("built-in LocoMan");
-    let mut cfg = PickConfig::default();
+    let mut cfg = if std::env::var("PICK_CARRY").is_ok() { PickConfig::carry() } else { PickConfig::default() };
     let env = |k: &str| std::env::var(k).ok().map(|v| v.parse::<f64>().unwrap_or_else(|_| panic!("{k} must be a number")));
     if let Some(x) = env("PICK_SIDE") {
         cfg.cube_side = x;
@@ -45,7 +45,7 @@ fn main() {
     if let Some(i) = env("PICK_TRACE") {
         // one trial with its phases
         let r = pick_trial(&model, &cfg, seed, i as usize).expect("trial");
-        println!("trial {i}: success {} {:?}", r.success, r.failure);
+        println!("trial {i}: success {} {:?} walked {:.3} m, cube shift in hand {:.1} mm", r.success, r.failure, r.walked, r.hold_shift * 1e3);
         for p in &r.phases {
             println!("{:>10} t {:5.2} target {:.3?} gripper {:.3?} cube {:.3?} max err {:5.1} mm arm {:.2?} leg {:.2?} box {}", p.name, p.time, p.target, p.gripper, p.cube, p.max_error * 1e3, p.arm, p.leg, p.box_ticks);
         }

@@ -81,6 +81,29 @@ fn one_pick_and_place_trial_puts_the_cube_on_the_box() {
 }
 
 #[test]
+fn one_carry_trial_walks_two_metres_with_the_cube_in_the_gripper() {
+    use hilo_tasks::locoman::pick::{pick_trial, PickConfig};
+    let model = robots::locoman();
+    let cfg = PickConfig::carry();
+    let t = pick_trial(&model, &cfg, 2, 3).unwrap();
+    assert!(t.success, "{:?} cube at {:?}", t.failure, t.cube_final);
+    assert!(t.walked >= cfg.carry_distance && t.walked < cfg.carry_distance + 0.3, "walked {} m", t.walked);
+    // the cube came along: 2 m ahead of where it lay, up in the folded gripper
+    assert!(t.cube_final[0] - t.cube_start[0] > 1.5 && t.cube_final[2] > 0.1, "cube from {:?} to {:?}", t.cube_start, t.cube_final);
+    assert!(t.hold_shift < 0.015, "cube moved {} m in the gripper", t.hold_shift);
+}
+
+#[test]
+fn a_carry_with_a_cube_too_heavy_for_the_grip_fails() {
+    use hilo_tasks::locoman::pick::{pick_trial, PickConfig};
+    let model = robots::locoman();
+    let cfg = PickConfig { cube_mass: 1.5, ..PickConfig::carry() };
+    let t = pick_trial(&model, &cfg, 2, 3).unwrap();
+    assert!(!t.success && t.failure.is_some(), "a 1.5 kg cube was carried: {:?}", t.cube_final);
+    assert!(t.cube_final[2] < 0.02, "the heavy cube stayed on the ground: {:?}", t.cube_final);
+}
+
+#[test]
 fn walking_trot_moves_forward_and_stops_on_four_feet() {
     use hilo_control::locoman::commander::WalkCommand;
     let model = robots::locoman();

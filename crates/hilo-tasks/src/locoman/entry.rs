@@ -11,7 +11,7 @@ use serde::Serialize;
 use std::path::{Path, PathBuf};
 
 /// Keys `hilo eval locoman --set` takes.
-pub const EVAL_KEYS: &str = "script, table84, pick, pick.trials, pick.seed, square, workspace, workspace.samples, workspace.voxel, sequence, sequence.speed, bench, plots, gif";
+pub const EVAL_KEYS: &str = "script, table84, pick, pick.trials, pick.seed, carry, carry.trials, carry.seed, square, workspace, workspace.samples, workspace.voxel, sequence, sequence.speed, bench, plots, gif";
 
 /// What `hilo eval locoman` runs.
 #[derive(Debug, Clone)]
@@ -34,11 +34,13 @@ pub struct LocomanEvalConfig {
     pub script: Option<PathBuf>,
     /// Pick-and-place trials and the seed of their cube poses (`None`: skip).
     pub pick: Option<(usize, u64)>,
+    /// Carry trials (pick, then 2 m of loco-manipulation) and their seed (`None`: skip).
+    pub carry: Option<(usize, u64)>,
 }
 
 impl Default for LocomanEvalConfig {
     fn default() -> Self {
-        LocomanEvalConfig { table84: true, square: true, workspace: Some(WorkspaceConfig::default()), sequence: Some(0.3), bench: true, plots: None, gif: None, script: None, pick: Some((20, 1)) }
+        LocomanEvalConfig { table84: true, square: true, workspace: Some(WorkspaceConfig::default()), sequence: Some(0.3), bench: true, plots: None, gif: None, script: None, pick: Some((20, 1)), carry: Some((20, 1)) }
     }
 }
 
@@ -83,6 +85,8 @@ pub struct LocomanReport {
     pub script: Option<TrackingRow>,
     /// Pick-and-place trials.
     pub pick: Option<super::pick::PickReport>,
+    /// Carry trials.
+    pub carry: Option<super::pick::PickReport>,
 }
 
 /// Parses `--set` options.
@@ -105,6 +109,9 @@ pub fn config_from_sets(sets: &[String]) -> Result<LocomanEvalConfig, TaskError>
             "pick" => c.pick = if as_bool(&k, &v)? { c.pick.or(Some((20, 1))) } else { None },
             "pick.trials" => c.pick = Some((as_number(&k, &v)? as usize, c.pick.map_or(1, |p| p.1))),
             "pick.seed" => c.pick = Some((c.pick.map_or(20, |p| p.0), as_number(&k, &v)? as u64)),
+            "carry" => c.carry = if as_bool(&k, &v)? { c.carry.or(Some((20, 1))) } else { None },
+            "carry.trials" => c.carry = Some((as_number(&k, &v)? as usize, c.carry.map_or(1, |p| p.1))),
+            "carry.seed" => c.carry = Some((c.carry.map_or(20, |p| p.0), as_number(&k, &v)? as u64)),
             _ => return Err(TaskError::Invalid(format!("unknown option `{k}` (locoman takes {EVAL_KEYS})"))),
         }
     }
@@ -153,6 +160,12 @@ pub fn evaluate(c: &LocomanEvalConfig) -> Result<LocomanReport, TaskError> {
         }
         r.pick = Some(super::pick::pick_and_place(&model, trials, seed).map_err(sim_err)?);
     }
+    if let Some((trials, seed)) = c.carry {
+        if trials == 0 {
+            return Err(TaskError::Invalid("carry.trials must be > 0".into()));
+        }
+        r.carry = Some(super::pick::pick_and_place_with(&model, &super::pick::PickConfig::carry(), trials, seed).map_err(sim_err)?);
+    }
     if let Some(speed) = c.sequence {
         r.sequence = Some(mode_sequence(&model, speed, c.gif.as_deref(), cfg).map_err(sim_err)?);
     }
@@ -196,7 +209,7 @@ pub fn text(r: &LocomanReport) -> String {
             w.locoman_gripper.combined / w.go1_foot.combined
         );
     }
-    if let Some(p) = &r.pick {
+    for p in [&r.pick, &r.carry].into_iter().flatten() {
         s += &super::pick::pick_text(p);
     }
     if let Some(q) = &r.sequence {

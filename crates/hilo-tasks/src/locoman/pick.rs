@@ -1,5 +1,6 @@
-//! Single-gripper pick-and-place (thesis chapter 8): pick a 100 g cube from the ground with the
-//! right gripper and place it on a 10 cm box; success rate over randomised cube poses.
+//! Single-gripper pick-and-place and carry (thesis chapter 8): pick a 100 g cube from the ground
+//! with the right gripper and place it on a 10 cm box, or carry it 2 m in loco-manipulation
+//! mode ([`PickGoal`]); success rate over randomised cube poses.
 //!
 //! Each trial builds a fresh [`LocomanSim`] on flat ground with a fixed box
 //! ([`PickConfig::box_size`] at [`PickConfig::box_centre`]) and a cube lying on the ground at the
@@ -17,6 +18,14 @@
 //!    towards the box, over the place point; down until the
 //!    cube's lowest corner is [`PickConfig::release_gap`] above the box top (measured in hand);
 //! 4. jaw open; retract back along the jaw axis and up; hold.
+//!
+//! The carry ([`PickGoal::Carry`], [`PickConfig::carry`]; no box) shares steps 1–3 up to the
+//! first lift, then switches back to stance with the jaw kept closed (the switcher folds the arm
+//! up along the calf in joint space and puts the foot down where it lifted off, so the cube ends
+//! ≈ 0.15 m above the ground beside the knee), switches to loco-manipulation (LocoMan's trot, the
+//! grippers' orientation held relative to the heading) at [`PickConfig::carry_speed`] until the
+//! torso has walked [`PickConfig::carry_distance`] along world x, and stops on four feet. The
+//! cube must stay in the gripper at every 0.1 s check.
 //!
 //! Grasp geometry (see `hilo_model::robots::locoman`): the jaws point along −z of the gripper
 //! frame; the fixed pad's face is the plane x = 0 through the grasp centre, the moving jaw swings
@@ -51,7 +60,7 @@
 //! diverged).
 
 use super::sim::{LocomanSim, LocomanSimConfig};
-use hilo_control::locoman::commander::{Effector, Keyframe, PoseScript};
+use hilo_control::locoman::commander::{Effector, Keyframe, PoseScript, WalkCommand};
 use hilo_control::wbc::{Mode, Side};
 use hilo_model::rpy::matrix_to_rpy;
 use hilo_model::spatial::{Mat3, Vec3};
@@ -120,6 +129,17 @@ pub struct PickConfig {
     pub min_torso_height: f64,
     /// Largest admissible torso tilt.
     pub max_torso_tilt: f64,
+    /// What happens after the lift: place on the box, or carry in loco-manipulation.
+    pub goal: PickGoal,
+    /// Carry: distance the torso must walk with the cube held (truth, along world x), m.
+    pub carry_distance: f64,
+    /// Carry: commanded forward speed of the trot, m/s.
+    pub carry_speed: f64,
+    /// Carry: most time allowed to walk the distance, s.
+    pub carry_timeout: f64,
+    /// Carry: smallest jaw angle that counts as closed on the cube, rad (the jaw closes to its
+    /// 0 rad target on nothing and stops at ≈ 0.41 rad on the 15 mm cube).
+    pub held_jaw_angle: f64,
     /// Simulation settings.
     #[serde(skip)]
     pub sim: LocomanSimConfig,
@@ -156,9 +176,37 @@ impl Default for PickConfig {
             rest_tolerance: 0.002,
             min_torso_height: 0.18,
             max_torso_tilt: 0.4,
+            goal: PickGoal::Place,
+            carry_distance: 2.0,
+            carry_speed: 0.3,
+            carry_timeout: 20.0,
+            held_jaw_angle: 0.2,
             sim: LocomanSimConfig::default(),
         }
     }
+}
+
+impl PickConfig {
+    /// The carry task: the same pick, then 2 m of walking in loco-manipulation with the cube held
+    /// (no box: it would stand in the robot's way).
+    pub fn carry() -> Self {
+        PickConfig { goal: PickGoal::Carry, ..PickConfig::default() }
+    }
+}
+
+/// What a pick trial does with the cube once it is lifted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PickGoal {
+    /// Carry it over the box and place it on the top (pick-and-place).
+    Place,
+    /// Fold the arm with the cube held, put the foot down, walk
+    /// [`PickConfig::carry_distance`] in loco-manipulation mode, stop; success when the cube is
+    /// still in the gripper all the way (overlapping the pads: its centre within the pads' y–z
+    /// extent in the grasp frame grown by half a side; the jaw stopped on it at ≥
+    /// [`PickConfig::held_jaw_angle`]) and the robot stood
+    /// throughout.
+    Carry,
 }
 
 /// Outcome of one trial.
@@ -182,6 +230,11 @@ pub struct PickTrial {
     pub lift_height: f64,
     /// Horizontal distance of the final cube centre from the place point, m.
     pub place_error: f64,
+    /// Carry: distance the torso walked along world x with the cube held (truth), m.
+    pub walked: f64,
+    /// Carry: displacement of the cube in the gripper frame from just after the lift to the
+    /// end (or to the failure), m.
+    pub hold_shift: f64,
     /// Jaw angle with the cube gripped (before the lift), rad (0 if the trial ended before).
     pub grip_jaw_angle: f64,
     /// Gripper displacement from its target with the cube gripped, m: near zero when the pads
@@ -312,7 +365,7 @@ struct Trial<'a> {
     cfg: &'a PickConfig,
     sim: LocomanSim,
     cube: ObjectId,
-    box_id: ObjectId,
+    box_id: Option<ObjectId>,
     gripper_frame: usize,
     torso_frame: usize,
     max_err: f64,
@@ -342,7 +395,7 @@ impl Trial<'_> {
                 self.max_err = self.max_err.max((d.pos - p.0).norm());
                 self.phase_err = self.phase_err.max((d.pos - p.0).norm());
             }
-            let b = self.box_id;
+            let Some(b) = self.box_id else { continue };
             let mut touched = false;
             for c in self.sim.world.object_contacts().iter().filter(|c| c.involves(b) && c.impulse.z.abs() + c.impulse.x.abs() + c.impulse.y.abs() > 0.0) {
                 for side in [c.a, c.b] {
@@ -401,7 +454,10 @@ fn run_trial(model: &Model, cfg: &PickConfig, index: usize, pose: [f64; 3]) -> R
     let s = cfg.cube_side;
     let mut sim = LocomanSim::new(model, Terrain::Flat { height: 0.0 }, cfg.sim)?;
     let b = cfg.box_size;
-    let box_id = sim.world.add_object(ObjectSpec::fixed_box(Vec3::new(b[0], b[1], b[2])).named("box").at(Vec3::new(cfg.box_centre[0], cfg.box_centre[1], 0.5 * b[2])))?;
+    let box_id = match cfg.goal {
+        PickGoal::Place => Some(sim.world.add_object(ObjectSpec::fixed_box(Vec3::new(b[0], b[1], b[2])).named("box").at(Vec3::new(cfg.box_centre[0], cfg.box_centre[1], 0.5 * b[2])))?),
+        PickGoal::Carry => None,
+    };
     let cube_start = Vec3::new(pose[0], pose[1], 0.5 * s);
     let q = UnitQuaternion::from_euler_angles(0.0, 0.0, pose[2]);
     let cube = sim.world.add_object(ObjectSpec::cube(s, cfg.cube_mass).with_friction(cfg.cube_friction).with_quaternion([q.w, q.i, q.j, q.k]).at(cube_start))?;
@@ -409,6 +465,7 @@ fn run_trial(model: &Model, cfg: &PickConfig, index: usize, pose: [f64; 3]) -> R
     let mut tr = Trial { cfg, sim, cube, box_id, gripper_frame: frames.grippers[0], torso_frame: frames.torso, max_err: 0.0, box_ticks: 0, box_touched_by: Vec::new(), track: false, phase_err: 0.0, phases: Vec::new() };
     let mut lift_height = 0.0;
     let (mut grip_jaw_angle, mut grip_push) = (0.0, 0.0);
+    let (mut walked, mut hold_shift) = (0.0, 0.0);
     let outcome = (|| -> Result<(), String> {
         tr.run(0.5)?;
         tr.sim.commander.switch_to(Mode::SingleGripper { side: Side::Right }).map_err(|e| format!("switch: {e}"))?;
@@ -454,6 +511,9 @@ fn run_trial(model: &Model, cfg: &PickConfig, index: usize, pose: [f64; 3]) -> R
             g.1.transpose() * (c - g.0)
         };
         let held = in_hand(&mut tr, &c);
+        if cfg.goal == PickGoal::Carry {
+            return carry(&mut tr, &held, &mut walked, &mut hold_shift);
+        }
         // rising towards the place point (most of the sideways move first: the gripper reaches
         // the carry height only at y ≲ −0.15 m), then over it (the cube's centre above it)
         let (gp, _) = tr.target();
@@ -492,6 +552,7 @@ fn run_trial(model: &Model, cfg: &PickConfig, index: usize, pose: [f64; 3]) -> R
             tr.log("abort");
             Some(e)
         }
+        Ok(()) if cfg.goal == PickGoal::Carry => None,
         Ok(()) => {
             let p = st.position;
             let inside = (p.x - cfg.box_centre[0]).abs() <= 0.5 * (b[0] - s) && (p.y - cfg.box_centre[1]).abs() <= 0.5 * (b[1] - s);
@@ -522,6 +583,8 @@ fn run_trial(model: &Model, cfg: &PickConfig, index: usize, pose: [f64; 3]) -> R
         grip_jaw_angle,
         grip_push,
         place_error,
+        walked,
+        hold_shift,
         max_tracking_error: tr.max_err,
         robot_box_ticks: tr.box_ticks,
         box_touched_by: tr.box_touched_by.iter().map(|&c| model.collisions[c].name.clone()).collect(),
@@ -531,17 +594,70 @@ fn run_trial(model: &Model, cfg: &PickConfig, index: usize, pose: [f64; 3]) -> R
     })
 }
 
+/// The carry after the lift (module docs of [`PickGoal::Carry`]): `held` is the cube's
+/// position in the gripper frame after the lift; `walked` and `shift` are filled as it goes.
+fn carry(tr: &mut Trial, held: &Vec3, walked: &mut f64, shift: &mut f64) -> Result<(), String> {
+    let cfg = tr.cfg;
+    let shift_now = |tr: &mut Trial| {
+        let g = tr.sim.frame_poses(tr.gripper_frame).truth;
+        (g.1.transpose() * (tr.cube_pose().0 - g.0) - held).norm()
+    };
+    let check = |tr: &mut Trial, shift: &mut f64, when: &str| {
+        *shift = shift_now(tr);
+        let g = tr.sim.frame_poses(tr.gripper_frame).truth;
+        let local = g.1.transpose() * (tr.cube_pose().0 - g.0);
+        let jaw = tr.sim.world.q()[7 + hilo_model::robots::locoman::JAW_JOINTS];
+        let pad = hilo_model::robots::locoman::PAD_SIZE;
+        // the cube overlaps the pads (its centre within the pads' extent grown by half a side)
+        let reach = |w: f64| 0.5 * (w + cfg.cube_side);
+        if local.y.abs() > reach(pad.y) || local.z.abs() > reach(pad.z) || jaw < cfg.held_jaw_angle {
+            Err(format!("cube dropped {when} (centre at y {:.1}, z {:.1} mm in the grasp frame, jaw {jaw:.2} rad)", local.y * 1e3, local.z * 1e3))
+        } else {
+            Ok(())
+        }
+    };
+    tr.track = false;
+    // fold the arm with the jaw closed, foot back down, torso home
+    tr.sim.commander.switch_to(Mode::Stance).map_err(|e| format!("switch: {e}"))?;
+    while tr.sim.commander.switching() {
+        tr.run(0.1)?;
+    }
+    tr.run(0.3)?;
+    tr.log("fold");
+    check(tr, shift, "while folding the arm")?;
+    tr.sim.commander.switch_to(Mode::LocoManipulation).map_err(|e| format!("switch: {e}"))?;
+    tr.sim.commander.set_walk(WalkCommand { velocity: [cfg.carry_speed, 0.0, 0.0], ..WalkCommand::default() });
+    let x0 = tr.sim.world.q()[0];
+    let t0 = tr.sim.time();
+    while *walked < cfg.carry_distance {
+        if tr.sim.time() - t0 > cfg.carry_timeout {
+            return Err(format!("walked only {:.2} m of {:.2} m in {:.0} s", *walked, cfg.carry_distance, cfg.carry_timeout));
+        }
+        tr.run(0.1)?;
+        *walked = tr.sim.world.q()[0] - x0;
+        check(tr, shift, "while walking")?;
+    }
+    tr.log("walk");
+    tr.sim.commander.switch_to(Mode::Stance).map_err(|e| format!("switch: {e}"))?;
+    let t1 = tr.sim.time();
+    while tr.sim.commander.switching() || tr.sim.mode() != Mode::Stance {
+        if tr.sim.time() - t1 > 5.0 {
+            return Err("the trot did not stop within 5 s".into());
+        }
+        tr.run(0.1)?;
+    }
+    tr.run(cfg.t_hold)?;
+    *walked = tr.sim.world.q()[0] - x0;
+    tr.log("stop");
+    check(tr, shift, "when stopping")
+}
+
 /// The report as a table.
 pub fn pick_text(r: &PickReport) -> String {
-    let mut s = format!(
-        "Pick-and-place, right gripper: {} g cube of {:.0} mm from the ground onto a {:.0} cm box; {} trials, seed {}\n",
-        r.config.cube_mass * 1e3,
-        r.config.cube_side * 1e3,
-        r.config.box_size[2] * 1e2,
-        r.trials.len(),
-        r.seed
-    );
-    s += &format!("{:>3} {:>22} {:>6} {:>4} {:>24} {:>6} {:>7} {:>6} {:>7} {:>8} {:>8} {:>6} {:>6} {:>6}  {}\n", "#", "cube start x,y (m)", "yaw°", "ok", "cube final x,y,z (m)", "yaw°", "lift mm", "jaw", "push mm", "place mm", "track mm", "box", "sim s", "wall s", "failure");
+    let carry = r.config.goal == PickGoal::Carry;
+    let what = if carry { format!("carried {:.1} m in loco-manipulation", r.config.carry_distance) } else { format!("onto a {:.0} cm box", r.config.box_size[2] * 1e2) };
+    let mut s = format!("{}, right gripper: {} g cube of {:.0} mm from the ground {what}; {} trials, seed {}\n", if carry { "Carry" } else { "Pick-and-place" }, r.config.cube_mass * 1e3, r.config.cube_side * 1e3, r.trials.len(), r.seed);
+    s += &format!("{:>3} {:>22} {:>6} {:>4} {:>24} {:>6} {:>7} {:>6} {:>7} {:>8} {:>8} {:>6} {:>6} {:>6}  {}\n", "#", "cube start x,y (m)", "yaw°", "ok", "cube final x,y,z (m)", "yaw°", "lift mm", "jaw", "push mm", if carry { "walked m" } else { "place mm" }, "track mm", "box", "sim s", "wall s", "failure");
     for t in &r.trials {
         s += &format!(
             "{:>3} {:>10.3},{:>10.3} {:>6.1} {:>4} {:>7.3},{:>7.3},{:>8.4} {:>6.1} {:>7.1} {:>6.2} {:>7.1} {:>8.1} {:>8.1} {:>6} {:>6.1} {:>6.1}  {}\n",
@@ -557,7 +673,7 @@ pub fn pick_text(r: &PickReport) -> String {
             t.lift_height * 1e3,
             t.grip_jaw_angle,
             t.grip_push * 1e3,
-            t.place_error * 1e3,
+            if carry { t.walked } else { t.place_error * 1e3 },
             t.max_tracking_error * 1e3,
             t.robot_box_ticks,
             t.sim_time,
