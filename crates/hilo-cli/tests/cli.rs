@@ -24,6 +24,34 @@ fn list_shows_robots_with_mass_joints_and_height() {
 }
 
 #[test]
+fn locoman_teleop_plays_a_key_script_and_a_piped_keyboard() {
+    let keys = tmp("keys.txt");
+    std::fs::write(&keys, "# walk, then the right gripper\n0.2 2\n0.3 w\n0.3 w\n0.3 w\n0.3 w\n2.5 4\n7.0 r\n7.5 8\n").unwrap();
+    let plots = tmp("teleop_plots");
+    let (ok, out, err) = hilo(&["play", "--task", "locoman", "--teleop", "--set", &format!("keys={}", keys.display()), "--seconds", "8", "--plots", plots.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    assert!(out.contains("switching to locomotion") && out.contains("velocity +0.20 m/s") && out.contains("through stance") && out.contains("not built"), "{out}");
+    assert!(out.contains("right gripper target") && out.contains("mode right gripper; no fall"), "{out}");
+    assert!(plots.join("teleop.png").exists());
+    // a pipe instead of a terminal: keys as they come, real time; x quits
+    let mut child = Command::new(env!("CARGO_BIN_EXE_hilo")).args(["play", "--task", "locoman", "--teleop", "--seconds", "5"]).stdin(std::process::Stdio::piped()).stdout(std::process::Stdio::piped()).spawn().unwrap();
+    {
+        use std::io::Write;
+        let mut stdin = child.stdin.take().unwrap();
+        stdin.write_all(b"2ww").unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(1500));
+        stdin.write_all(b"x").unwrap();
+    }
+    let out = child.wait_with_output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success() && text.contains("velocity +0.10 m/s") && text.contains("quit"), "{text}");
+    let (ok, _, err) = hilo(&["play", "--task", "cajun", "--teleop"]);
+    assert!(!ok && err.contains("--task locoman --teleop"), "{err}");
+    let (ok, _, err) = hilo(&["play", "--task", "locoman", "--teleop", "--set", "keys=/nonexistent/keys.txt"]);
+    assert!(!ok && err.contains("/nonexistent/keys.txt"), "{err}");
+}
+
+#[test]
 fn export_urdf_and_mjcf_write_loadable_files() {
     let urdf = tmp("go1.urdf");
     let (ok, _, err) = hilo(&["export", "urdf", "--robot", "go1", "-o", urdf.to_str().unwrap()]);

@@ -12,6 +12,7 @@ pub mod progress;
 pub mod rrd;
 pub mod train;
 pub mod task;
+pub mod teleop;
 pub mod walk;
 
 use anyhow::{Context, Result};

@@ -1,5 +1,5 @@
 //! `hilo play --task TASK --checkpoint DIR`: runs a trained policy and renders it (GIF, plots,
-//! Rerun recording).
+//! Rerun recording); `hilo play --task locoman --teleop` drives LocoMan from the keyboard.
 
 use anyhow::{bail, Result};
 use clap::Args;
@@ -9,7 +9,7 @@ use std::path::PathBuf;
 #[derive(Args, Debug)]
 pub struct PlayArgs {
     /// Task of the policy: a registered task (`hilo list`: velocity-tracking, cajun,
-    /// gait-transition, versatile-jumping, perceptive-jumping).
+    /// gait-transition, versatile-jumping, perceptive-jumping), or `locoman` with `--teleop`.
     #[arg(long, default_value = "gait-transition")]
     task: String,
     /// Checkpoint folder (or file stem) written by `hilo train` (default: the task's pretrained one).
@@ -19,9 +19,14 @@ pub struct PlayArgs {
     /// `--set hold_speed=1.0` (gait-transition).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     sets: Vec<String>,
-    /// Simulated seconds (at most the task's episode).
-    #[arg(long, default_value_t = 20.0)]
-    seconds: f64,
+    /// Simulated seconds (at most the task's episode; default 20, and 600 for a live --teleop).
+    #[arg(long)]
+    seconds: Option<f64>,
+    /// Keyboard teleoperation (`--task locoman`): keys switch modes, set the walking velocity and
+    /// nudge the torso, a gripper or a foot in real time (h prints the keys); `--set keys=FILE`
+    /// plays a timed key script instead (`TIME KEY` per line).
+    #[arg(long)]
+    teleop: bool,
     /// Write an animated GIF (25 fps, 640 × 360).
     #[arg(long)]
     gif: Option<PathBuf>,
@@ -35,11 +40,21 @@ pub struct PlayArgs {
 
 /// Runs the policy.
 pub fn run(a: &PlayArgs) -> Result<()> {
-    if !(a.seconds > 0.0 && a.seconds <= 600.0) {
-        bail!("--seconds {} is outside (0, 600]", a.seconds);
+    if a.task == "locoman" || a.teleop {
+        if a.task != "locoman" || !a.teleop {
+            bail!("--teleop drives LocoMan: use `hilo play --task locoman --teleop` (`hilo eval locoman` runs its scripted evaluations)");
+        }
+        if a.checkpoint.is_some() || a.rrd.is_some() {
+            bail!("--teleop takes no --checkpoint or --rrd (it runs the model-based controller; --gif and --plots work)");
+        }
+        return super::teleop::run(&super::teleop::TeleopArgs { seconds: a.seconds, sets: &a.sets, gif: a.gif.as_deref(), plots: a.plots.as_deref() });
+    }
+    let seconds = a.seconds.unwrap_or(20.0);
+    if !(seconds > 0.0 && seconds <= 600.0) {
+        bail!("--seconds {seconds} is outside (0, 600]");
     }
     let entry = hilo_tasks::registry::find(&a.task)?;
-    let o = hilo_tasks::registry::RunOptions { seconds: Some(a.seconds), seed: 7, sets: a.sets.clone() };
+    let o = hilo_tasks::registry::RunOptions { seconds: Some(seconds), seed: 7, sets: a.sets.clone() };
     let outputs = super::task::PlayOutputs { gif: a.gif.as_deref(), plots: a.plots.as_deref(), rrd: a.rrd.as_deref() };
     super::task::play(entry, a.checkpoint.as_deref(), &o, outputs)
 }

@@ -57,6 +57,10 @@ pub struct Phase {
     pub arms: Vec<(usize, [f64; 3])>,
     /// Contacts during the phase (four feet, rear knees).
     pub contacts: [bool; 6],
+    /// The torso target at the phase's start becomes the pose an empty torso script returns to
+    /// (taken when the phase begins, not when it is queued: a switcher queued while walking
+    /// starts from where the walk stopped).
+    pub capture_home: bool,
 }
 
 /// Numbers of the switchers.
@@ -219,6 +223,11 @@ impl Commander {
         self.mode
     }
 
+    /// The mode the robot will be in once every queued switcher has run.
+    pub fn final_mode(&self) -> Mode {
+        self.queue.back().map(|p| p.mode).or(self.phase.as_ref().map(|p| p.0.mode)).unwrap_or(self.mode)
+    }
+
     /// True while a switcher runs (user scripts should wait).
     pub fn switching(&self) -> bool {
         self.phase.is_some() || !self.queue.is_empty()
@@ -251,7 +260,7 @@ impl Commander {
     /// loco-manipulation, locomotion ↔ loco-manipulation. Returns an error naming the pair
     /// otherwise.
     pub fn switch_to(&mut self, target: Mode) -> Result<(), String> {
-        let from = self.queue.back().map(|p| p.mode).or(self.phase.as_ref().map(|p| p.0.mode)).unwrap_or(self.mode);
+        let from = self.final_mode();
         let c = &self.config;
         let h = c.phase_time;
         let two = |p: ([f64; 3], [f64; 3])| PoseScript::evenly(&[([0.0; 3], [0.0; 3]), p], h);
@@ -259,19 +268,17 @@ impl Commander {
         match (from, target) {
             (Mode::Stance, Mode::SingleGripper { .. } | Mode::SingleFoot { .. }) if front_leg(target).is_some() => {
                 let leg = front_leg(target).unwrap();
-                let home = self.torso.sample(f64::INFINITY);
-                self.torso_home = (home.pos, home.rot);
                 let sy = if leg == 0 { 1.0 } else { -1.0 };
                 let mut three = all;
                 three[leg] = false;
-                self.queue.push_back(Phase { mode: Mode::Stance, duration: h, scripts: vec![(Effector::Torso, two(([-c.torso_shift[0], sy * c.torso_shift[1], -c.torso_drop], [0.0; 3])))], arms: vec![], contacts: all });
+                self.queue.push_back(Phase { mode: Mode::Stance, duration: h, scripts: vec![(Effector::Torso, two(([-c.torso_shift[0], sy * c.torso_shift[1], -c.torso_drop], [0.0; 3])))], arms: vec![], contacts: all, capture_home: true });
                 let mut arms = vec![];
                 if let Mode::SingleGripper { side } = target {
                     arms.push((side.index(), self.arm_ready(side.index())));
                 }
-                self.queue.push_back(Phase { mode: Mode::SingleFoot { leg }, duration: h, scripts: vec![(Effector::Foot(leg), two(([c.foot_lift[1], 0.0, c.foot_lift[0]], [0.0; 3])))], arms, contacts: three });
+                self.queue.push_back(Phase { mode: Mode::SingleFoot { leg }, duration: h, scripts: vec![(Effector::Foot(leg), two(([c.foot_lift[1], 0.0, c.foot_lift[0]], [0.0; 3])))], arms, contacts: three, capture_home: false });
                 if matches!(target, Mode::SingleGripper { .. }) {
-                    self.queue.push_back(Phase { mode: target, duration: 0.0, scripts: vec![], arms: vec![], contacts: three });
+                    self.queue.push_back(Phase { mode: target, duration: 0.0, scripts: vec![], arms: vec![], contacts: three, capture_home: false });
                 }
                 Ok(())
             }
@@ -281,17 +288,17 @@ impl Commander {
                 three[leg] = false;
                 let side = leg;
                 // fold the arm and put the foot back where it lifted off
-                self.queue.push_back(Phase { mode: Mode::SingleFoot { leg }, duration: h, scripts: vec![(Effector::Foot(leg), PoseScript::default())], arms: vec![(side, self.stowed[side])], contacts: three });
-                self.queue.push_back(Phase { mode: Mode::Stance, duration: h, scripts: vec![(Effector::Torso, PoseScript::default())], arms: vec![], contacts: all });
+                self.queue.push_back(Phase { mode: Mode::SingleFoot { leg }, duration: h, scripts: vec![(Effector::Foot(leg), PoseScript::default())], arms: vec![(side, self.stowed[side])], contacts: three, capture_home: false });
+                self.queue.push_back(Phase { mode: Mode::Stance, duration: h, scripts: vec![(Effector::Torso, PoseScript::default())], arms: vec![], contacts: all, capture_home: false });
                 Ok(())
             }
             (Mode::Stance, Mode::Locomotion | Mode::LocoManipulation) | (Mode::Locomotion, Mode::LocoManipulation) | (Mode::LocoManipulation, Mode::Locomotion) => {
-                self.queue.push_back(Phase { mode: target, duration: 0.0, scripts: vec![], arms: vec![], contacts: all });
+                self.queue.push_back(Phase { mode: target, duration: 0.0, scripts: vec![], arms: vec![], contacts: all, capture_home: false });
                 Ok(())
             }
             (Mode::Locomotion | Mode::LocoManipulation, Mode::Stance) => {
                 // zero velocity, then stance once all four feet are down (thesis §8.3.3)
-                self.queue.push_back(Phase { mode: Mode::Stance, duration: 0.0, scripts: vec![], arms: vec![], contacts: all });
+                self.queue.push_back(Phase { mode: Mode::Stance, duration: 0.0, scripts: vec![], arms: vec![], contacts: all, capture_home: false });
                 Ok(())
             }
             _ => Err(format!("no switcher from {from:?} to {target:?}")),
@@ -351,6 +358,10 @@ impl Commander {
                 self.lift_anchor[l] = fp.trans;
             }
             self.walking = None;
+        }
+        if p.capture_home {
+            let home = self.torso.sample(f64::INFINITY);
+            self.torso_home = (home.pos, home.rot);
         }
         let entering_manipulation = p.mode != self.mode;
         self.mode = p.mode;
