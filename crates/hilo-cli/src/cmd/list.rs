@@ -29,7 +29,7 @@ pub fn run() -> Result<()> {
         println!("  {:<18} {}", t.name(), t.summary());
     }
     println!("  {:<18} ch. 7: camera -> speed and gait over convex MPC, A1 on terrain trails (hilo train|eval semantic-skills --set key=value; docs/semantic_skills.md)", "semantic-skills");
-    println!("  {:<18} ch. 8: Go1 with calf-mounted manipulators, unified WBC, operation modes (hilo eval locoman --set key=value; docs/locoman.md)", "locoman");
+    println!("  {:<18} ch. 8: Go1 with calf-mounted manipulators, unified WBC, operation modes (hilo eval locoman --set key=value; hilo play --task locoman --teleop; docs/locoman.md)", "locoman");
     println!("  toy task with its own flags (hilo train TASK --help):");
     for t in super::train::Task::value_variants() {
         if let Some(pv) = t.to_possible_value() {
