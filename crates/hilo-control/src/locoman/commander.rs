@@ -305,6 +305,12 @@ impl Commander {
         }
     }
 
+    /// Queues one hand-made switcher phase after the queued ones (for switchers designed
+    /// outside the commander, e.g. studies of new transitions).
+    pub fn push_phase(&mut self, phase: Phase) {
+        self.queue.push_back(phase);
+    }
+
     /// The locomotion command (used in the locomotion modes).
     pub fn set_walk(&mut self, command: WalkCommand) {
         self.walk_command = command;
