@@ -1,44 +1,71 @@
-//! Bimanual sit-up study: scripted stance phases with chosen contacts (the rear knees included);
-//! prints torso, knees, CoM, contact forces. Phases from PHASES="T,dx,dz,pitch,c;..." where c is a
-//! 6-char contact mask (feet FR FL RR RL, knees RR RL), pitch nose-up negative; FRONT="dx,dz"
-//! moves both front feet (world offsets) in phases whose mask lifts them.
-use hilo_control::locoman::commander::{Effector, Phase, PoseScript};
-use hilo_control::wbc::Mode;
+//! Bimanual switcher study: stance → bimanual (the commander's stand-up), a two-gripper move,
+//! → stance (sit-down); prints torso, CoM, knees, contact forces and the estimate's error.
+//! `SIT_HOLD=s` sets the time sitting (default 3 s).
+use hilo_control::locoman::commander::{Effector, PoseScript};
+use hilo_control::wbc::{Mode, Side};
 use hilo_tasks::locoman::sim::{LocomanSim, LocomanSimConfig};
 fn main() {
     let model = hilo_model::robots::by_name("locoman").unwrap();
     let mut sim = LocomanSim::new(&model, hilo_sim::Terrain::Flat { height: 0.0 }, LocomanSimConfig::default()).unwrap();
-    for _ in 0..200 { sim.tick().unwrap(); }
-    let spec = std::env::var("PHASES").unwrap_or("2,-0.1,-0.06,0,111100".into());
-    let front: Vec<f64> = std::env::var("FRONT").unwrap_or("0,0.1".into()).split(',').map(|x| x.parse().unwrap()).collect();
-    let mut total = 0.0;
-    for ph in spec.split(';') {
-        let v: Vec<&str> = ph.split(',').collect();
-        let t: f64 = v[0].parse().unwrap();
-        let (dx, dz, p): (f64, f64, f64) = (v[1].parse().unwrap(), v[2].parse().unwrap(), v[3].parse().unwrap());
-        let c: Vec<bool> = v[4].chars().map(|ch| ch == '1').collect();
-        let contacts = [c[0], c[1], c[2], c[3], c[4], c[5]];
-        let mut scripts = vec![(Effector::Torso, PoseScript::evenly(&[([0.0; 3], [0.0; 3]), ([dx, 0.0, dz], [0.0, p, 0.0])], t))];
-        for l in 0..2 { if !contacts[l] { scripts.push((Effector::Foot(l), PoseScript::evenly(&[([0.0; 3], [0.0; 3]), ([front[0], 0.0, front[1]], [0.0; 3])], t))); } }
-        sim.commander.push_phase(Phase { mode: Mode::Stance, duration: t, scripts, arms: vec![], contacts, capture_home: false });
-        total += t;
-    }
+    let hold: f64 = std::env::var("SIT_HOLD").ok().map(|v| v.parse().unwrap()).unwrap_or(3.0);
     let fr = sim.controller.layout().frames;
+    let legs = sim.controller.layout().legs;
     let mut data = hilo_model::Data::new(&model);
-    let n = ((total + 1.0) / 0.0025) as usize;
-    for k in 0..n {
-        if let Err(e) = sim.tick() { println!("fail at {:.2}: {e}", sim.time()); return; }
-        let t_now = sim.time(); let every = if std::env::var("FINE").is_ok() && t_now > 5.4 && t_now < 6.3 { 8 } else { 40 };
-        if k % every == 0 {
-            let q = sim.world.q().to_vec();
-            let com = hilo_model::center_of_mass(&model, &mut data, &q);
-            let kn = [fr.knees[0], fr.knees[1]].map(|f| data.o_m_f[f].trans);
-            let ft = [0, 1, 2, 3].map(|l| data.o_m_f[fr.feet[l]].trans);
-            let rpy = hilo_model::rpy::quaternion_wxyz_to_rpy([q[3], q[4], q[5], q[6]]);
-            let mut fz = std::collections::BTreeMap::new();
-            for c in sim.world.contacts() { *fz.entry(model.collisions[c.collision].name.clone()).or_insert(0.0) += c.impulse.x / 0.0005; }
-            let fzs: Vec<String> = fz.iter().map(|(k, v)| format!("{}:{:.0}", k.replace("_foot", "f").replace("_knee", "k").replace("_calf", "k"), v)).collect();
-            println!("t {:5.2} torso ({:.3},{:.3}) pitch {:+.2} com x {:.3} | rear feet x {:.3} knees ({:.3},{:.3}) front ft ({:.3},{:.3}) | {} | rleg {:.2?} est dz {:.3} dx {:.3}", sim.time(), q[0], q[2], rpy.y, com.x, ft[2].x, kn[0].x, kn[0].z, ft[0].x, ft[0].z, fzs.join(" "), &q[13..16], sim.controller.q_est()[2] - q[2], sim.controller.q_est()[0] - q[0]);
+    let mut k = 0usize;
+    let mut run = |sim: &mut LocomanSim, seconds: f64| {
+        let n = (seconds / 0.0025) as usize;
+        for _ in 0..n {
+            if let Err(e) = sim.tick() { println!("fail at {:.2}: {e}", sim.time()); std::process::exit(1); }
+            k += 1;
+            if k % 200 == 0 {
+                let q = sim.world.q().to_vec();
+                let com = hilo_model::center_of_mass(&model, &mut data, &q);
+                let kn = data.o_m_f[fr.knees[0]].trans;
+                let ft = data.o_m_f[fr.feet[2]].trans;
+                let g = [0, 1].map(|s| data.o_m_f[fr.grippers[s]].trans);
+                let rpy = hilo_model::rpy::quaternion_wxyz_to_rpy([q[3], q[4], q[5], q[6]]);
+                let mut fz = std::collections::BTreeMap::new();
+                for c in sim.world.contacts() { *fz.entry(model.collisions[c.collision].name.replace("_foot", "f").replace("_knee", "k")).or_insert(0.0) += c.impulse.x / 0.0005; }
+                let fzs: Vec<String> = fz.iter().filter(|(_, v)| **v > 0.5).map(|(k, v)| format!("{k}:{v:.0}")).collect();
+                let est = sim.controller.q_est();
+                let rl = legs[2].map(|j| (q[7 + j] * 100.0).round() / 100.0);
+                if std::env::var("FEET").is_ok() {
+                    let f: Vec<String> = (0..4).map(|l| { let p = data.o_m_f[fr.feet[l]].trans; format!("({:.3},{:.3})", p.x - q[0], p.y - q[1]) }).collect();
+                    print!("feet {} ", f.join(""));
+                }
+                println!("t {:5.2} {:<22} torso ({:.3},{:.3}) pitch {:+.2} roll {:+.2} com x {:.3} | RR foot x {:.3} knee ({:.3},{:.3}) | grippers z {:.3} {:.3} | {} | RR {:?} est err ({:.3},{:.3})", sim.time(), format!("{:?}", sim.mode()), q[0], q[2], rpy.y, rpy.x, com.x, ft.x, kn.x, kn.z, g[0].z, g[1].z, fzs.join(" "), rl, est[0] - q[0], est[2] - q[2]);
+            }
         }
+    };
+    run(&mut sim, 0.5);
+    if std::env::var("WALK").is_ok() {
+        sim.commander.switch_to(Mode::Locomotion).unwrap();
+        sim.commander.set_walk(hilo_control::locoman::commander::WalkCommand { velocity: [0.3, 0.0, 0.0], ..Default::default() });
+        run(&mut sim, 3.0);
+        sim.commander.switch_to(Mode::Stance).unwrap();
+        while sim.commander.switching() { run(&mut sim, 0.5); }
+        run(&mut sim, 0.5);
+        let q = sim.world.q().to_vec();
+        let rpy = hilo_model::rpy::quaternion_wxyz_to_rpy([q[3], q[4], q[5], q[6]]);
+        let f: Vec<_> = (0..4).map(|l| { let p = sim.frame_poses(fr.feet[l]).truth.0; (p.x - q[0], p.y - q[1]) }).collect();
+        println!("after walking: yaw {:.3}, feet rel torso {:.3?}", rpy.z, f);
     }
+    if let Ok(v) = std::env::var("SHIFT") {
+        let dx: f64 = v.parse().unwrap();
+        let t = sim.time();
+        sim.commander.play(Effector::Torso, PoseScript::evenly(&[([0.0; 3], [0.0; 3]), ([dx, 0.0, 0.0], [0.0; 3])], 1.0), t);
+        run(&mut sim, 1.5);
+    }
+    sim.commander.switch_to(Mode::Bimanual).unwrap();
+    while sim.commander.switching() { run(&mut sim, 0.5); }
+    run(&mut sim, 1.0);
+    let t = sim.time();
+    for s in [Side::Right, Side::Left] {
+        let dy = if s == Side::Right { 0.03 } else { -0.03 };
+        sim.commander.play(Effector::Gripper(s), PoseScript::evenly(&[([0.0; 3], [0.0; 3]), ([0.04, dy, 0.05], [0.0, 0.0, 0.0]), ([0.0; 3], [0.0; 3])], 1.5), t);
+    }
+    run(&mut sim, hold);
+    sim.commander.switch_to(Mode::Stance).unwrap();
+    while sim.commander.switching() { run(&mut sim, 0.5); }
+    run(&mut sim, 1.0);
 }

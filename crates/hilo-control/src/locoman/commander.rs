@@ -18,8 +18,13 @@
 //! - **stance ↔ locomotion / loco-manipulation**: walking starts at once (LocoMan's trot);
 //!   leaving it commands zero velocity and waits until the trot has all four feet down.
 //!
-//! Not yet: the bimanual switchers (rising onto the rear feet and knees needs a dynamic rear-up,
-//! docs/locoman.md).
+//! - **stance ↔ bimanual** ([`BimanualSwitcher`]): the torso crouches back and down on four feet
+//!   until the rear knees touch, moves back with the knees as contacts until the centre of mass is
+//!   over the rear calves, then the legs move in joint space (the calves lie flat at knee and foot,
+//!   which the WBC's point contacts cannot model without over-constraining each rear leg): the
+//!   front legs fold, the rear legs pitch the trunk upright with the hips ahead of the knees, the
+//!   front legs and arms reach forward, and bimanual manipulation runs the WBC on the front legs
+//!   and arms with the rear legs held. Sitting down replays it backwards to where it began.
 
 use super::layout::LocomanLayout;
 use crate::gait::{GaitConvention, GaitGenerator, GaitParams};
@@ -61,7 +66,40 @@ pub struct Phase {
     /// (taken when the phase begins, not when it is queued: a switcher queued while walking
     /// starts from where the walk stopped).
     pub capture_home: bool,
+    /// Joint-space moves of the legs (FR, FL, RR, RL), smoothstep over the phase; a held leg
+    /// stays held at its last target until a phase hands it back with [`LegMove::Wbc`].
+    pub legs: [LegMove; 4],
+    /// Remember every leg's joint angles at the phase's start, the targets of [`LegMove::Back`].
+    pub capture_legs: bool,
+    /// A placeholder that, when it begins, is replaced by the phases of this switcher, planned
+    /// from the state at that moment (feet where they stand, the torso's heading).
+    pub expand: Option<Expansion>,
 }
+
+/// Switchers planned when they begin rather than when they are queued.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Expansion {
+    /// Square the feet, then stand up to bimanual.
+    StandUp,
+    /// Sit down from bimanual.
+    SitDown,
+}
+
+/// What a switcher phase does with one leg.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LegMove {
+    /// The WBC drives it (the default).
+    Wbc,
+    /// Held by the joint PD where it is at the phase's start (or at its held target).
+    Keep,
+    /// Moved in joint space to these angles (hip, thigh, knee), rad.
+    To([f64; 3]),
+    /// Moved in joint space back to its angles when a phase with `capture_legs` began.
+    Back,
+}
+
+/// Every leg on the WBC.
+pub const WBC_LEGS: [LegMove; 4] = [LegMove::Wbc; 4];
 
 /// Numbers of the switchers.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -77,11 +115,66 @@ pub struct SwitcherConfig {
     pub foot_lift: [f64; 2],
     /// Arm joint targets (m1, m2, m3) of the unfolded arm, right side; the left mirrors m2/m3.
     pub arm_ready: [f64; 3],
+    /// The stand-up and sit-down switchers of bimanual manipulation.
+    pub bimanual: BimanualSwitcher,
+}
+
+/// Numbers of the bimanual switchers (hilo's design, `--example locoman_sit`; docs/locoman.md):
+/// kneel on the rear calves under the WBC, then move the legs in joint space with the calves
+/// flat on the ground, the centre of mass inside the rear feet–knees support throughout. Leg
+/// angles (hip, thigh, knee), rad, right side (the left mirrors the hip).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct BimanualSwitcher {
+    /// Torso move (back, down), m, on four feet: the rear knees come down to the ground.
+    pub crouch: [f64; 2],
+    /// Further torso drop, m, until the knees touch.
+    pub knee_drop: f64,
+    /// Kneeling pose of the front legs after sitting back (joint space, every foot and both
+    /// knees on the ground, the centre of mass over the rear calves; measured from a WBC-driven
+    /// sit-back of 0.2 m from a fresh stance, `--example locoman_sit`).
+    pub front_kneel: [f64; 3],
+    /// Kneeling pose of the rear legs after sitting back (calves flat, hips 3–4 cm behind the
+    /// knees).
+    pub rear_kneel: [f64; 3],
+    /// Front legs folded under the trunk.
+    pub front_tuck: [f64; 3],
+    /// Rear legs halfway: trunk pitched up ≈ 0.8 rad, hips where they were.
+    pub rear_mid: [f64; 3],
+    /// Rear legs sitting upright: trunk vertical, hips 0.1 m ahead of the knees (calves flat).
+    pub rear_up: [f64; 3],
+    /// Front legs reaching forward for manipulation.
+    pub front_ready: [f64; 3],
+    /// Arm joints (m1, m2, m3) when sitting, right side.
+    pub arm_ready: [f64; 3],
+    /// Phase times: crouch, knee drop, sit back (joint space), tuck, rear halfway, rear upright,
+    /// ready; s.
+    pub times: [f64; 7],
+}
+
+impl Default for BimanualSwitcher {
+    fn default() -> Self {
+        BimanualSwitcher {
+            crouch: [0.1, 0.06],
+            knee_drop: 0.03,
+            front_kneel: [0.0, -0.31, -1.31],
+            rear_kneel: [0.02, -0.41, -1.14],
+            front_tuck: [0.0, 1.5, -2.6],
+            rear_mid: [0.0, 0.58, -1.35],
+            rear_up: [0.0, 2.06, -2.06],
+            front_ready: [0.0, 0.8, -1.6],
+            arm_ready: [0.0, 0.0, 0.0],
+            times: [2.0, 1.0, 2.5, 1.5, 3.0, 3.0, 1.5],
+        }
+    }
+}
+
+fn mirrored(q: [f64; 3], leg: usize) -> [f64; 3] {
+    if leg % 2 == 1 { [-q[0], q[1], q[2]] } else { q }
 }
 
 impl Default for SwitcherConfig {
     fn default() -> Self {
-        SwitcherConfig { torso_shift: [0.05, 0.05], torso_drop: 0.0, phase_time: 1.0, foot_lift: [0.10, 0.14], arm_ready: [0.0, 0.0, 0.0] }
+        SwitcherConfig { torso_shift: [0.05, 0.05], torso_drop: 0.0, phase_time: 1.0, foot_lift: [0.10, 0.14], arm_ready: [0.0, 0.0, 0.0], bimanual: BimanualSwitcher::default() }
     }
 }
 
@@ -150,6 +243,8 @@ pub struct CommanderOutput {
     pub desired: DesiredState,
     /// Arm joint targets for arms no task moves.
     pub arm_hold: [[f64; 3]; 2],
+    /// Joint targets of the legs a switcher holds in joint space (`None`: the WBC drives it).
+    pub leg_hold: [Option<[f64; 3]>; 4],
     /// True while a switcher runs.
     pub switching: bool,
 }
@@ -171,6 +266,10 @@ pub struct Commander {
     arm_from: [[f64; 3]; 2],
     arm_to: [[f64; 3]; 2],
     stowed: [[f64; 3]; 2],
+    leg_hold: [Option<[f64; 3]>; 4],
+    leg_from: [[f64; 3]; 4],
+    leg_to: [[f64; 3]; 4],
+    leg_memory: [[f64; 3]; 4],
     queue: VecDeque<Phase>,
     phase: Option<(Phase, f64)>,
     lift_anchor: [Vec3; 4],
@@ -213,6 +312,10 @@ impl Commander {
             arm_from: arm,
             arm_to: arm,
             stowed,
+            leg_hold: [None; 4],
+            leg_from: [[0.0; 3]; 4],
+            leg_to: [[0.0; 3]; 4],
+            leg_memory: [0, 1, 2, 3].map(|l| layout.legs[l].map(|j| q[7 + j])),
             queue: VecDeque::new(),
             phase: None,
         }
@@ -271,14 +374,14 @@ impl Commander {
                 let sy = if leg == 0 { 1.0 } else { -1.0 };
                 let mut three = all;
                 three[leg] = false;
-                self.queue.push_back(Phase { mode: Mode::Stance, duration: h, scripts: vec![(Effector::Torso, two(([-c.torso_shift[0], sy * c.torso_shift[1], -c.torso_drop], [0.0; 3])))], arms: vec![], contacts: all, capture_home: true });
+                self.queue.push_back(Phase { mode: Mode::Stance, duration: h, scripts: vec![(Effector::Torso, two(([-c.torso_shift[0], sy * c.torso_shift[1], -c.torso_drop], [0.0; 3])))], arms: vec![], contacts: all, capture_home: true, legs: WBC_LEGS, capture_legs: false, expand: None });
                 let mut arms = vec![];
                 if let Mode::SingleGripper { side } = target {
                     arms.push((side.index(), self.arm_ready(side.index())));
                 }
-                self.queue.push_back(Phase { mode: Mode::SingleFoot { leg }, duration: h, scripts: vec![(Effector::Foot(leg), two(([c.foot_lift[1], 0.0, c.foot_lift[0]], [0.0; 3])))], arms, contacts: three, capture_home: false });
+                self.queue.push_back(Phase { mode: Mode::SingleFoot { leg }, duration: h, scripts: vec![(Effector::Foot(leg), two(([c.foot_lift[1], 0.0, c.foot_lift[0]], [0.0; 3])))], arms, contacts: three, capture_home: false, legs: WBC_LEGS, capture_legs: false, expand: None });
                 if matches!(target, Mode::SingleGripper { .. }) {
-                    self.queue.push_back(Phase { mode: target, duration: 0.0, scripts: vec![], arms: vec![], contacts: three, capture_home: false });
+                    self.queue.push_back(Phase { mode: target, duration: 0.0, scripts: vec![], arms: vec![], contacts: three, capture_home: false, legs: WBC_LEGS, capture_legs: false, expand: None });
                 }
                 Ok(())
             }
@@ -288,17 +391,30 @@ impl Commander {
                 three[leg] = false;
                 let side = leg;
                 // fold the arm and put the foot back where it lifted off
-                self.queue.push_back(Phase { mode: Mode::SingleFoot { leg }, duration: h, scripts: vec![(Effector::Foot(leg), PoseScript::default())], arms: vec![(side, self.stowed[side])], contacts: three, capture_home: false });
-                self.queue.push_back(Phase { mode: Mode::Stance, duration: h, scripts: vec![(Effector::Torso, PoseScript::default())], arms: vec![], contacts: all, capture_home: false });
+                self.queue.push_back(Phase { mode: Mode::SingleFoot { leg }, duration: h, scripts: vec![(Effector::Foot(leg), PoseScript::default())], arms: vec![(side, self.stowed[side])], contacts: three, capture_home: false, legs: WBC_LEGS, capture_legs: false, expand: None });
+                self.queue.push_back(Phase { mode: Mode::Stance, duration: h, scripts: vec![(Effector::Torso, PoseScript::default())], arms: vec![], contacts: all, capture_home: false, legs: WBC_LEGS, capture_legs: false, expand: None });
                 Ok(())
             }
             (Mode::Stance, Mode::Locomotion | Mode::LocoManipulation) | (Mode::Locomotion, Mode::LocoManipulation) | (Mode::LocoManipulation, Mode::Locomotion) => {
-                self.queue.push_back(Phase { mode: target, duration: 0.0, scripts: vec![], arms: vec![], contacts: all, capture_home: false });
+                self.queue.push_back(Phase { mode: target, duration: 0.0, scripts: vec![], arms: vec![], contacts: all, capture_home: false, legs: WBC_LEGS, capture_legs: false, expand: None });
+                Ok(())
+            }
+            (Mode::Stance, Mode::Bimanual) | (Mode::Bimanual, Mode::Stance) => {
+                let (mode, e) = if target == Mode::Bimanual { (Mode::Stance, Expansion::StandUp) } else { (Mode::Bimanual, Expansion::SitDown) };
+                let mut marker = Phase { mode, duration: 0.0, scripts: vec![], arms: vec![], contacts: if target == Mode::Bimanual { all } else { [false, false, true, true, true, true] }, capture_home: false, legs: WBC_LEGS, capture_legs: false, expand: Some(e) };
+                if target == Mode::Stance {
+                    marker.legs = [LegMove::Keep; 4];
+                    marker.legs[0] = LegMove::Wbc;
+                    marker.legs[1] = LegMove::Wbc;
+                }
+                // the marker's mode is the next-to-last; the mode after it is the target
+                self.queue.push_back(marker);
+                self.queue.push_back(Phase { mode: target, duration: 0.0, scripts: vec![], arms: vec![], contacts: if target == Mode::Bimanual { [false, false, true, true, true, true] } else { all }, capture_home: false, legs: if target == Mode::Bimanual { [LegMove::Wbc, LegMove::Wbc, LegMove::Keep, LegMove::Keep] } else { WBC_LEGS }, capture_legs: false, expand: None });
                 Ok(())
             }
             (Mode::Locomotion | Mode::LocoManipulation, Mode::Stance) => {
                 // zero velocity, then stance once all four feet are down (thesis §8.3.3)
-                self.queue.push_back(Phase { mode: Mode::Stance, duration: 0.0, scripts: vec![], arms: vec![], contacts: all, capture_home: false });
+                self.queue.push_back(Phase { mode: Mode::Stance, duration: 0.0, scripts: vec![], arms: vec![], contacts: all, capture_home: false, legs: WBC_LEGS, capture_legs: false, expand: None });
                 Ok(())
             }
             _ => Err(format!("no switcher from {from:?} to {target:?}")),
@@ -309,6 +425,108 @@ impl Commander {
     /// outside the commander, e.g. studies of new transitions).
     pub fn push_phase(&mut self, phase: Phase) {
         self.queue.push_back(phase);
+    }
+
+    /// Stance → bimanual (module docs): crouch and kneel under the WBC, fold the front legs, pitch
+    /// up on the rear calves in joint space, reach forward, then the bimanual WBC on the front
+    /// legs and arms with the rear legs held.
+    fn stand_up_phases(&self, t_now: f64) -> Vec<Phase> {
+        let b = self.config.bimanual;
+        let t = b.times;
+        let (feet, knees, rear) = ([true, true, true, true, false, false], [true; 6], [false, false, true, true, true, true]);
+        let torso_now = self.torso.sample(t_now);
+        let ryaw = rpy_to_matrix(&Vec3::new(0.0, 0.0, torso_now.rot[(1, 0)].atan2(torso_now.rot[(0, 0)])));
+        let heading = |d: [f64; 3]| -> [f64; 3] { (ryaw * Vec3::from(d)).into() };
+        let scaled = |d: [f64; 3], h: f64| vec![(Effector::Torso, PoseScript::evenly(&[([0.0; 3], [0.0; 3]), (heading(d), [0.0; 3])], h))];
+        let mut out = self.square_feet_phases(t_now, &ryaw);
+        let to = |q: [f64; 3]| [LegMove::To(q), LegMove::To(mirrored(q, 1))];
+        let k = LegMove::Keep;
+        let ph = |mode, duration, scripts, contacts, legs, arms| Phase { mode, duration, scripts, arms, contacts, capture_home: false, legs, capture_legs: false, expand: None };
+        let mut first = ph(Mode::Stance, t[0], scaled([-b.crouch[0], 0.0, -b.crouch[1]], t[0]), feet, WBC_LEGS, vec![]);
+        first.capture_home = true;
+        let [ft0, ft1] = to(b.front_tuck);
+        let [rm0, rm1] = to(b.rear_mid);
+        let [ru0, ru1] = to(b.rear_up);
+        let [fr0, fr1] = to(b.front_ready);
+        let [fk0, fk1] = to(b.front_kneel);
+        let [rk0, rk1] = to(b.rear_kneel);
+        let mut sit_back = ph(Mode::Stance, t[2], vec![], knees, [fk0, fk1, rk0, rk1], vec![]);
+        sit_back.capture_legs = true;
+        let tuck = ph(Mode::Stance, t[3], vec![], rear, [ft0, ft1, k, k], vec![]);
+        let arms = vec![(0, b.arm_ready), (1, [b.arm_ready[0], -b.arm_ready[1], -b.arm_ready[2]])];
+        out.extend([
+            first,
+            ph(Mode::Stance, t[1], scaled([0.0, 0.0, -b.knee_drop], t[1]), feet, WBC_LEGS, vec![]),
+            sit_back,
+            tuck,
+            ph(Mode::Stance, t[4], vec![], rear, [k, k, rm0, rm1], vec![]),
+            ph(Mode::Stance, t[5], vec![], rear, [k, k, ru0, ru1], vec![]),
+            ph(Mode::Stance, t[6], vec![], rear, [fr0, fr1, k, k], arms),
+        ]);
+        out
+    }
+
+    /// Steps every foot more than 5 mm from its standing position under the torso back there,
+    /// one at a time (torso shifted towards the opposite corner first): a trot stops with the
+    /// diagonal pairs apart, and kneeling on uneven rear feet rolls the robot over.
+    fn square_feet_phases(&self, t_now: f64, ryaw: &Mat3) -> Vec<Phase> {
+        let c = &self.config;
+        let all = [true, true, true, true, false, false];
+        let torso = self.torso.sample(t_now).pos;
+        let mut out = vec![];
+        for l in [2, 3, 0, 1] {
+            let foot = self.feet[l].sample(t_now).pos;
+            let n = self.nominal_feet[l];
+            let goal = torso + ryaw * Vec3::new(n.x, n.y, 0.0);
+            let d = Vec3::new(goal.x - foot.x, goal.y - foot.y, 0.0);
+            if d.norm() < 0.005 {
+                continue;
+            }
+            // towards the opposite corner: back for a front foot, forward for a rear one
+            let sx = if l < 2 { -c.torso_shift[0] } else { 0.6 * c.torso_shift[0] };
+            let sy = if l % 2 == 0 { c.torso_shift[1] } else { -c.torso_shift[1] };
+            let shift: [f64; 3] = (ryaw * Vec3::new(sx, sy, 0.0)).into();
+            let back = [-shift[0], -shift[1], 0.0];
+            let mut three = all;
+            three[l] = false;
+            let h = 0.5 * c.phase_time;
+            let step = PoseScript::evenly(&[([0.0; 3], [0.0; 3]), ([0.5 * d.x, 0.5 * d.y, 0.05], [0.0; 3]), ([d.x, d.y, 0.0], [0.0; 3])], 0.5 * h);
+            let ph = |duration, scripts, contacts| Phase { mode: Mode::Stance, duration, scripts, arms: vec![], contacts, capture_home: false, legs: WBC_LEGS, capture_legs: false, expand: None };
+            out.push(ph(h, vec![(Effector::Torso, PoseScript::evenly(&[([0.0; 3], [0.0; 3]), (shift, [0.0; 3])], h))], all));
+            out.push(ph(h + 0.1, vec![(Effector::Foot(l), step)], three));
+            out.push(ph(h, vec![(Effector::Torso, PoseScript::evenly(&[([0.0; 3], [0.0; 3]), (back, [0.0; 3])], h))], all));
+        }
+        out
+    }
+
+    /// Bimanual → stance: the stand-up in reverse, ending at the torso pose where it began.
+    fn sit_down_phases(&self, t_now: f64) -> Vec<Phase> {
+        let b = self.config.bimanual;
+        let t = b.times;
+        let (feet, knees, rear) = ([true, true, true, true, false, false], [true; 6], [false, false, true, true, true, true]);
+        // the torso target still holds the kneeling pose (level), whose yaw is the heading
+        let torso_now = self.torso.sample(t_now);
+        let ryaw = rpy_to_matrix(&Vec3::new(0.0, 0.0, torso_now.rot[(1, 0)].atan2(torso_now.rot[(0, 0)])));
+        let torso = |d: [f64; 3], h: f64| vec![(Effector::Torso, PoseScript::evenly(&[([0.0; 3], [0.0; 3]), ((ryaw * Vec3::from(d)).into(), [0.0; 3])], h))];
+        let to = |q: [f64; 3]| [LegMove::To(q), LegMove::To(mirrored(q, 1))];
+        let [fk0, fk1] = to(b.front_kneel);
+        let [rk0, rk1] = to(b.rear_kneel);
+        let (k, back) = (LegMove::Keep, LegMove::Back);
+        let ph = |mode, duration, scripts, contacts, legs, arms| Phase { mode, duration, scripts, arms, contacts, capture_home: false, legs, capture_legs: false, expand: None };
+        let [ft0, ft1] = to(b.front_tuck);
+        let [rm0, rm1] = to(b.rear_mid);
+        let stowed = vec![(0, self.stowed[0]), (1, self.stowed[1])];
+        let phases = [
+            ph(Mode::Stance, t[6], vec![], rear, [ft0, ft1, k, k], stowed),
+            ph(Mode::Stance, t[5], vec![], rear, [k, k, rm0, rm1], vec![]),
+            ph(Mode::Stance, t[4], vec![], rear, [k, k, rk0, rk1], vec![]),
+            ph(Mode::Stance, t[3], vec![], rear, [fk0, fk1, k, k], vec![]),
+            // back to the pose where the knees first touched, then the WBC on four feet
+            ph(Mode::Stance, t[2], vec![], knees, [back; 4], vec![]),
+            ph(Mode::Stance, t[1], torso([0.0, 0.0, b.knee_drop], t[1]), feet, WBC_LEGS, vec![]),
+            ph(Mode::Stance, t[0], vec![(Effector::Torso, PoseScript::default())], feet, WBC_LEGS, vec![]),
+        ];
+        phases.into()
     }
 
     /// The locomotion command (used in the locomotion modes).
@@ -323,6 +541,15 @@ impl Commander {
     }
 
     fn begin_phase(&mut self, mut p: Phase, t: f64, q: &[f64]) {
+        if let Some(e) = p.expand.take() {
+            let phases = match e {
+                Expansion::StandUp => self.stand_up_phases(t),
+                Expansion::SitDown => self.sit_down_phases(t),
+            };
+            for ph in phases.into_iter().rev() {
+                self.queue.push_front(ph);
+            }
+        }
         forward_kinematics(&self.model, &mut self.data, q);
         let fr = self.layout.frames;
         let walking_now = matches!(self.mode, Mode::Locomotion | Mode::LocoManipulation);
@@ -379,9 +606,14 @@ impl Commander {
         self.contacts = p.contacts;
         if entering_manipulation {
             // bumpless: a gripper entering a task starts at its measured pose
-            if let Mode::SingleGripper { side } = p.mode {
-                let f = self.layout.frames.grippers[side.index()];
-                self.grippers[side.index()] = Track::at(self.data.o_m_f[f].trans, self.data.o_m_f[f].rot, t);
+            let sides: &[usize] = match p.mode {
+                Mode::SingleGripper { side } => &[side.index()][..],
+                Mode::Bimanual => &[0, 1],
+                _ => &[],
+            };
+            for &s in sides {
+                let f = self.layout.frames.grippers[s];
+                self.grippers[s] = Track::at(self.data.o_m_f[f].trans, self.data.o_m_f[f].rot, t);
             }
         }
         for (e, s) in p.scripts.drain(..) {
@@ -406,6 +638,25 @@ impl Commander {
         self.arm_to = self.arm;
         for &(s, a) in &p.arms {
             self.arm_to[s] = a;
+        }
+        let joints = |l: usize| self.layout.legs[l].map(|j| q[7 + j]);
+        if p.capture_legs {
+            self.leg_memory = [0, 1, 2, 3].map(joints);
+        }
+        for l in 0..4 {
+            let now = self.leg_hold[l].unwrap_or_else(|| joints(l));
+            let to = match p.legs[l] {
+                LegMove::Wbc => {
+                    self.leg_hold[l] = None;
+                    continue;
+                }
+                LegMove::Keep => now,
+                LegMove::To(a) => a,
+                LegMove::Back => self.leg_memory[l],
+            };
+            self.leg_from[l] = now;
+            self.leg_to[l] = to;
+            self.leg_hold[l] = Some(now);
         }
         self.phase = Some((p, t));
     }
@@ -442,6 +693,13 @@ impl Commander {
                     self.arm[side][k] = self.arm_from[side][k] + s * (self.arm_to[side][k] - self.arm_from[side][k]);
                 }
             }
+            for l in 0..4 {
+                if let Some(h) = &mut self.leg_hold[l] {
+                    for k in 0..3 {
+                        h[k] = self.leg_from[l][k] + s * (self.leg_to[l][k] - self.leg_from[l][k]);
+                    }
+                }
+            }
         }
         if self.walking.is_some() {
             return self.walk_tick(t, q);
@@ -452,7 +710,7 @@ impl Commander {
             feet: [0, 1, 2, 3].map(|l| self.feet[l].sample(t)),
             contacts: self.contacts,
         };
-        CommanderOutput { mode: self.mode, desired, arm_hold: self.arm, switching: self.switching() }
+        CommanderOutput { mode: self.mode, desired, arm_hold: self.arm, leg_hold: self.leg_hold, switching: self.switching() }
     }
 }
 
@@ -520,7 +778,7 @@ impl Commander {
         let contacts = [w.contacts[0], w.contacts[1], w.contacts[2], w.contacts[3], false, false];
         self.contacts = contacts;
         let desired = DesiredState { torso, grippers, feet: w.feet, contacts };
-        CommanderOutput { mode, desired, arm_hold: self.arm, switching: self.switching() }
+        CommanderOutput { mode, desired, arm_hold: self.arm, leg_hold: self.leg_hold, switching: self.switching() }
     }
 }
 

@@ -75,6 +75,7 @@ pub struct LocomanController {
     v: Vec<f64>,
     cmd: MotorCommand,
     arm_hold: [[f64; 3]; 2],
+    leg_hold: [Option<[f64; 3]>; 4],
     jaw_target: [f64; 2],
     servo_clock: f64,
     servo_q: [[f64; 3]; 2],
@@ -101,6 +102,7 @@ impl LocomanController {
             v: vec![0.0; model.nv()],
             cmd: MotorCommand::zeros(model.nj()),
             arm_hold,
+            leg_hold: [None; 4],
             jaw_target,
             servo_clock: f64::INFINITY,
             servo_q: arm_hold,
@@ -158,6 +160,14 @@ impl LocomanController {
         self.arm_hold[side] = q;
     }
 
+    /// Joint-space hold of leg `leg` (0..4: FR, FL, RR, RL): `Some(q)` drives its three joints
+    /// to `q` by the leg PD alone (no WBC feed-forward), overriding the WBC for that leg; `None`
+    /// hands it back. For switchers whose support the WBC's point contacts do not model (a calf
+    /// lying on the ground at knee and foot).
+    pub fn set_leg_hold(&mut self, leg: usize, q: Option<[f64; 3]>) {
+        self.leg_hold[leg] = q;
+    }
+
     /// Jaw position target of gripper `side`, rad (the model's jaw convention).
     pub fn set_jaw(&mut self, side: usize, q: f64) {
         self.jaw_target[side] = q;
@@ -205,11 +215,17 @@ impl LocomanController {
         let w = self.wbc.wbic();
         let (dq, qd, tau) = (w.delta_q(), w.qd_cmd(), w.joint_torques());
         for leg in 0..4 {
-            for &j in &self.layout.legs[leg] {
+            for (k, &j) in self.layout.legs[leg].iter().enumerate() {
                 let jt = &self.model.joints[j];
-                self.cmd.q_des[j] = (state.joint_pos[j] + dq[6 + j]).clamp(jt.lower, jt.upper);
-                self.cmd.qd_des[j] = qd[6 + j];
-                self.cmd.tau_ff[j] = tau[j].clamp(-jt.motor.effort, jt.motor.effort);
+                if let Some(hold) = self.leg_hold[leg] {
+                    self.cmd.q_des[j] = hold[k].clamp(jt.lower, jt.upper);
+                    self.cmd.qd_des[j] = 0.0;
+                    self.cmd.tau_ff[j] = 0.0;
+                } else {
+                    self.cmd.q_des[j] = (state.joint_pos[j] + dq[6 + j]).clamp(jt.lower, jt.upper);
+                    self.cmd.qd_des[j] = qd[6 + j];
+                    self.cmd.tau_ff[j] = tau[j].clamp(-jt.motor.effort, jt.motor.effort);
+                }
                 self.cmd.kp[j] = kp_leg;
                 self.cmd.kd[j] = kd_leg;
             }
@@ -225,6 +241,7 @@ impl LocomanController {
             Mode::LocoManipulation => [true; 2],
             _ => [false; 2],
         };
+        let all_legs_held = self.leg_hold.iter().all(|h| h.is_some());
         // servo targets refresh at the servo rate and hold between
         self.servo_clock += self.config.control_dt;
         if self.servo_clock >= self.config.servo_dt - 1e-9 {
@@ -233,7 +250,9 @@ impl LocomanController {
                 for (k, &j) in self.layout.arms[s].iter().enumerate() {
                     let jt = &self.model.joints[j];
                     let mut target = if arm_in_task[s] { state.joint_pos[j] + dq[6 + j] } else { self.arm_hold[s][k] };
-                    if self.config.servo_torque_offset {
+                    // with every leg held in joint space the WBC's motion is not what happens, so
+                    // its torques are no pre-load for the arms
+                    if self.config.servo_torque_offset && !all_legs_held {
                         target += tau[j].clamp(-jt.motor.effort, jt.motor.effort) / self.config.arm_kp[k];
                     }
                     self.servo_q[s][k] = target.clamp(jt.lower, jt.upper);

@@ -1,6 +1,6 @@
 //! Walking and the mode-switch sequence of chapter 8: locomotion → stance → single-gripper
-//! manipulation → stance → locomotion, with the torso and gripper traces, a fall check and an
-//! optional GIF.
+//! manipulation → stance → bimanual manipulation (sitting upright) → stance → locomotion, with
+//! the torso and gripper traces, a fall check and an optional GIF.
 
 use super::sim::{LocomanSim, LocomanSimConfig};
 use hilo_control::locoman::commander::{Effector, PoseScript, WalkCommand};
@@ -22,6 +22,8 @@ pub struct SequenceStep {
     pub mode: String,
     /// Torso height at the end (truth), m.
     pub torso_height: f64,
+    /// Torso pitch at the end (truth; negative: nose up), rad.
+    pub torso_pitch: f64,
 }
 
 /// The sequence's result.
@@ -29,10 +31,13 @@ pub struct SequenceStep {
 pub struct SequenceReport {
     /// Steps in order.
     pub steps: Vec<SequenceStep>,
-    /// True if the robot fell (torso below 0.15 m or tilted beyond 0.6 rad) or the world diverged.
+    /// True if the robot fell (torso below 0.15 m, rolled beyond 0.6 rad, pitched beyond 0.6 rad
+    /// outside the bimanual switchers or beyond 1.75 rad in them) or the world diverged.
     pub fell: bool,
-    /// Largest torso roll/pitch magnitude seen, rad.
+    /// Largest torso roll/pitch magnitude seen outside the bimanual switchers and sitting, rad.
     pub max_tilt: f64,
+    /// Bimanual move: mean distance of each gripper from its target while both move (truth), m.
+    pub bimanual_tracking: [f64; 2],
     /// Mean forward speed while walking, m/s (truth), per walking step.
     pub walk_speeds: Vec<f64>,
     /// Every 20th tick: (t s, torso z m, torso pitch rad, right gripper x, z m world).
@@ -68,9 +73,11 @@ impl Runner {
         self.ticks += 1;
         let q = self.sim.world.q();
         let rpy = quaternion_wxyz_to_rpy([q[3], q[4], q[5], q[6]]);
-        let tilt = rpy.x.abs().max(rpy.y.abs());
+        // sitting upright pitches the trunk by ≈ 1.5 rad on purpose
+        let sitting = self.sim.commander.final_mode() == Mode::Bimanual || self.sim.mode() == Mode::Bimanual || self.sim.last().is_some_and(|o| o.leg_hold.iter().any(|h| h.is_some()));
+        let tilt = if sitting { rpy.x.abs() } else { rpy.x.abs().max(rpy.y.abs()) };
         self.report.max_tilt = self.report.max_tilt.max(tilt);
-        if q[2] < 0.15 || tilt > 0.6 {
+        if q[2] < 0.15 || tilt > 0.6 || rpy.y.abs() > 1.75 {
             self.report.fell = true;
         }
         if self.ticks.is_multiple_of(20) {
@@ -89,7 +96,8 @@ impl Runner {
     }
     fn mark(&mut self, name: &str) {
         let q = self.sim.world.q();
-        self.report.steps.push(SequenceStep { name: name.into(), end_time: self.sim.time(), mode: format!("{:?}", self.sim.mode()), torso_height: q[2] });
+        let rpy = quaternion_wxyz_to_rpy([q[3], q[4], q[5], q[6]]);
+        self.report.steps.push(SequenceStep { name: name.into(), end_time: self.sim.time(), mode: format!("{:?}", self.sim.mode()), torso_height: q[2], torso_pitch: rpy.y });
     }
     fn walk(&mut self, name: &str, vx: f64, seconds: f64) -> Result<(), SimError> {
         self.sim.commander.switch_to(Mode::Locomotion).map_err(|e| SimError::Config { field: "sequence".into(), reason: e })?;
@@ -107,7 +115,8 @@ impl Runner {
 }
 
 /// Runs the sequence (walk 3 s at `speed` → stance → single-gripper, a 6 cm gripper move and
-/// back → stance → walk 3 s → stance); `gif` writes a 20 fps GIF of it.
+/// back → stance → bimanual, both grippers 5 cm up and apart and back → stance → walk 3 s →
+/// stance); `gif` writes a 20 fps GIF of it.
 pub fn mode_sequence(model: &Model, speed: f64, gif: Option<&Path>, cfg: LocomanSimConfig) -> Result<SequenceReport, SimError> {
     let sim = LocomanSim::new(model, Terrain::Flat { height: 0.0 }, cfg)?;
     let gripper = sim.controller.layout().frames.grippers[0];
@@ -115,7 +124,7 @@ pub fn mode_sequence(model: &Model, speed: f64, gif: Option<&Path>, cfg: Locoman
         Some(p) => Some(hilo_viz::animation::RobotGif::create(p, model, 480, 320, 20.0).map_err(|e| SimError::Config { field: "gif".into(), reason: e.to_string() })?),
         None => None,
     };
-    let report = SequenceReport { steps: vec![], fell: false, max_tilt: 0.0, walk_speeds: vec![], trace: vec![] };
+    let report = SequenceReport { steps: vec![], fell: false, max_tilt: 0.0, bimanual_tracking: [0.0; 2], walk_speeds: vec![], trace: vec![] };
     let mut r = Runner { sim, gif, report, gripper, ticks: 0 };
     let res = (|| -> Result<(), SimError> {
         r.ticks(200)?;
@@ -132,6 +141,31 @@ pub fn mode_sequence(model: &Model, speed: f64, gif: Option<&Path>, cfg: Locoman
         r.settle(5.0)?;
         r.ticks(200)?;
         r.mark("stance");
+        r.sim.commander.switch_to(Mode::Bimanual).map_err(|e| SimError::Config { field: "sequence".into(), reason: e })?;
+        r.settle(30.0)?;
+        r.ticks(200)?;
+        r.mark("bimanual (sitting upright)");
+        let t = r.sim.time();
+        for (s, dy) in [(Side::Right, -0.03), (Side::Left, 0.03)] {
+            r.sim.commander.play(Effector::Gripper(s), PoseScript::evenly(&[([0.0; 3], [0.0; 3]), ([0.0, dy, 0.05], [0.0; 3]), ([0.0; 3], [0.0; 3])], 1.5), t);
+        }
+        let frames = r.sim.controller.layout().frames.grippers;
+        let mut err = [0.0; 2];
+        let n = (3.0 / r.sim.controller.config.control_dt) as usize;
+        for _ in 0..n {
+            r.ticks(1)?;
+            for (s, side) in [Side::Right, Side::Left].into_iter().enumerate() {
+                let d = r.sim.commander.target(Effector::Gripper(side), r.sim.time());
+                err[s] += (r.sim.frame_poses(frames[s]).truth.0 - d.pos).norm() / n as f64;
+            }
+        }
+        r.report.bimanual_tracking = err;
+        r.ticks(200)?;
+        r.mark("bimanual move");
+        r.sim.commander.switch_to(Mode::Stance).map_err(|e| SimError::Config { field: "sequence".into(), reason: e })?;
+        r.settle(30.0)?;
+        r.ticks(200)?;
+        r.mark("stance (sat down)");
         r.walk("locomotion again", speed, 3.0)?;
         Ok(())
     })();

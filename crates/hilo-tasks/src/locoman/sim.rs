@@ -91,6 +91,9 @@ impl LocomanSim {
         for s in 0..2 {
             self.controller.set_arm_hold(s, out.arm_hold[s]);
         }
+        for l in 0..4 {
+            self.controller.set_leg_hold(l, out.leg_hold[l]);
+        }
         let state = robot_state(self.world.sensors());
         let cmd = *self.controller.tick(&state, &out.desired);
         sim_command(&cmd, &mut self.sim_cmd);
