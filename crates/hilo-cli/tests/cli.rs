@@ -26,11 +26,11 @@ fn list_shows_robots_with_mass_joints_and_height() {
 #[test]
 fn locoman_teleop_plays_a_key_script_and_a_piped_keyboard() {
     let keys = tmp("keys.txt");
-    std::fs::write(&keys, "# walk, then the right gripper\n0.2 2\n0.3 w\n0.3 w\n0.3 w\n0.3 w\n2.5 4\n7.0 r\n7.5 8\n").unwrap();
+    std::fs::write(&keys, "# walk, then the right gripper\n0.2 2\n0.3 w\n0.3 w\n0.3 w\n0.3 w\n2.5 4\n7.0 r\n7.5 z\n").unwrap();
     let plots = tmp("teleop_plots");
     let (ok, out, err) = hilo(&["play", "--task", "locoman", "--teleop", "--set", &format!("keys={}", keys.display()), "--seconds", "8", "--plots", plots.to_str().unwrap()]);
     assert!(ok, "{err}");
-    assert!(out.contains("switching to locomotion") && out.contains("velocity +0.20 m/s") && out.contains("through stance") && out.contains("not built"), "{out}");
+    assert!(out.contains("switching to locomotion") && out.contains("velocity +0.20 m/s") && out.contains("through stance") && out.contains("does nothing"), "{out}");
     assert!(out.contains("right gripper target") && out.contains("mode right gripper; no fall"), "{out}");
     assert!(plots.join("teleop.png").exists());
     // a pipe instead of a terminal: keys as they come, real time; x quits

@@ -69,6 +69,59 @@ fn unsupported_switches_are_refused_with_the_pair_named() {
 }
 
 #[test]
+fn bimanual_stand_up_sits_upright_on_the_rear_calves_and_sits_back_down() {
+    let model = robots::locoman();
+    let mut sim = LocomanSim::new(&model, Terrain::Flat { height: 0.0 }, LocomanSimConfig::default()).unwrap();
+    for _ in 0..100 {
+        sim.tick().unwrap();
+    }
+    let fr = sim.controller.layout().frames;
+    sim.commander.switch_to(Mode::Bimanual).unwrap();
+    let mut worst = 0.0f64;
+    while sim.commander.switching() {
+        sim.tick().unwrap();
+        let (tilt, fell) = sim.tilt_and_fall();
+        assert!(!fell, "fell standing up at {:.2} s", sim.time());
+        worst = worst.max(tilt);
+    }
+    for _ in 0..200 {
+        sim.tick().unwrap();
+    }
+    assert_eq!(sim.mode(), Mode::Bimanual);
+    let q = sim.world.q().to_vec();
+    let rpy = hilo_model::rpy::quaternion_wxyz_to_rpy([q[3], q[4], q[5], q[6]]);
+    // upright (nose up ≈ 88°), torso centre ≈ 0.39 m up, on the rear feet and knees only
+    assert!(rpy.y < -1.4 && q[2] > 0.35 && worst < 0.1, "pitch {} height {} roll {worst}", rpy.y, q[2]);
+    let touching: Vec<String> = sim.world.contacts().iter().filter(|c| c.impulse.x > 0.0).map(|c| model.collisions[c.collision].name.clone()).collect();
+    assert!(touching.iter().all(|n| n.starts_with("RR_") || n.starts_with("RL_")) && touching.iter().any(|n| n.ends_with("knee")), "{touching:?}");
+    // both grippers move 5 cm up and come back, tracked by the WBC on the front legs and arms
+    let t = sim.time();
+    for s in [Side::Right, Side::Left] {
+        sim.commander.play(Effector::Gripper(s), PoseScript::evenly(&[([0.0; 3], [0.0; 3]), ([0.0, 0.0, 0.05], [0.0; 3])], 1.5), t);
+    }
+    for _ in 0..800 {
+        sim.tick().unwrap();
+    }
+    for s in [Side::Right, Side::Left] {
+        let d = sim.commander.target(Effector::Gripper(s), sim.time()).pos;
+        let e = (sim.frame_poses(fr.grippers[s.index()]).estimate.0 - d).norm();
+        assert!(e < 0.01, "{s:?} gripper {e} m from its target");
+    }
+    sim.commander.switch_to(Mode::Stance).unwrap();
+    while sim.commander.switching() {
+        sim.tick().unwrap();
+        assert!(!sim.tilt_and_fall().1, "fell sitting down at {:.2} s", sim.time());
+    }
+    for _ in 0..200 {
+        sim.tick().unwrap();
+    }
+    let q = sim.world.q();
+    assert_eq!(sim.mode(), Mode::Stance);
+    assert!(q[2] > 0.26 && q[0].abs() < 0.03, "back standing at {:?}", &q[..3]);
+    assert!(sim.world.sensors().foot_contact[..4].iter().all(|&c| c));
+}
+
+#[test]
 fn one_pick_and_place_trial_puts_the_cube_on_the_box() {
     use hilo_tasks::locoman::pick::{pick_trial, PickConfig};
     let model = robots::locoman();

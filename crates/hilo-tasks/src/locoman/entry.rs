@@ -214,12 +214,14 @@ pub fn text(r: &LocomanReport) -> String {
     }
     if let Some(q) = &r.sequence {
         s += &format!(
-            "mode sequence: {} (max tilt {:.3} rad outside sitting), walking speeds {:?} m/s, bimanual gripper tracking {:.1} / {:.1} mm\n",
+            "mode sequence: {} (max tilt {:.3} rad outside sitting), walking speeds {:?} m/s, bimanual gripper tracking {:.1} / {:.1} mm ({:.1} / {:.1} truth)\n",
             if q.fell { "FELL" } else { "no fall" },
             q.max_tilt,
             q.walk_speeds.iter().map(|v| (v * 1000.0).round() / 1000.0).collect::<Vec<_>>(),
             q.bimanual_tracking[0] * 1e3,
-            q.bimanual_tracking[1] * 1e3
+            q.bimanual_tracking[1] * 1e3,
+            q.bimanual_tracking_truth[0] * 1e3,
+            q.bimanual_tracking_truth[1] * 1e3
         );
         for st in &q.steps {
             s += &format!("  {:<28} t {:>6.2} s  mode {:<32} torso z {:.3} m, pitch {:+.2} rad\n", st.name, st.end_time, st.mode, st.torso_height, st.torso_pitch);

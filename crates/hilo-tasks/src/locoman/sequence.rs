@@ -31,13 +31,15 @@ pub struct SequenceStep {
 pub struct SequenceReport {
     /// Steps in order.
     pub steps: Vec<SequenceStep>,
-    /// True if the robot fell (torso below 0.15 m, rolled beyond 0.6 rad, pitched beyond 0.6 rad
-    /// outside the bimanual switchers or beyond 1.75 rad in them) or the world diverged.
+    /// True if the robot fell ([`LocomanSim::tilt_and_fall`]) or the world diverged.
     pub fell: bool,
     /// Largest torso roll/pitch magnitude seen outside the bimanual switchers and sitting, rad.
     pub max_tilt: f64,
-    /// Bimanual move: mean distance of each gripper from its target while both move (truth), m.
+    /// Bimanual move: mean distance of each gripper (right, left) from its target while both
+    /// move, by the kinematics-based estimator (as Table 8.4 measures), m.
     pub bimanual_tracking: [f64; 2],
+    /// The same by the simulator's truth (includes the estimator's drift over the switchers), m.
+    pub bimanual_tracking_truth: [f64; 2],
     /// Mean forward speed while walking, m/s (truth), per walking step.
     pub walk_speeds: Vec<f64>,
     /// Every 20th tick: (t s, torso z m, torso pitch rad, right gripper x, z m world).
@@ -73,13 +75,9 @@ impl Runner {
         self.ticks += 1;
         let q = self.sim.world.q();
         let rpy = quaternion_wxyz_to_rpy([q[3], q[4], q[5], q[6]]);
-        // sitting upright pitches the trunk by ≈ 1.5 rad on purpose
-        let sitting = self.sim.commander.final_mode() == Mode::Bimanual || self.sim.mode() == Mode::Bimanual || self.sim.last().is_some_and(|o| o.leg_hold.iter().any(|h| h.is_some()));
-        let tilt = if sitting { rpy.x.abs() } else { rpy.x.abs().max(rpy.y.abs()) };
+        let (tilt, fell) = self.sim.tilt_and_fall();
         self.report.max_tilt = self.report.max_tilt.max(tilt);
-        if q[2] < 0.15 || tilt > 0.6 || rpy.y.abs() > 1.75 {
-            self.report.fell = true;
-        }
+        self.report.fell |= fell;
         if self.ticks.is_multiple_of(20) {
             let g = self.sim.frame_poses(self.gripper).truth.0;
             let q = self.sim.world.q();
@@ -124,7 +122,7 @@ pub fn mode_sequence(model: &Model, speed: f64, gif: Option<&Path>, cfg: Locoman
         Some(p) => Some(hilo_viz::animation::RobotGif::create(p, model, 480, 320, 20.0).map_err(|e| SimError::Config { field: "gif".into(), reason: e.to_string() })?),
         None => None,
     };
-    let report = SequenceReport { steps: vec![], fell: false, max_tilt: 0.0, bimanual_tracking: [0.0; 2], walk_speeds: vec![], trace: vec![] };
+    let report = SequenceReport { steps: vec![], fell: false, max_tilt: 0.0, bimanual_tracking: [0.0; 2], bimanual_tracking_truth: [0.0; 2], walk_speeds: vec![], trace: vec![] };
     let mut r = Runner { sim, gif, report, gripper, ticks: 0 };
     let res = (|| -> Result<(), SimError> {
         r.ticks(200)?;
@@ -150,16 +148,19 @@ pub fn mode_sequence(model: &Model, speed: f64, gif: Option<&Path>, cfg: Locoman
             r.sim.commander.play(Effector::Gripper(s), PoseScript::evenly(&[([0.0; 3], [0.0; 3]), ([0.0, dy, 0.05], [0.0; 3]), ([0.0; 3], [0.0; 3])], 1.5), t);
         }
         let frames = r.sim.controller.layout().frames.grippers;
-        let mut err = [0.0; 2];
+        let (mut err, mut err_truth) = ([0.0; 2], [0.0; 2]);
         let n = (3.0 / r.sim.controller.config.control_dt) as usize;
         for _ in 0..n {
             r.ticks(1)?;
             for (s, side) in [Side::Right, Side::Left].into_iter().enumerate() {
                 let d = r.sim.commander.target(Effector::Gripper(side), r.sim.time());
-                err[s] += (r.sim.frame_poses(frames[s]).truth.0 - d.pos).norm() / n as f64;
+                let p = r.sim.frame_poses(frames[s]);
+                err[s] += (p.estimate.0 - d.pos).norm() / n as f64;
+                err_truth[s] += (p.truth.0 - d.pos).norm() / n as f64;
             }
         }
         r.report.bimanual_tracking = err;
+        r.report.bimanual_tracking_truth = err_truth;
         r.ticks(200)?;
         r.mark("bimanual move");
         r.sim.commander.switch_to(Mode::Stance).map_err(|e| SimError::Config { field: "sequence".into(), reason: e })?;

@@ -128,6 +128,18 @@ impl LocomanSim {
     pub fn mode(&self) -> Mode {
         self.controller.mode()
     }
+
+    /// The torso's tilt (rad) and whether the robot has fallen: torso below 0.15 m, rolled or
+    /// pitched beyond 0.6 rad — except that sitting upright for bimanual work (and the switchers
+    /// that get there, which hold legs in joint space) pitches it ≈ 1.5 rad on purpose, so there
+    /// only roll counts for the tilt and a pitch beyond 1.75 rad is a fall.
+    pub fn tilt_and_fall(&self) -> (f64, bool) {
+        let q = self.world.q();
+        let rpy = hilo_model::rpy::quaternion_wxyz_to_rpy([q[3], q[4], q[5], q[6]]);
+        let sitting = self.commander.final_mode() == Mode::Bimanual || self.mode() == Mode::Bimanual || self.last.is_some_and(|o| o.leg_hold.iter().any(|h| h.is_some()));
+        let tilt = if sitting { rpy.x.abs() } else { rpy.x.abs().max(rpy.y.abs()) };
+        (tilt, q[2] < 0.15 || tilt > 0.6 || rpy.y.abs() > 1.75)
+    }
 }
 
 /// Angle of the rotation between `a` and `b`, rad.

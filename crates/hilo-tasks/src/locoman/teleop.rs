@@ -6,15 +6,16 @@
 //! keyboard is the input every machine has. Each key press changes one command by one step, and
 //! the command holds until the next press (no key repeat needed):
 //! - modes: `1` stance, `2` locomotion, `3` loco-manipulation, `4` / `5` right / left
-//!   single-gripper, `6` / `7` right / left single-foot manipulation (`8` bimanual is refused:
-//!   its switchers do not exist yet, docs/locoman.md). A switch between two modes without a direct
-//!   switcher goes through stance (e.g. walking → gripper: stop on four feet, stance, lift).
+//!   single-gripper, `6` / `7` right / left single-foot manipulation, `8` bimanual (the robot
+//!   kneels and sits upright on its rear calves, ≈ 20 s). A switch between two modes without a
+//!   direct switcher goes through stance (e.g. walking → gripper: stop on four feet, stance, lift).
 //! - walking (modes 2, 3): `w`/`s` forward speed ± [`TeleopConfig::speed_step`], `a`/`d` lateral,
 //!   `q`/`e` yaw rate, space stops; limits [`TeleopConfig::max_velocity`].
 //! - stance and manipulation: `w`/`s` ±x, `a`/`d` ±y (the torso's heading axes), `r`/`f` ±z by
 //!   [`TeleopConfig::position_step`]; `u`/`o` roll, `i`/`k` pitch, `j`/`l` yaw by
 //!   [`TeleopConfig::rotation_step`] (not for a foot); `t` toggles whether they move the torso or
-//!   the manipulating gripper / foot (stance always moves the torso). Each nudge moves the
+//!   the manipulating gripper / foot (stance always moves the torso; in bimanual mode `t` toggles
+//!   between the right and the left gripper, the torso is held by the rear legs). Each nudge moves the
 //!   effector's final target and glides there in [`TeleopConfig::move_time`], so presses faster
 //!   than the glide accumulate.
 //! - `g` opens or closes the jaw of the manipulating gripper (the right one outside the gripper
@@ -24,7 +25,6 @@
 //! the terminal, pacing and rendering are the CLI's.
 
 use super::sim::{LocomanSim, LocomanSimConfig};
-use hilo_model::rpy::quaternion_wxyz_to_rpy;
 use hilo_model::Model;
 use hilo_sim::{SimError, Terrain};
 use std::path::Path;
@@ -35,9 +35,9 @@ use hilo_model::rpy::{matrix_to_rpy, rpy_to_matrix};
 use hilo_model::spatial::Vec3;
 
 /// The key map as printed by `h`.
-pub const HELP: &str = "modes: 1 stance  2 walk  3 loco-manipulation  4/5 right/left gripper  6/7 right/left foot  (8 bimanual: not built)
+pub const HELP: &str = "modes: 1 stance  2 walk  3 loco-manipulation  4/5 right/left gripper  6/7 right/left foot  8 bimanual (sit upright)
 walking: w/s forward ±  a/d left/right ±  q/e turn ±  space stop
-stance/manipulation: w/s a/d r/f move x/y/z  u/o i/k j/l roll/pitch/yaw  t torso <-> effector  g jaw
+stance/manipulation: w/s a/d r/f move x/y/z  u/o i/k j/l roll/pitch/yaw  t torso <-> effector (bimanual: right <-> left)  g jaw
 h help  x/Esc/Ctrl-C quit";
 
 /// Step sizes and limits of the keys (module docs).
@@ -128,10 +128,11 @@ impl Teleop {
             '5' => self.switch(sim, Mode::SingleGripper { side: Side::Left }),
             '6' => self.switch(sim, Mode::SingleFoot { leg: 0 }),
             '7' => self.switch(sim, Mode::SingleFoot { leg: 1 }),
-            '8' => "bimanual: the stand-up and sit-down switchers are not built yet (docs/locoman.md)".into(),
+            '8' => self.switch(sim, Mode::Bimanual),
             'g' => {
                 let side = match mode {
                     Mode::SingleGripper { side } => side.index(),
+                    Mode::Bimanual => usize::from(self.torso_keys),
                     _ => 0,
                 };
                 self.jaw_open[side] = !self.jaw_open[side];
@@ -140,7 +141,11 @@ impl Teleop {
             }
             't' => {
                 self.torso_keys = !self.torso_keys;
-                format!("keys move the {}", if self.torso_keys { "torso" } else { "manipulating effector" })
+                if mode == Mode::Bimanual {
+                    format!("keys move the {} gripper", if self.torso_keys { "left" } else { "right" })
+                } else {
+                    format!("keys move the {}", if self.torso_keys { "torso" } else { "manipulating effector" })
+                }
             }
             _ if walking(mode) => {
                 let (k, d) = match key {
@@ -216,6 +221,7 @@ impl Teleop {
         let effector = match mode {
             Mode::SingleGripper { side } if !self.torso_keys => Effector::Gripper(side),
             Mode::SingleFoot { leg } if !self.torso_keys => Effector::Foot(leg),
+            Mode::Bimanual => Effector::Gripper(if self.torso_keys { Side::Left } else { Side::Right }),
             _ => Effector::Torso,
         };
         if matches!(effector, Effector::Foot(_)) && drpy != [0.0; 3] {
@@ -247,9 +253,9 @@ impl Teleop {
 pub struct TeleopReport {
     /// Keys handled: (simulated time s, key, what it did).
     pub keys: Vec<(f64, char, String)>,
-    /// True if the robot fell (torso below 0.15 m or tilted beyond 0.6 rad) or the world diverged.
+    /// True if the robot fell ([`LocomanSim::tilt_and_fall`]) or the world diverged.
     pub fell: bool,
-    /// Largest torso roll/pitch magnitude, rad.
+    /// Largest torso tilt ([`LocomanSim::tilt_and_fall`]), rad.
     pub max_tilt: f64,
     /// Torso displacement from the start (truth, world x, y), m.
     pub displacement: [f64; 2],
@@ -303,11 +309,10 @@ impl TeleopSession {
     pub fn tick(&mut self) -> Result<(), SimError> {
         self.sim.tick()?;
         self.ticks += 1;
-        let q = self.sim.world.q();
-        let rpy = quaternion_wxyz_to_rpy([q[3], q[4], q[5], q[6]]);
-        let tilt = rpy.x.abs().max(rpy.y.abs());
+        let (tilt, fell) = self.sim.tilt_and_fall();
         self.report.max_tilt = self.report.max_tilt.max(tilt);
-        self.report.fell |= q[2] < 0.15 || tilt > 0.6;
+        self.report.fell |= fell;
+        let q = self.sim.world.q();
         if self.ticks.is_multiple_of(20) {
             let (x, y, z) = (q[0], q[1], q[2]);
             let f = self.sim.controller.layout().frames.grippers[0];
@@ -410,11 +415,11 @@ mod tests {
         // walk forward at 0.3 m/s, stop, right gripper up 3 cm and forward 2 cm, jaw open, stance
         let mut keys = vec![(0.2, '2')];
         keys.extend([(0.3, 'w'); 6]);
-        keys.extend([(3.3, '4'), (8.0, 'r'), (8.0, 'r'), (8.0, 'r'), (8.0, 'w'), (8.0, 'w'), (8.1, 'g'), (8.2, '8'), (9.5, '1')]);
+        keys.extend([(3.3, '4'), (8.0, 'r'), (8.0, 'r'), (8.0, 'r'), (8.0, 'w'), (8.0, 'w'), (8.1, 'g'), (8.2, 'q'), (9.5, '1')]);
         let r = run_key_script(&model, &keys, 13.0, None).unwrap();
         assert!(!r.fell, "fell (tilt {})", r.max_tilt);
         assert_eq!(r.final_mode, "stance");
-        assert!(r.keys.iter().any(|k| k.1 == '8' && k.2.contains("not built")));
+        assert!(r.keys.iter().any(|k| k.1 == 'q' && k.2.contains("does nothing")));
         assert!(r.keys.iter().any(|k| k.1 == '4' && k.2.contains("through stance")), "{:?}", r.keys);
         // about 3 s at 0.3 m/s (the trot makes about 2/3 of its command, docs/locoman.md), and
         // the torso back at its standing height where the walk stopped after the manipulation
