@@ -60,11 +60,18 @@ fn main() {
     while sim.commander.switching() { run(&mut sim, 0.5); }
     run(&mut sim, 1.0);
     let t = sim.time();
+    let reach: Vec<f64> = std::env::var("BIREACH").unwrap_or("0.04,0.05,0".into()).split(',').map(|x| x.parse().unwrap()).collect();
     for s in [Side::Right, Side::Left] {
-        let dy = if s == Side::Right { 0.03 } else { -0.03 };
-        sim.commander.play(Effector::Gripper(s), PoseScript::evenly(&[([0.0; 3], [0.0; 3]), ([0.04, dy, 0.05], [0.0, 0.0, 0.0]), ([0.0; 3], [0.0; 3])], 1.5), t);
+        let dy = if s == Side::Right { -reach[2] } else { reach[2] };
+        sim.commander.play(Effector::Gripper(s), PoseScript::evenly(&[([0.0; 3], [0.0; 3]), ([reach[0], dy, reach[1]], [0.0, 0.0, 0.0])], 2.0), t);
     }
     run(&mut sim, hold);
+    for s in [Side::Right, Side::Left] {
+        let d = sim.commander.target(Effector::Gripper(s), sim.time());
+        let p = sim.frame_poses(fr.grippers[s.index()]);
+        println!("{s:?} gripper target {:.3?} truth {:.3?} est err {:.1} mm rot {:.3?}", d.pos.as_slice(), p.truth.0.as_slice(), (p.estimate.0 - d.pos).norm() * 1e3, hilo_model::rpy::matrix_to_rpy(&p.truth.1).as_slice());
+    }
+    if std::env::var("NOSIT").is_ok() { return; }
     sim.commander.switch_to(Mode::Stance).unwrap();
     while sim.commander.switching() { run(&mut sim, 0.5); }
     run(&mut sim, 1.0);

@@ -11,7 +11,7 @@ use serde::Serialize;
 use std::path::{Path, PathBuf};
 
 /// Keys `hilo eval locoman --set` takes.
-pub const EVAL_KEYS: &str = "script, table84, pick, pick.trials, pick.seed, carry, carry.trials, carry.seed, square, workspace, workspace.samples, workspace.voxel, sequence, sequence.speed, bench, plots, gif";
+pub const EVAL_KEYS: &str = "script, table84, pick, pick.trials, pick.seed, carry, carry.trials, carry.seed, bimanual_pick, bimanual_pick.trials, square, workspace, workspace.samples, workspace.voxel, sequence, sequence.speed, bench, plots, gif";
 
 /// What `hilo eval locoman` runs.
 #[derive(Debug, Clone)]
@@ -36,11 +36,13 @@ pub struct LocomanEvalConfig {
     pub pick: Option<(usize, u64)>,
     /// Carry trials (pick, then 2 m of loco-manipulation) and their seed (`None`: skip).
     pub carry: Option<(usize, u64)>,
+    /// Bimanual pick trials, seed 1 (`None`, the default: skip; it misses its target, docs).
+    pub bimanual_pick: Option<usize>,
 }
 
 impl Default for LocomanEvalConfig {
     fn default() -> Self {
-        LocomanEvalConfig { table84: true, square: true, workspace: Some(WorkspaceConfig::default()), sequence: Some(0.3), bench: true, plots: None, gif: None, script: None, pick: Some((20, 1)), carry: Some((20, 1)) }
+        LocomanEvalConfig { table84: true, square: true, workspace: Some(WorkspaceConfig::default()), sequence: Some(0.3), bench: true, plots: None, gif: None, script: None, pick: Some((20, 1)), carry: Some((20, 1)), bimanual_pick: None }
     }
 }
 
@@ -87,6 +89,8 @@ pub struct LocomanReport {
     pub pick: Option<super::pick::PickReport>,
     /// Carry trials.
     pub carry: Option<super::pick::PickReport>,
+    /// Bimanual pick trials.
+    pub bimanual_pick: Option<super::bimanual_pick::BimanualPickReport>,
 }
 
 /// Parses `--set` options.
@@ -112,6 +116,8 @@ pub fn config_from_sets(sets: &[String]) -> Result<LocomanEvalConfig, TaskError>
             "carry" => c.carry = if as_bool(&k, &v)? { c.carry.or(Some((20, 1))) } else { None },
             "carry.trials" => c.carry = Some((as_number(&k, &v)? as usize, c.carry.map_or(1, |p| p.1))),
             "carry.seed" => c.carry = Some((c.carry.map_or(20, |p| p.0), as_number(&k, &v)? as u64)),
+            "bimanual_pick" => c.bimanual_pick = if as_bool(&k, &v)? { c.bimanual_pick.or(Some(20)) } else { None },
+            "bimanual_pick.trials" => c.bimanual_pick = Some(as_number(&k, &v)? as usize),
             _ => return Err(TaskError::Invalid(format!("unknown option `{k}` (locoman takes {EVAL_KEYS})"))),
         }
     }
@@ -166,6 +172,12 @@ pub fn evaluate(c: &LocomanEvalConfig) -> Result<LocomanReport, TaskError> {
         }
         r.carry = Some(super::pick::pick_and_place_with(&model, &super::pick::PickConfig::carry(), trials, seed).map_err(sim_err)?);
     }
+    if let Some(trials) = c.bimanual_pick {
+        if trials == 0 {
+            return Err(TaskError::Invalid("bimanual_pick.trials must be > 0".into()));
+        }
+        r.bimanual_pick = Some(super::bimanual_pick::bimanual_pick(&model, &super::bimanual_pick::BimanualPickConfig::default(), trials, 1).map_err(sim_err)?);
+    }
     if let Some(speed) = c.sequence {
         r.sequence = Some(mode_sequence(&model, speed, c.gif.as_deref(), cfg).map_err(sim_err)?);
     }
@@ -211,6 +223,9 @@ pub fn text(r: &LocomanReport) -> String {
     }
     for p in [&r.pick, &r.carry].into_iter().flatten() {
         s += &super::pick::pick_text(p);
+    }
+    if let Some(b) = &r.bimanual_pick {
+        s += &super::bimanual_pick::bimanual_pick_text(b);
     }
     if let Some(q) = &r.sequence {
         s += &format!(

@@ -3,6 +3,7 @@
 //! chapter's evaluations (Table 8.4 tracking, square drawing, Fig. 8.4 workspace, pick-and-place,
 //! the mode-switch sequence) and keyboard teleoperation.
 
+pub mod bimanual_pick;
 pub mod entry;
 pub mod sequence;
 pub mod pick;
