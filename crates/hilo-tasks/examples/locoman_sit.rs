@@ -1,6 +1,9 @@
 //! Bimanual switcher study: stance → bimanual (the commander's stand-up), a two-gripper move,
-//! → stance (sit-down); prints torso, CoM, knees, contact forces and the estimate's error.
-//! `SIT_HOLD=s` sets the time sitting (default 3 s).
+//! → stance (sit-down); prints torso, CoM, knees, contact forces and the estimate's error every
+//! 0.5 s. Environment: `SIT_HOLD=s` time sitting (default 3 s); `WALK=1` walks 3 s first;
+//! `SHIFT=dx` moves the torso dx against the feet first; `BIREACH=dx,dz,dy` the grippers' move
+//! (forward, up, inward; default 0.04,0.05,0) with the final errors printed; `NOSIT=1` stops
+//! there; `FEET=1` prints the feet relative to the torso.
 use hilo_control::locoman::commander::{Effector, PoseScript};
 use hilo_control::wbc::{Mode, Side};
 use hilo_tasks::locoman::sim::{LocomanSim, LocomanSimConfig};
