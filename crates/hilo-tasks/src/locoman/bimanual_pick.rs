@@ -18,9 +18,9 @@
 //! where it lay, it lies within both grippers' pads (as in the carry check), it is nearly level
 //! (tilt below 0.2 rad), and the robot never fell ([`LocomanSim::tilt_and_fall`]).
 //!
-//! The rod is 12 mm thick (hilo's jaws open 15.6 mm, [`super::pick`]) and 0.36 m long: each end
-//! passes 2 cm through one gripper (the grippers sit 0.32 m apart); it lies on two posts 4 cm
-//! inside the grippers.
+//! The rod is 8 mm thick (hilo's jaws open 15.6 mm, [`super::pick`]; a 12 mm rod left 1.8 mm a
+//! side and 6 / 20 succeeded) and 0.36 m long: each end passes 2 cm through one gripper (the
+//! grippers sit 0.32 m apart); it lies on two posts 4 cm inside the grippers.
 
 use super::sim::{LocomanSim, LocomanSimConfig};
 use hilo_control::locoman::commander::{Effector, Keyframe, PoseScript};
@@ -63,10 +63,10 @@ pub struct BimanualPickConfig {
 impl Default for BimanualPickConfig {
     fn default() -> Self {
         BimanualPickConfig {
-            radius: 0.006,
+            radius: 0.004,
             length: 0.36,
             mass: 0.2,
-            pad_gap: 0.002,
+            pad_gap: 0.0025,
             grasp_offset: [-0.1, -0.2],
             position_jitter: 0.01,
             yaw_jitter: 0.05,
