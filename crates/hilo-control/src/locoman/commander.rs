@@ -18,13 +18,14 @@
 //! - **stance ↔ locomotion / loco-manipulation**: walking starts at once (LocoMan's trot);
 //!   leaving it commands zero velocity and waits until the trot has all four feet down.
 //!
-//! - **stance ↔ bimanual** ([`BimanualSwitcher`]): the torso crouches back and down on four feet
-//!   until the rear knees touch, moves back with the knees as contacts until the centre of mass is
-//!   over the rear calves, then the legs move in joint space (the calves lie flat at knee and foot,
-//!   which the WBC's point contacts cannot model without over-constraining each rear leg): the
-//!   front legs fold, the rear legs pitch the trunk upright with the hips ahead of the knees, the
-//!   front legs and arms reach forward, and bimanual manipulation runs the WBC on the front legs
-//!   and arms with the rear legs held. Sitting down replays it backwards to where it began.
+//! - **stance ↔ bimanual** ([`BimanualSwitcher`]): feet squared under the torso, the torso
+//!   crouches back and down on four feet until the rear knees touch, then the legs move in joint
+//!   space (the calves lie flat at knee and foot, which the WBC's point contacts cannot model
+//!   without over-constraining each rear leg): back to a kneeling pose with the centre of mass
+//!   over the rear calves, the front legs fold, the rear legs pitch the trunk upright with the hips
+//!   ahead of the knees, the front legs and arms reach forward, and bimanual manipulation runs the
+//!   WBC on the front legs and arms with the rear legs held. Sitting down replays it backwards to
+//!   where it began. Both are planned when they start ([`Expansion`]).
 
 use super::layout::LocomanLayout;
 use crate::gait::{GaitConvention, GaitGenerator, GaitParams};
@@ -74,6 +75,21 @@ pub struct Phase {
     /// A placeholder that, when it begins, is replaced by the phases of this switcher, planned
     /// from the state at that moment (feet where they stand, the torso's heading).
     pub expand: Option<Expansion>,
+}
+
+/// Contacts on the four feet.
+const FEET: [bool; 6] = [true, true, true, true, false, false];
+/// Contacts on the four feet and both rear knees (kneeling).
+const KNEELING: [bool; 6] = [true; 6];
+/// Contacts on the rear calves alone (rear feet and knees: sitting upright).
+const REAR_CALVES: [bool; 6] = [false, false, true, true, true, true];
+
+impl Phase {
+    /// A phase of `mode` over `duration` s with `contacts`, no scripts, no joint-space moves,
+    /// every leg on the WBC (fill the rest with struct update syntax).
+    pub fn new(mode: Mode, duration: f64, contacts: [bool; 6]) -> Self {
+        Phase { mode, duration, scripts: vec![], arms: vec![], contacts, capture_home: false, legs: WBC_LEGS, capture_legs: false, expand: None }
+    }
 }
 
 /// Switchers planned when they begin rather than when they are queued.
@@ -168,8 +184,9 @@ impl Default for BimanualSwitcher {
     }
 }
 
-fn mirrored(q: [f64; 3], leg: usize) -> [f64; 3] {
-    if leg % 2 == 1 { [-q[0], q[1], q[2]] } else { q }
+/// Joint-space moves of a right/left leg pair to `q` (right side; the left mirrors the hip).
+fn pair(q: [f64; 3]) -> [LegMove; 2] {
+    [LegMove::To(q), LegMove::To([-q[0], q[1], q[2]])]
 }
 
 impl Default for SwitcherConfig {
@@ -367,21 +384,21 @@ impl Commander {
         let c = &self.config;
         let h = c.phase_time;
         let two = |p: ([f64; 3], [f64; 3])| PoseScript::evenly(&[([0.0; 3], [0.0; 3]), p], h);
-        let all = [true, true, true, true, false, false];
+        let all = FEET;
         match (from, target) {
             (Mode::Stance, Mode::SingleGripper { .. } | Mode::SingleFoot { .. }) if front_leg(target).is_some() => {
                 let leg = front_leg(target).unwrap();
                 let sy = if leg == 0 { 1.0 } else { -1.0 };
                 let mut three = all;
                 three[leg] = false;
-                self.queue.push_back(Phase { mode: Mode::Stance, duration: h, scripts: vec![(Effector::Torso, two(([-c.torso_shift[0], sy * c.torso_shift[1], -c.torso_drop], [0.0; 3])))], arms: vec![], contacts: all, capture_home: true, legs: WBC_LEGS, capture_legs: false, expand: None });
+                self.queue.push_back(Phase { scripts: vec![(Effector::Torso, two(([-c.torso_shift[0], sy * c.torso_shift[1], -c.torso_drop], [0.0; 3])))], capture_home: true, ..Phase::new(Mode::Stance, h, all) });
                 let mut arms = vec![];
                 if let Mode::SingleGripper { side } = target {
                     arms.push((side.index(), self.arm_ready(side.index())));
                 }
-                self.queue.push_back(Phase { mode: Mode::SingleFoot { leg }, duration: h, scripts: vec![(Effector::Foot(leg), two(([c.foot_lift[1], 0.0, c.foot_lift[0]], [0.0; 3])))], arms, contacts: three, capture_home: false, legs: WBC_LEGS, capture_legs: false, expand: None });
+                self.queue.push_back(Phase { scripts: vec![(Effector::Foot(leg), two(([c.foot_lift[1], 0.0, c.foot_lift[0]], [0.0; 3])))], arms, ..Phase::new(Mode::SingleFoot { leg }, h, three) });
                 if matches!(target, Mode::SingleGripper { .. }) {
-                    self.queue.push_back(Phase { mode: target, duration: 0.0, scripts: vec![], arms: vec![], contacts: three, capture_home: false, legs: WBC_LEGS, capture_legs: false, expand: None });
+                    self.queue.push_back(Phase::new(target, 0.0, three));
                 }
                 Ok(())
             }
@@ -391,40 +408,42 @@ impl Commander {
                 three[leg] = false;
                 let side = leg;
                 // fold the arm and put the foot back where it lifted off
-                self.queue.push_back(Phase { mode: Mode::SingleFoot { leg }, duration: h, scripts: vec![(Effector::Foot(leg), PoseScript::default())], arms: vec![(side, self.stowed[side])], contacts: three, capture_home: false, legs: WBC_LEGS, capture_legs: false, expand: None });
-                self.queue.push_back(Phase { mode: Mode::Stance, duration: h, scripts: vec![(Effector::Torso, PoseScript::default())], arms: vec![], contacts: all, capture_home: false, legs: WBC_LEGS, capture_legs: false, expand: None });
+                self.queue.push_back(Phase { scripts: vec![(Effector::Foot(leg), PoseScript::default())], arms: vec![(side, self.stowed[side])], ..Phase::new(Mode::SingleFoot { leg }, h, three) });
+                self.queue.push_back(Phase { scripts: vec![(Effector::Torso, PoseScript::default())], ..Phase::new(Mode::Stance, h, all) });
                 Ok(())
             }
             (Mode::Stance, Mode::Locomotion | Mode::LocoManipulation) | (Mode::Locomotion, Mode::LocoManipulation) | (Mode::LocoManipulation, Mode::Locomotion) => {
-                self.queue.push_back(Phase { mode: target, duration: 0.0, scripts: vec![], arms: vec![], contacts: all, capture_home: false, legs: WBC_LEGS, capture_legs: false, expand: None });
+                self.queue.push_back(Phase::new(target, 0.0, all));
                 Ok(())
             }
             (Mode::Stance, Mode::Bimanual) | (Mode::Bimanual, Mode::Stance) => {
-                let (mode, e) = if target == Mode::Bimanual { (Mode::Stance, Expansion::StandUp) } else { (Mode::Bimanual, Expansion::SitDown) };
-                let mut marker = Phase { mode, duration: 0.0, scripts: vec![], arms: vec![], contacts: if target == Mode::Bimanual { all } else { [false, false, true, true, true, true] }, capture_home: false, legs: WBC_LEGS, capture_legs: false, expand: Some(e) };
-                if target == Mode::Stance {
-                    marker.legs = [LegMove::Keep; 4];
-                    marker.legs[0] = LegMove::Wbc;
-                    marker.legs[1] = LegMove::Wbc;
-                }
-                // the marker's mode is the next-to-last; the mode after it is the target
-                self.queue.push_back(marker);
-                self.queue.push_back(Phase { mode: target, duration: 0.0, scripts: vec![], arms: vec![], contacts: if target == Mode::Bimanual { [false, false, true, true, true, true] } else { all }, capture_home: false, legs: if target == Mode::Bimanual { [LegMove::Wbc, LegMove::Wbc, LegMove::Keep, LegMove::Keep] } else { WBC_LEGS }, capture_legs: false, expand: None });
+                // a placeholder in the current mode that expands into the switcher when it
+                // begins, then the target mode itself
+                let sitting = Phase { legs: [LegMove::Wbc, LegMove::Wbc, LegMove::Keep, LegMove::Keep], ..Phase::new(Mode::Bimanual, 0.0, REAR_CALVES) };
+                let standing = Phase::new(Mode::Stance, 0.0, FEET);
+                let (now, then, e) = if target == Mode::Bimanual { (standing, sitting, Expansion::StandUp) } else { (sitting, standing, Expansion::SitDown) };
+                self.queue.push_back(Phase { expand: Some(e), ..now });
+                self.queue.push_back(then);
                 Ok(())
             }
             (Mode::Locomotion | Mode::LocoManipulation, Mode::Stance) => {
                 // zero velocity, then stance once all four feet are down (thesis §8.3.3)
-                self.queue.push_back(Phase { mode: Mode::Stance, duration: 0.0, scripts: vec![], arms: vec![], contacts: all, capture_home: false, legs: WBC_LEGS, capture_legs: false, expand: None });
+                self.queue.push_back(Phase::new(Mode::Stance, 0.0, all));
                 Ok(())
             }
             _ => Err(format!("no switcher from {from:?} to {target:?}")),
         }
     }
 
-    /// Queues one hand-made switcher phase after the queued ones (for switchers designed
-    /// outside the commander, e.g. studies of new transitions).
-    pub fn push_phase(&mut self, phase: Phase) {
-        self.queue.push_back(phase);
+    /// The torso target's heading (yaw only) at time `t`.
+    fn heading(&self, t: f64) -> Mat3 {
+        let r = self.torso.sample(t).rot;
+        rpy_to_matrix(&Vec3::new(0.0, 0.0, r[(1, 0)].atan2(r[(0, 0)])))
+    }
+
+    /// A phase of the torso moving by `d` (heading frame `ryaw`, m) over `h` s.
+    fn torso_move(mode: Mode, h: f64, contacts: [bool; 6], ryaw: &Mat3, d: [f64; 3]) -> Phase {
+        Phase { scripts: vec![(Effector::Torso, PoseScript::evenly(&[([0.0; 3], [0.0; 3]), ((ryaw * Vec3::from(d)).into(), [0.0; 3])], h))], ..Phase::new(mode, h, contacts) }
     }
 
     /// Stance → bimanual (module docs): crouch and kneel under the WBC, fold the front legs, pitch
@@ -433,35 +452,25 @@ impl Commander {
     fn stand_up_phases(&self, t_now: f64) -> Vec<Phase> {
         let b = self.config.bimanual;
         let t = b.times;
-        let (feet, knees, rear) = ([true, true, true, true, false, false], [true; 6], [false, false, true, true, true, true]);
-        let torso_now = self.torso.sample(t_now);
-        let ryaw = rpy_to_matrix(&Vec3::new(0.0, 0.0, torso_now.rot[(1, 0)].atan2(torso_now.rot[(0, 0)])));
-        let heading = |d: [f64; 3]| -> [f64; 3] { (ryaw * Vec3::from(d)).into() };
-        let scaled = |d: [f64; 3], h: f64| vec![(Effector::Torso, PoseScript::evenly(&[([0.0; 3], [0.0; 3]), (heading(d), [0.0; 3])], h))];
-        let mut out = self.square_feet_phases(t_now, &ryaw);
-        let to = |q: [f64; 3]| [LegMove::To(q), LegMove::To(mirrored(q, 1))];
+        let ryaw = self.heading(t_now);
         let k = LegMove::Keep;
-        let ph = |mode, duration, scripts, contacts, legs, arms| Phase { mode, duration, scripts, arms, contacts, capture_home: false, legs, capture_legs: false, expand: None };
-        let mut first = ph(Mode::Stance, t[0], scaled([-b.crouch[0], 0.0, -b.crouch[1]], t[0]), feet, WBC_LEGS, vec![]);
-        first.capture_home = true;
-        let [ft0, ft1] = to(b.front_tuck);
-        let [rm0, rm1] = to(b.rear_mid);
-        let [ru0, ru1] = to(b.rear_up);
-        let [fr0, fr1] = to(b.front_ready);
-        let [fk0, fk1] = to(b.front_kneel);
-        let [rk0, rk1] = to(b.rear_kneel);
-        let mut sit_back = ph(Mode::Stance, t[2], vec![], knees, [fk0, fk1, rk0, rk1], vec![]);
-        sit_back.capture_legs = true;
-        let tuck = ph(Mode::Stance, t[3], vec![], rear, [ft0, ft1, k, k], vec![]);
+        let legs = |h: f64, contacts, legs| Phase { legs, ..Phase::new(Mode::Stance, h, contacts) };
+        let [ft0, ft1] = pair(b.front_tuck);
+        let [rm0, rm1] = pair(b.rear_mid);
+        let [ru0, ru1] = pair(b.rear_up);
+        let [fr0, fr1] = pair(b.front_ready);
+        let [fk0, fk1] = pair(b.front_kneel);
+        let [rk0, rk1] = pair(b.rear_kneel);
         let arms = vec![(0, b.arm_ready), (1, [b.arm_ready[0], -b.arm_ready[1], -b.arm_ready[2]])];
+        let mut out = self.square_feet_phases(t_now, &ryaw);
         out.extend([
-            first,
-            ph(Mode::Stance, t[1], scaled([0.0, 0.0, -b.knee_drop], t[1]), feet, WBC_LEGS, vec![]),
-            sit_back,
-            tuck,
-            ph(Mode::Stance, t[4], vec![], rear, [k, k, rm0, rm1], vec![]),
-            ph(Mode::Stance, t[5], vec![], rear, [k, k, ru0, ru1], vec![]),
-            ph(Mode::Stance, t[6], vec![], rear, [fr0, fr1, k, k], arms),
+            Phase { capture_home: true, ..Self::torso_move(Mode::Stance, t[0], FEET, &ryaw, [-b.crouch[0], 0.0, -b.crouch[1]]) },
+            Self::torso_move(Mode::Stance, t[1], FEET, &ryaw, [0.0, 0.0, -b.knee_drop]),
+            Phase { capture_legs: true, ..legs(t[2], KNEELING, [fk0, fk1, rk0, rk1]) },
+            legs(t[3], REAR_CALVES, [ft0, ft1, k, k]),
+            legs(t[4], REAR_CALVES, [k, k, rm0, rm1]),
+            legs(t[5], REAR_CALVES, [k, k, ru0, ru1]),
+            Phase { arms, ..legs(t[6], REAR_CALVES, [fr0, fr1, k, k]) },
         ]);
         out
     }
@@ -471,7 +480,6 @@ impl Commander {
     /// diagonal pairs apart, and kneeling on uneven rear feet rolls the robot over.
     fn square_feet_phases(&self, t_now: f64, ryaw: &Mat3) -> Vec<Phase> {
         let c = &self.config;
-        let all = [true, true, true, true, false, false];
         let torso = self.torso.sample(t_now).pos;
         let mut out = vec![];
         for l in [2, 3, 0, 1] {
@@ -485,16 +493,13 @@ impl Commander {
             // towards the opposite corner: back for a front foot, forward for a rear one
             let sx = if l < 2 { -c.torso_shift[0] } else { 0.6 * c.torso_shift[0] };
             let sy = if l % 2 == 0 { c.torso_shift[1] } else { -c.torso_shift[1] };
-            let shift: [f64; 3] = (ryaw * Vec3::new(sx, sy, 0.0)).into();
-            let back = [-shift[0], -shift[1], 0.0];
-            let mut three = all;
+            let mut three = FEET;
             three[l] = false;
             let h = 0.5 * c.phase_time;
             let step = PoseScript::evenly(&[([0.0; 3], [0.0; 3]), ([0.5 * d.x, 0.5 * d.y, 0.05], [0.0; 3]), ([d.x, d.y, 0.0], [0.0; 3])], 0.5 * h);
-            let ph = |duration, scripts, contacts| Phase { mode: Mode::Stance, duration, scripts, arms: vec![], contacts, capture_home: false, legs: WBC_LEGS, capture_legs: false, expand: None };
-            out.push(ph(h, vec![(Effector::Torso, PoseScript::evenly(&[([0.0; 3], [0.0; 3]), (shift, [0.0; 3])], h))], all));
-            out.push(ph(h + 0.1, vec![(Effector::Foot(l), step)], three));
-            out.push(ph(h, vec![(Effector::Torso, PoseScript::evenly(&[([0.0; 3], [0.0; 3]), (back, [0.0; 3])], h))], all));
+            out.push(Self::torso_move(Mode::Stance, h, FEET, ryaw, [sx, sy, 0.0]));
+            out.push(Phase { scripts: vec![(Effector::Foot(l), step)], ..Phase::new(Mode::Stance, h + 0.1, three) });
+            out.push(Self::torso_move(Mode::Stance, h, FEET, ryaw, [-sx, -sy, 0.0]));
         }
         out
     }
@@ -503,30 +508,25 @@ impl Commander {
     fn sit_down_phases(&self, t_now: f64) -> Vec<Phase> {
         let b = self.config.bimanual;
         let t = b.times;
-        let (feet, knees, rear) = ([true, true, true, true, false, false], [true; 6], [false, false, true, true, true, true]);
         // the torso target still holds the kneeling pose (level), whose yaw is the heading
-        let torso_now = self.torso.sample(t_now);
-        let ryaw = rpy_to_matrix(&Vec3::new(0.0, 0.0, torso_now.rot[(1, 0)].atan2(torso_now.rot[(0, 0)])));
-        let torso = |d: [f64; 3], h: f64| vec![(Effector::Torso, PoseScript::evenly(&[([0.0; 3], [0.0; 3]), ((ryaw * Vec3::from(d)).into(), [0.0; 3])], h))];
-        let to = |q: [f64; 3]| [LegMove::To(q), LegMove::To(mirrored(q, 1))];
-        let [fk0, fk1] = to(b.front_kneel);
-        let [rk0, rk1] = to(b.rear_kneel);
+        let ryaw = self.heading(t_now);
         let (k, back) = (LegMove::Keep, LegMove::Back);
-        let ph = |mode, duration, scripts, contacts, legs, arms| Phase { mode, duration, scripts, arms, contacts, capture_home: false, legs, capture_legs: false, expand: None };
-        let [ft0, ft1] = to(b.front_tuck);
-        let [rm0, rm1] = to(b.rear_mid);
+        let legs = |h: f64, contacts, legs| Phase { legs, ..Phase::new(Mode::Stance, h, contacts) };
+        let [ft0, ft1] = pair(b.front_tuck);
+        let [rm0, rm1] = pair(b.rear_mid);
+        let [fk0, fk1] = pair(b.front_kneel);
+        let [rk0, rk1] = pair(b.rear_kneel);
         let stowed = vec![(0, self.stowed[0]), (1, self.stowed[1])];
-        let phases = [
-            ph(Mode::Stance, t[6], vec![], rear, [ft0, ft1, k, k], stowed),
-            ph(Mode::Stance, t[5], vec![], rear, [k, k, rm0, rm1], vec![]),
-            ph(Mode::Stance, t[4], vec![], rear, [k, k, rk0, rk1], vec![]),
-            ph(Mode::Stance, t[3], vec![], rear, [fk0, fk1, k, k], vec![]),
+        vec![
+            Phase { arms: stowed, ..legs(t[6], REAR_CALVES, [ft0, ft1, k, k]) },
+            legs(t[5], REAR_CALVES, [k, k, rm0, rm1]),
+            legs(t[4], REAR_CALVES, [k, k, rk0, rk1]),
+            legs(t[3], REAR_CALVES, [fk0, fk1, k, k]),
             // back to the pose where the knees first touched, then the WBC on four feet
-            ph(Mode::Stance, t[2], vec![], knees, [back; 4], vec![]),
-            ph(Mode::Stance, t[1], torso([0.0, 0.0, b.knee_drop], t[1]), feet, WBC_LEGS, vec![]),
-            ph(Mode::Stance, t[0], vec![(Effector::Torso, PoseScript::default())], feet, WBC_LEGS, vec![]),
-        ];
-        phases.into()
+            legs(t[2], KNEELING, [back; 4]),
+            Self::torso_move(Mode::Stance, t[1], FEET, &ryaw, [0.0, 0.0, b.knee_drop]),
+            Phase { scripts: vec![(Effector::Torso, PoseScript::default())], ..Phase::new(Mode::Stance, t[0], FEET) },
+        ]
     }
 
     /// The locomotion command (used in the locomotion modes).

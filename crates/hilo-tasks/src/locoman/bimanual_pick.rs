@@ -27,8 +27,8 @@ use hilo_control::locoman::commander::{Effector, Keyframe, PoseScript};
 use hilo_control::wbc::{Mode, Side};
 use hilo_model::spatial::{Mat3, Vec3};
 use hilo_model::Model;
-use hilo_sim::{ObjectId, ObjectSpec, SimError, Terrain};
-use nalgebra::{Quaternion, UnitQuaternion};
+use hilo_sim::{ObjectSpec, SimError, Terrain};
+use nalgebra::UnitQuaternion;
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -133,10 +133,6 @@ pub fn bimanual_pick(model: &Model, cfg: &BimanualPickConfig, trials: usize, see
     Ok(BimanualPickReport { config: *cfg, seed, success_rate: ok as f64 / trials.len().max(1) as f64, trials })
 }
 
-fn quat_rot(q: [f64; 4]) -> Mat3 {
-    *UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3])).to_rotation_matrix().matrix()
-}
-
 struct Run {
     sim: LocomanSim,
     fell: bool,
@@ -196,10 +192,9 @@ fn trial(model: &Model, cfg: &BimanualPickConfig, index: usize, offset: [f64; 3]
     let rod_spec = ObjectSpec::new(hilo_model::Shape::Cylinder { radius: cfg.radius, length: cfg.length }, cfg.mass).named("rod").with_quaternion([q.w, q.i, q.j, q.k]).at(rod_centre);
     // posts under the rod, inside the grippers
     let post_h = rod_centre.z - cfg.radius;
-    let mut posts: Vec<ObjectId> = vec![];
     for s in [-1.0, 1.0] {
         let p = rod_centre + axis * (s * (half - 0.04));
-        posts.push(run.sim.world.add_object(ObjectSpec::fixed_box(Vec3::new(0.03, 0.02, post_h)).named("post").at(Vec3::new(p.x, p.y, 0.5 * post_h)))?);
+        run.sim.world.add_object(ObjectSpec::fixed_box(Vec3::new(0.03, 0.02, post_h)).named("post").at(Vec3::new(p.x, p.y, 0.5 * post_h)))?;
     }
     let rod = run.sim.world.add_object(rod_spec)?;
     run.ticks(0.3)?;
@@ -223,7 +218,7 @@ fn trial(model: &Model, cfg: &BimanualPickConfig, index: usize, offset: [f64; 3]
     run.ticks(t_hold)?;
     let st = *run.sim.world.object(rod);
     let lifted = st.position.z - start.z;
-    let rr = quat_rot(st.quaternion);
+    let rr = super::pick::quat_rot(st.quaternion);
     let rod_axis = rr.column(2).into_owned();
     let tilt = rod_axis.z.abs().asin();
     let pad = hilo_model::robots::locoman::PAD_SIZE;

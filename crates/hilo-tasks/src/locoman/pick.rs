@@ -347,7 +347,8 @@ pub fn grasp_position(c: &Vec3, r: &Mat3, side: f64, gap: f64, height: f64) -> V
     c + x * (0.5 * side + gap) + z * ((height - c.z) / z.z)
 }
 
-fn quat_rot(q: [f64; 4]) -> Mat3 {
+/// Rotation matrix of a (w, x, y, z) quaternion (an object's orientation).
+pub(super) fn quat_rot(q: [f64; 4]) -> Mat3 {
     *UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3])).to_rotation_matrix().matrix()
 }
 

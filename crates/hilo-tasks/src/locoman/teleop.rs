@@ -165,7 +165,7 @@ impl Teleop {
                 // rounded to the step so that + then − returns to exactly zero
                 let v = &mut self.walk.velocity;
                 v[k] = (((v[k] + d) / d.abs()).round() * d.abs()).clamp(-c.max_velocity[k], c.max_velocity[k]);
-                let v = v.to_owned();
+                let v = *v;
                 sim.commander.set_walk(self.walk);
                 format!("velocity {:+.2} m/s, {:+.2} m/s, {:+.2} rad/s", v[0], v[1], v[2])
             }
