@@ -157,6 +157,22 @@ fn a_carry_with_a_cube_too_heavy_for_the_grip_fails() {
 }
 
 #[test]
+fn bimanual_pick_lifts_the_rod_with_both_grippers_and_a_too_heavy_rod_stays_down() {
+    use hilo_tasks::locoman::bimanual_pick::{bimanual_pick, BimanualPickConfig};
+    let model = robots::locoman();
+    let cfg = BimanualPickConfig::default();
+    let ok = bimanual_pick(&model, &cfg, 1, 1).unwrap();
+    let t = &ok.trials[0];
+    assert!(t.success, "{:?}: rod from {:?} to {:?}", t.failure, t.rod_start, t.rod_final);
+    assert!((t.lifted - cfg.lift).abs() < 0.005, "lifted {} m", t.lifted);
+    // both jaws stopped on the 8 mm rod (closed on nothing they reach 0)
+    assert!(t.jaw_angles.iter().all(|&a| a > 0.15), "jaws at {:?}", t.jaw_angles);
+    let heavy = bimanual_pick(&model, &BimanualPickConfig { mass: 3.0, ..cfg }, 1, 1).unwrap();
+    let t = &heavy.trials[0];
+    assert!(!t.success && t.lifted < 0.8 * cfg.lift, "a 3 kg rod was lifted {} m", t.lifted);
+}
+
+#[test]
 fn walking_trot_moves_forward_and_stops_on_four_feet() {
     use hilo_control::locoman::commander::WalkCommand;
     let model = robots::locoman();

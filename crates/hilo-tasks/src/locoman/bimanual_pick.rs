@@ -58,6 +58,11 @@ pub struct BimanualPickConfig {
     pub jaw: [f64; 2],
     /// Times: reach, approach, jaw, lift, hold.
     pub times: [f64; 5],
+    /// Height of the lips in front of and behind the rod on each post (0: flat posts, on which
+    /// the rod rolls away at the slightest touch).
+    pub cradle: f64,
+    /// Turn the grippers with the rod's yaw before the approach.
+    pub align_yaw: bool,
 }
 
 impl Default for BimanualPickConfig {
@@ -74,6 +79,8 @@ impl Default for BimanualPickConfig {
             lift: 0.05,
             jaw: [0.5, 0.0],
             times: [2.0, 1.5, 0.8, 1.5, 2.0],
+            cradle: 0.003,
+            align_yaw: true,
         }
     }
 }
@@ -147,13 +154,14 @@ impl Run {
         }
         Ok(())
     }
-    /// Both grippers to absolute positions (orientation held) in `t` s, then ticks there.
-    fn grippers_to(&mut self, goals: [Vec3; 2], t: f64) -> Result<(), SimError> {
+    /// Both grippers to absolute positions in `t` s, turning by `yaw` about world z (0: the
+    /// orientation held), then ticks there.
+    fn grippers_to(&mut self, goals: [Vec3; 2], t: f64, yaw: f64) -> Result<(), SimError> {
         let t0 = self.sim.time();
         for (s, side) in [Side::Right, Side::Left].into_iter().enumerate() {
             let now = self.sim.commander.target(Effector::Gripper(side), t0);
             let d = goals[s] - now.pos;
-            let script = PoseScript { keyframes: vec![Keyframe { t: 0.0, pos: [0.0; 3], rpy: [0.0; 3] }, Keyframe { t, pos: d.into(), rpy: [0.0; 3] }] };
+            let script = PoseScript { keyframes: vec![Keyframe { t: 0.0, pos: [0.0; 3], rpy: [0.0; 3] }, Keyframe { t, pos: d.into(), rpy: [0.0, 0.0, yaw] }] };
             self.sim.commander.play(Effector::Gripper(side), script, t0);
         }
         self.ticks(t)
@@ -171,7 +179,7 @@ fn trial(model: &Model, cfg: &BimanualPickConfig, index: usize, offset: [f64; 3]
     let frames = run.sim.controller.layout().frames.grippers;
     // to the ready pose, in free space in front of the chest
     let rest = [0, 1].map(|s| run.sim.frame_poses(frames[s]).truth.0);
-    run.grippers_to(rest.map(|p| p + Vec3::new(cfg.grasp_offset[0], 0.0, cfg.grasp_offset[1])), cfg.times[0])?;
+    run.grippers_to(rest.map(|p| p + Vec3::new(cfg.grasp_offset[0], 0.0, cfg.grasp_offset[1])), cfg.times[0], 0.0)?;
     run.ticks(0.5)?;
     let g = [0, 1].map(|s| run.sim.frame_poses(frames[s]).truth);
     let jaw_dir = [0, 1].map(|s| -g[s].1.column(2).into_owned());
@@ -183,9 +191,13 @@ fn trial(model: &Model, cfg: &BimanualPickConfig, index: usize, offset: [f64; 3]
     let mid = (ends[0] + ends[1]) * 0.5 + jitter;
     let axis = Vec3::new(-yaw.sin(), yaw.cos(), 0.0);
     let half = 0.5 * (ends[1] - ends[0]).norm();
+    // with `align_yaw` the grippers turn with the rod, so its line stays parallel to the pads
+    let turn = if cfg.align_yaw { yaw } else { 0.0 };
+    let pads = [0, 1].map(|s| hilo_model::rpy::rpy_to_matrix(&Vec3::new(0.0, 0.0, turn)) * g[s].1);
+    let approach_dir = [0, 1].map(|s| -pads[s].column(2).into_owned());
     let grasp = [0, 1].map(|s| {
         let end = mid + axis * if s == 0 { -half } else { half };
-        end - rod_in_gripper(&g[s].1)
+        end - rod_in_gripper(&pads[s])
     });
     let rod_centre = mid;
     let q = UnitQuaternion::from_euler_angles(std::f64::consts::FRAC_PI_2, 0.0, yaw);
@@ -195,6 +207,15 @@ fn trial(model: &Model, cfg: &BimanualPickConfig, index: usize, offset: [f64; 3]
     for s in [-1.0, 1.0] {
         let p = rod_centre + axis * (s * (half - 0.04));
         run.sim.world.add_object(ObjectSpec::fixed_box(Vec3::new(0.03, 0.02, post_h)).named("post").at(Vec3::new(p.x, p.y, 0.5 * post_h)))?;
+        if cfg.cradle > 0.0 {
+            // lips in front of and behind the rod, turned with it, 0.5 mm clear of it
+            let across = Vec3::new(axis.y, -axis.x, 0.0);
+            let qz = UnitQuaternion::from_euler_angles(0.0, 0.0, yaw);
+            for side in [-1.0, 1.0] {
+                let c = Vec3::new(p.x, p.y, post_h + 0.5 * cfg.cradle) + across * (side * (cfg.radius + 0.0005 + 0.002));
+                run.sim.world.add_object(ObjectSpec::fixed_box(Vec3::new(0.004, 0.02, cfg.cradle)).named("lip").with_quaternion([qz.w, qz.i, qz.j, qz.k]).at(c))?;
+            }
+        }
     }
     let rod = run.sim.world.add_object(rod_spec)?;
     run.ticks(0.3)?;
@@ -205,8 +226,9 @@ fn trial(model: &Model, cfg: &BimanualPickConfig, index: usize, offset: [f64; 3]
     let [t_reach, t_app, t_jaw, t_lift, t_hold] = cfg.times;
     run.ticks(cfg.times[2])?;
     // pre-grasp: back along the jaw axis from the (jittered) grasp, then onto the rod
-    run.grippers_to([0, 1].map(|s| grasp[s] - jaw_dir[s] * cfg.approach), 0.5 * t_reach)?;
-    run.grippers_to(grasp, t_app)?;
+    let pre = [0, 1].map(|s| grasp[s] - approach_dir[s] * cfg.approach);
+    run.grippers_to(pre, 0.5 * t_reach, turn)?;
+    run.grippers_to(grasp, t_app, 0.0)?;
     run.ticks(0.2)?;
     for s in 0..2 {
         run.sim.controller.set_jaw(s, cfg.jaw[1]);
@@ -214,7 +236,7 @@ fn trial(model: &Model, cfg: &BimanualPickConfig, index: usize, offset: [f64; 3]
     run.ticks(t_jaw)?;
     let jq = run.sim.world.q();
     let jaw_angles = [0, 1].map(|s| jq[7 + run.sim.controller.layout().jaws[s]]);
-    run.grippers_to(grasp.map(|p| p + Vec3::new(0.0, 0.0, cfg.lift)), t_lift)?;
+    run.grippers_to(grasp.map(|p| p + Vec3::new(0.0, 0.0, cfg.lift)), t_lift, 0.0)?;
     run.ticks(t_hold)?;
     let st = *run.sim.world.object(rod);
     let lifted = st.position.z - start.z;
