@@ -9,7 +9,7 @@ use hilo_tasks::semantic::demos::{region_target, Operator, OperatorConfig, SafeS
 use hilo_tasks::semantic::perception::{fit_head, pretrain, FeatureScale, region_features, region_mask, Features, PerceptionConfig, SpeedModel};
 use hilo_tasks::semantic::pipeline::{load_safe, save_safe, trail, TRAILS};
 use hilo_tasks::semantic::skill::GaitSelector;
-use hilo_tasks::semantic::sweep::uniform_trail;
+use hilo_tasks::semantic::sweep::{uniform_trail, SweepConfig};
 use hilo_tasks::semantic::walker::{SkillWalker, WalkerConfig};
 use std::path::Path;
 
@@ -31,6 +31,12 @@ fn gait_selector_interpolates_between_the_thesis_boundaries() {
     // the ablations keep one of the two
     let s = g.skill_with_gait_of(1.4, 1.0);
     assert!(s.speed == 1.4 && close(s.frequency, 3.15, 1e-12));
+    // the sweep walks each speed's own gait, or Speed-Only's fixed one with `gait_of`
+    let own = SweepConfig::default();
+    assert_eq!(own.skill(0.5), g.skill(0.5));
+    let fixed = SweepConfig { gait_of: Some(1.0), ..SweepConfig::default() };
+    let slow = fixed.skill(0.5);
+    assert!(slow.speed == 0.5 && close(slow.frequency, 3.15, 1e-12) && close(slow.swing_height, 0.14, 1e-12) && close(slow.base_height, 0.28, 1e-12));
 }
 
 fn two_class_trail() -> Trail {

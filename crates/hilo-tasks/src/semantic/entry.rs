@@ -27,11 +27,12 @@ fn classes(key: &str, v: &toml::Value) -> Result<Vec<TerrainClass>, TaskError> {
         .collect()
 }
 
-const EVAL_KEYS: &str = "sweep, selector_search, gif, gif_from, gif_seconds, ground_orientation, stance_impedance, speeds, trials, distance, classes, trail, trails, table71, plots, seconds_per_metre, lighting.brightness, lighting.white_balance";
+const EVAL_KEYS: &str = "sweep, gait_of, selector_search, gif, gif_from, gif_seconds, ground_orientation, stance_impedance, speeds, trials, distance, classes, trail, trails, table71, plots, seconds_per_metre, lighting.brightness, lighting.white_balance";
 
 /// `hilo eval semantic-skills [--checkpoint DIR]`: Tables 7.1 and 7.2 and Fig. 7.8 with the
 /// model in `checkpoint` (default [`PRETRAINED`]); `--set sweep=true` runs the safe-speed
-/// sweep of Fig. 7.8b instead (`speeds`, `trials`, `distance`, `classes`), and
+/// sweep of Fig. 7.8b instead (`speeds`, `trials`, `distance`, `classes`; `gait_of` fixes the
+/// gait of one speed for all, the Speed-Only sweep), and
 /// `--set selector_search=true` the thesis's search for the selector's boundary gaits, and
 /// `--set gif=PATH` a GIF of the Fully-Adaptive policy (`gif_from` m, `gif_seconds` s) with the
 /// camera frame, predicted classes and speed map.
@@ -60,6 +61,7 @@ pub fn eval(checkpoint: Option<&Path>, sets: &[String], seed: u64) -> Result<(se
             "trials" => sc.trials = as_number(&k, &v)? as usize,
             "distance" => sc.distance = as_number(&k, &v)?,
             "classes" => sc.classes = classes(&k, &v)?,
+            "gait_of" => sc.gait_of = Some(as_number(&k, &v)?),
             "trail" => ec.trail = as_string(&k, &v)?,
             "trails" => ec.other_trails = v.as_array().map(|a| a.iter().filter_map(|x| x.as_str().map(str::to_string)).collect()).unwrap_or_default(),
             "table71" => ec.table71 = as_bool(&k, &v)?,

@@ -24,6 +24,10 @@ pub struct SweepConfig {
     pub classes: Vec<TerrainClass>,
     /// Gait selector giving each speed its gait.
     pub selector: GaitSelector,
+    /// Walk every speed with the gait the selector gives this speed (m/s) instead of its own:
+    /// the Speed-Only ablation's sweep (Table 7.1 fixes the gait of 1.0 m/s). `None`: each
+    /// speed its own gait (Fig. 7.8b).
+    pub gait_of: Option<f64>,
     /// Low-level settings.
     pub walker: WalkerConfig,
     /// Seed of the first trial.
@@ -32,7 +36,18 @@ pub struct SweepConfig {
 
 impl Default for SweepConfig {
     fn default() -> Self {
-        SweepConfig { speeds: vec![0.5, 0.75, 1.0, 1.25, 1.5], trials: 5, distance: 10.0, classes: TerrainClass::ALL.to_vec(), selector: GaitSelector::THESIS, walker: WalkerConfig::default(), seed: 1 }
+        SweepConfig { speeds: vec![0.5, 0.75, 1.0, 1.25, 1.5], trials: 5, distance: 10.0, classes: TerrainClass::ALL.to_vec(), selector: GaitSelector::THESIS, gait_of: None, walker: WalkerConfig::default(), seed: 1 }
+    }
+}
+
+impl SweepConfig {
+    /// The skill a trial at `speed` walks: the selector's gait of `speed`, or of
+    /// [`SweepConfig::gait_of`] when set.
+    pub fn skill(&self, speed: f64) -> Skill {
+        match self.gait_of {
+            Some(g) => self.selector.skill_with_gait_of(speed, g),
+            None => self.selector.skill(speed),
+        }
     }
 }
 
@@ -95,7 +110,7 @@ pub fn uniform_trail(class: TerrainClass, seed: u64) -> Trail {
 
 /// One trial: walk `distance` m at the skill of `speed`.
 pub fn trial(cfg: &SweepConfig, class: TerrainClass, speed: f64, seed: u64) -> Result<TrialOutcome, TaskError> {
-    walk_trial(&cfg.walker, class, cfg.selector.skill(speed), cfg.distance, seed, |_| {})
+    walk_trial(&cfg.walker, class, cfg.skill(speed), cfg.distance, seed, |_| {})
 }
 
 /// Walks `distance` m of a uniform trail of `class` under `skill` from rest; `on_tick` sees the
