@@ -188,11 +188,12 @@ pub const LOCOMAN_MU: f64 = 0.6;
 pub const LOCOMAN_TASK_GAINS: [f64; 2] = [100.0, 10.0];
 /// Torso kd in the manipulation modes, 1/s (facts §2.4 LM "kd 1 torso in manipulation").
 pub const LOCOMAN_TORSO_KD_MANIPULATION: f64 = 1.0;
-/// Leg joint PD (kp N·m/rad, kd N·m·s/rad) in the stance and manipulation modes: LM's default
-/// leg gains (locoman.md "default kp (200, 200, 200, …), kd = 0.01·kp"). Measured on Table 8.4
-/// (docs/locoman.md): LM's "manipulation kp 60 / kd 2" leaves 3.2 mm gripper and 2.5 mm foot MAE,
-/// (200, 2) 1.0 and 0.9 mm (0.92 and 0.82 mm with the final measurement).
-pub const LOCOMAN_LEG_PD_MANIPULATION: [f64; 2] = [200.0, 2.0];
+/// Leg joint PD (kp N·m/rad, kd N·m·s/rad) in the stance and manipulation modes: hilo's, 1.5×
+/// LM's default leg gains (locoman.md "default kp (200, 200, 200, …), kd = 0.01·kp"). Measured on
+/// Table 8.4 and the square test (docs/locoman.md): LM's "manipulation kp 60 / kd 2" leaves 3.2 mm
+/// gripper and 2.5 mm foot MAE; (200, 2) 0.92 / 0.82 mm and a 1.30 mm square (thesis 1.06);
+/// (300, 3) 0.91 / 0.64 mm and a 0.97 mm square.
+pub const LOCOMAN_LEG_PD_MANIPULATION: [f64; 2] = [300.0, 3.0];
 /// Leg joint PD in locomotion. LM uses kp 30 / kd 1 (locoman.md); measured on the LocoMan trot
 /// at 0.3 m/s for 4 s (docs/locoman.md): (30, 1) sags 2.2 cm below the commanded height and drifts
 /// 14.5 cm sideways, (100, 2) 1.1 cm and 6.4 cm.
