@@ -5,6 +5,7 @@
 
 pub mod bimanual_pick;
 pub mod entry;
+pub mod hull;
 pub mod sequence;
 pub mod pick;
 pub mod sim;

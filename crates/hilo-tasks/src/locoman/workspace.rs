@@ -13,12 +13,16 @@
 //!   rear hips at [`WorkspaceConfig::sit_hip_height`] above where they are when standing), both
 //!   front legs (union);
 //! - **combined**: the union of the two.
+//!
+//! Beside the voxel volumes, the volumes of the convex hulls of the same reached points (one
+//! sample per occupied voxel, [`super::hull`]): the thesis does not say how it measured, and its
+//! figures exceed what a leg's voxels can fill.
 
 use hilo_model::spatial::Vec3;
 use hilo_model::{forward_kinematics, Data, Model, Shape};
 use nalgebra::{Rotation3, UnitQuaternion};
 use serde::Serialize;
-use std::collections::HashSet;
+use std::collections::HashMap;
 
 /// How the workspace is sampled and measured.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -54,6 +58,9 @@ pub struct WorkspaceVolumes {
     pub combined: f64,
     /// Fraction of samples dropped for self-collision.
     pub rejected: f64,
+    /// Convex-hull volumes of the same points: single-arm, bimanual (both effectors' points),
+    /// combined.
+    pub hull: [f64; 3],
 }
 
 /// The small deterministic generator of the LocoMan samplers (workspace, pick poses).
@@ -87,8 +94,12 @@ fn trunk_half(model: &Model) -> Vec3 {
     model.collisions.iter().find(|c| c.body == 0).and_then(|c| if let Shape::Box { size } = c.shape { Some(size * 0.5) } else { None }).unwrap_or(Vec3::new(0.19, 0.05, 0.06))
 }
 
-/// Voxels reached by `frame` with the base at `base` (nq prefix: position, quaternion w x y z).
-fn sample_voxels(model: &Model, frame: usize, base: &[f64; 7], cfg: &WorkspaceConfig, rng: &mut Lcg, out: &mut HashSet<(i64, i64, i64)>) -> (usize, usize) {
+/// Voxels reached by `frame`, each with the first sample that reached it.
+type Voxels = HashMap<(i64, i64, i64), Vec3>;
+
+/// Samples `frame`'s reach with the base at `base` (nq prefix: position, quaternion w x y z)
+/// into `out`; returns the samples kept and dropped for self-collision.
+fn sample_voxels(model: &Model, frame: usize, base: &[f64; 7], cfg: &WorkspaceConfig, rng: &mut Lcg, out: &mut Voxels) -> (usize, usize) {
     let js = chain(model, frame);
     let mut data = Data::new(model);
     let mut q = model.standing_configuration();
@@ -114,7 +125,7 @@ fn sample_voxels(model: &Model, frame: usize, base: &[f64; 7], cfg: &WorkspaceCo
             continue;
         }
         kept += 1;
-        out.insert(((p.x / cfg.voxel).floor() as i64, (p.y / cfg.voxel).floor() as i64, (p.z / cfg.voxel).floor() as i64));
+        out.entry(((p.x / cfg.voxel).floor() as i64, (p.y / cfg.voxel).floor() as i64, (p.z / cfg.voxel).floor() as i64)).or_insert(p);
     }
     (kept, dropped)
 }
@@ -124,7 +135,7 @@ pub fn workspace(model: &Model, frames: [usize; 2], cfg: &WorkspaceConfig) -> Wo
     let mut rng = Lcg(cfg.seed);
     let v3 = cfg.voxel.powi(3);
     let standing = [0.0, 0.0, model.standing_height, 1.0, 0.0, 0.0, 0.0];
-    let mut single = HashSet::new();
+    let mut single = Voxels::new();
     let (k1, d1) = sample_voxels(model, frames[0], &standing, cfg, &mut rng, &mut single);
     // sitting: rotate about the rear hips' midpoint so that it ends at sit_hip_height
     let rear_hip = {
@@ -137,15 +148,18 @@ pub fn workspace(model: &Model, frames: [usize; 2], cfg: &WorkspaceConfig) -> Wo
     let pos = Vec3::new(rear_hip.x, rear_hip.y, cfg.sit_hip_height) - rot * rear_hip;
     let qu = UnitQuaternion::from_rotation_matrix(&rot);
     let sitting = [pos.x, pos.y, pos.z, qu.w, qu.i, qu.j, qu.k];
-    let mut bi = HashSet::new();
+    let mut bi = Voxels::new();
     let (k2, d2) = sample_voxels(model, frames[0], &sitting, cfg, &mut rng, &mut bi);
     let (k3, d3) = sample_voxels(model, frames[1], &sitting, cfg, &mut rng, &mut bi);
-    let combined: HashSet<_> = single.union(&bi).copied().collect();
+    let mut combined = single.clone();
+    combined.extend(bi.iter().map(|(k, v)| (*k, *v)));
+    let hull = [&single, &bi, &combined].map(|v| super::hull::convex_hull_volume(&v.values().copied().collect::<Vec<_>>()));
     let total = (k1 + d1 + k2 + d2 + k3 + d3) as f64;
     WorkspaceVolumes {
         single_arm: single.len() as f64 * v3,
         bimanual: bi.len() as f64 * v3,
         combined: combined.len() as f64 * v3,
         rejected: (d1 + d2 + d3) as f64 / total,
+        hull,
     }
 }
