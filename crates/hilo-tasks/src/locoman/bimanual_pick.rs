@@ -8,7 +8,8 @@
 //! ±[`BimanualPickConfig::position_jitter`] in x and z and a yaw of
 //! ±[`BimanualPickConfig::yaw_jitter`]. Both grippers keep the orientation the switcher left them
 //! in (jaws pointing forward-up, pad normals in the sagittal plane, so the horizontal rod lies
-//! across the pads) and, per gripper:
+//! across the pads), turned about the vertical by the rod's yaw with
+//! [`BimanualPickConfig::align_yaw`], and, per gripper:
 //! 1. jaw open; to a pre-grasp point [`BimanualPickConfig::approach`] back along the jaw axis;
 //! 2. along the jaw axis until the rod lies between the pads [`BimanualPickConfig::pad_gap`] from
 //!    the fixed pad; jaw closed (the grip force is the servo's torque limit);
@@ -20,7 +21,9 @@
 //!
 //! The rod is 8 mm thick (hilo's jaws open 15.6 mm, [`super::pick`]; a 12 mm rod left 1.8 mm a
 //! side and 6 / 20 succeeded) and 0.36 m long: each end passes 2 cm through one gripper (the
-//! grippers sit 0.32 m apart); it lies on two posts 4 cm inside the grippers.
+//! grippers sit 0.32 m apart); it lies on two posts 4 cm inside the grippers, each with two lips
+//! of height [`BimanualPickConfig::cradle`] in front of and behind it. On flat posts a pad that
+//! grazes the rod on the way in rolls it off (13 / 20 succeeded; docs/locoman.md).
 
 use super::sim::{LocomanSim, LocomanSimConfig};
 use hilo_control::locoman::commander::{Effector, Keyframe, PoseScript};
