@@ -205,19 +205,17 @@ fn trial(model: &Model, cfg: &BimanualPickConfig, index: usize, offset: [f64; 3]
     let rod_centre = mid;
     let q = UnitQuaternion::from_euler_angles(std::f64::consts::FRAC_PI_2, 0.0, yaw);
     let rod_spec = ObjectSpec::new(hilo_model::Shape::Cylinder { radius: cfg.radius, length: cfg.length }, cfg.mass).named("rod").with_quaternion([q.w, q.i, q.j, q.k]).at(rod_centre);
-    // posts under the rod, inside the grippers
+    // posts under the rod, inside the grippers; lips (4 mm thick) in front of and behind the rod,
+    // turned with it, 0.5 mm clear of it
     let post_h = rod_centre.z - cfg.radius;
+    let (across, lip_q) = (Vec3::new(axis.y, -axis.x, 0.0), UnitQuaternion::from_euler_angles(0.0, 0.0, yaw));
+    let lip_thickness = 0.004;
     for s in [-1.0, 1.0] {
         let p = rod_centre + axis * (s * (half - 0.04));
         run.sim.world.add_object(ObjectSpec::fixed_box(Vec3::new(0.03, 0.02, post_h)).named("post").at(Vec3::new(p.x, p.y, 0.5 * post_h)))?;
-        if cfg.cradle > 0.0 {
-            // lips in front of and behind the rod, turned with it, 0.5 mm clear of it
-            let across = Vec3::new(axis.y, -axis.x, 0.0);
-            let qz = UnitQuaternion::from_euler_angles(0.0, 0.0, yaw);
-            for side in [-1.0, 1.0] {
-                let c = Vec3::new(p.x, p.y, post_h + 0.5 * cfg.cradle) + across * (side * (cfg.radius + 0.0005 + 0.002));
-                run.sim.world.add_object(ObjectSpec::fixed_box(Vec3::new(0.004, 0.02, cfg.cradle)).named("lip").with_quaternion([qz.w, qz.i, qz.j, qz.k]).at(c))?;
-            }
+        for side in [-1.0, 1.0].into_iter().filter(|_| cfg.cradle > 0.0) {
+            let c = Vec3::new(p.x, p.y, post_h + 0.5 * cfg.cradle) + across * (side * (cfg.radius + 0.0005 + 0.5 * lip_thickness));
+            run.sim.world.add_object(ObjectSpec::fixed_box(Vec3::new(lip_thickness, 0.02, cfg.cradle)).named("lip").with_quaternion([lip_q.w, lip_q.i, lip_q.j, lip_q.k]).at(c))?;
         }
     }
     let rod = run.sim.world.add_object(rod_spec)?;
@@ -227,7 +225,7 @@ fn trial(model: &Model, cfg: &BimanualPickConfig, index: usize, offset: [f64; 3]
         run.sim.controller.set_jaw(s, cfg.jaw[0]);
     }
     let [t_reach, t_app, t_jaw, t_lift, t_hold] = cfg.times;
-    run.ticks(cfg.times[2])?;
+    run.ticks(t_jaw)?;
     // pre-grasp: back along the jaw axis from the (jittered) grasp, then onto the rod
     let pre = [0, 1].map(|s| grasp[s] - approach_dir[s] * cfg.approach);
     run.grippers_to(pre, 0.5 * t_reach, turn)?;
