@@ -216,6 +216,11 @@ pub fn text(r: &LocomanReport) -> String {
         s += &format!("  LocoMan gripper  {:.3} / {:.3} / {:.3}  [thesis 0.68 / 0.83 / 1.14]\n", w.locoman_gripper.single_arm, w.locoman_gripper.bimanual, w.locoman_gripper.combined);
         let (g, l) = (w.go1_foot.hull, w.locoman_gripper.hull);
         s += &format!("  convex hulls of the same points: Go1 foot {:.3} / {:.3} / {:.3}, LocoMan gripper {:.3} / {:.3} / {:.3}\n", g[0], g[1], g[2], l[0], l[1], l[2]);
+        let (g, l) = (w.go1_foot.bound, w.locoman_gripper.bound);
+        s += &format!(
+            "  reach bound (balls of the reach radius, {:.3} / {:.3} m, about the hips): Go1 foot {:.3} / {:.3} / {:.3}, LocoMan gripper {:.3} / {:.3} / {:.3}\n",
+            w.go1_foot.reach, w.locoman_gripper.reach, g[0], g[1], g[2], l[0], l[1], l[2]
+        );
         s += &format!(
             "  gain             {:.2}× / {:.2}× / {:.2}×  [thesis 2.00× / 2.18× / 1.81×]\n",
             w.locoman_gripper.single_arm / w.go1_foot.single_arm,
