@@ -4,7 +4,10 @@
 //! point is the sphere's deepest point along the terrain normal) plus, on terrain with vertical
 //! faces, one face/edge test in each of ±x, ±y (closest point of the raised step to the centre),
 //! a box its 8 corners, a cylinder 8 points on each cap rim. A candidate closer to the terrain than the contact
-//! margin becomes a [`Contact`] with a frame (normal, two tangents).
+//! margin becomes a [`Contact`] with a frame (normal, two tangents). A point that has crossed a
+//! step's vertical face (below the top at its (x, y), the face nearer than the top) is pushed out
+//! through the face: measured straight down, a trunk corner that touches a stone's side would be
+//! as deep as the stone is high, which the divergence guard reads as a blow-up.
 
 use crate::terrain::Terrain;
 use hilo_model::spatial::{Mat3, Se3, Vec3};
@@ -99,8 +102,16 @@ pub(crate) fn detect(model: &Model, data: &Data, terrain: &Terrain, offsets: &[u
                 continue;
             }
             let (p, r) = candidate(&x, &c.shape, k);
-            let (h, n) = terrain.height_normal(p.x, p.y);
-            let d = (p.z - h) * n.z - r;
+            let (h, mut n) = terrain.height_normal(p.x, p.y);
+            let mut d = (p.z - h) * n.z - r;
+            // a point that has crossed a vertical face of a step sits below the step's top; it
+            // leaves the solid through the nearer of the top and the face
+            if p.z < h
+                && terrain.has_steps()
+                && let Some((e, t)) = face_exit(terrain, &p, h)
+            {
+                (n, d) = (e, -t - r);
+            }
             if d < margin {
                 out.push(Contact {
                     point: offsets[ci] + k,
@@ -173,6 +184,33 @@ fn sphere_face(terrain: &Terrain, c: &Vec3, r: f64, margin: f64, k: usize) -> Op
         return None;
     }
     Some((q, dv / dist, dist - r))
+}
+
+/// The nearest way out of the step solid horizontally for a point `p` below the terrain's top
+/// `h` at its (x, y) (piecewise-flat terrain): the direction among ±x, ±y in which the ground
+/// drops below `h` within `h − p.z` (the vertical way out), located by bisection on the height
+/// jump, and the distance to that face. `None` when the top is the nearer way out. The ground
+/// beyond the face may still be above `p` (a corner resting on the lower ground sits a little
+/// into it): that is the lower ground's own contact.
+fn face_exit(terrain: &Terrain, p: &Vec3, h: f64) -> Option<(Vec3, f64)> {
+    let depth = h - p.z;
+    let outside = |e: &Vec3, t: f64| terrain.height(p.x + e.x * t, p.y + e.y * t) < h - 1e-9;
+    let mut best: Option<(Vec3, f64)> = None;
+    for e in [Vec3::x(), -Vec3::x(), Vec3::y(), -Vec3::y()] {
+        let reach = best.map_or(depth, |b| b.1);
+        if !outside(&e, reach) {
+            continue;
+        }
+        let (mut lo, mut hi) = (0.0, reach);
+        for _ in 0..24 {
+            let mid = 0.5 * (lo + hi);
+            if outside(&e, mid) { hi = mid } else { lo = mid }
+        }
+        if hi < reach {
+            best = Some((e, hi));
+        }
+    }
+    best
 }
 
 /// Velocity indices that move `body` (the 6 base dofs, then the joint dofs of its chain from

@@ -146,6 +146,33 @@ fn a_ball_sliding_into_a_riser_stops_at_the_face() {
 }
 
 #[test]
+fn a_box_sliding_into_a_riser_stops_at_the_face_and_is_not_lifted_onto_the_step() {
+    // the box's bottom corners cross the face before the contact stops them; measured straight
+    // down they are 8 cm inside the step (deeper than the divergence guard's 5 cm), through the
+    // face only millimetres. Stopped at its bottom edge without friction the box tips forward
+    // over the edge a little (0.25 J of kinetic energy lifts 2 kg by 1.3 cm), so the test asks
+    // that it stays off the step, not that it stays flat.
+    let size = Vec3::new(0.2, 0.1, 0.1);
+    let model = box_model(size, 2.0);
+    let terrain = Terrain::StepUp { start_x: 0.5, height: 0.08 };
+    let mut w = World::new(model, terrain, SimConfig { dt: 0.002, friction: 0.0, ..Default::default() }).unwrap();
+    let mut q = vec![0.0; 7];
+    q[2] = 0.05;
+    q[3] = 1.0;
+    w.reset(&q, &[0.5, 0.0, 0.0, 0.0, 0.0, 0.0]).unwrap();
+    let (mut max_x, mut max_z): (f64, f64) = (0.0, 0.0);
+    for _ in 0..500 {
+        w.step().unwrap_or_else(|e| panic!("box vs riser: {e}"));
+        max_x = max_x.max(w.q()[0]);
+        max_z = max_z.max(w.q()[2]);
+    }
+    println!("box vs riser: max centre x {max_x:.5} (front face at x + 0.1, riser at 0.5), max z {max_z:.5}, final vx {:.4}", w.v()[0]);
+    assert!(max_x < 0.4 + 1e-2, "went through the face: {max_x}");
+    assert!(max_z < 0.05 + 0.02, "lifted onto the step: {max_z}");
+    assert!(w.q()[0] < 0.4 && w.v()[0] <= 0.0, "not pushed back off the face: x {}, vx {}", w.q()[0], w.v()[0]);
+}
+
+#[test]
 fn unphysical_terrains_are_rejected_naming_the_field() {
     let cases = [
         ("type = \"gap\"\nwidth = -1.0", "terrain.width"),
