@@ -103,21 +103,24 @@ fn rows<'py, T: Copy + numpy::Element>(
 impl VecEnv {
     /// `num_envs` environments of `task`, its run config from the defaults, an optional TOML
     /// file `config` and `key=value` overrides `sets` (e.g. `["task.gait=bound"]`).
+    /// `first_index`: these are environments `first_index ..` of a larger set, each seeded and
+    /// placed as it is there (shards stepped in separate processes reproduce the whole set).
     #[new]
-    #[pyo3(signature = (task, num_envs = 1, sets = Vec::new(), config = None))]
+    #[pyo3(signature = (task, num_envs = 1, sets = Vec::new(), config = None, first_index = 0))]
     fn new(
         py: Python<'_>,
         task: &str,
         num_envs: usize,
         sets: Vec<String>,
         config: Option<std::path::PathBuf>,
+        first_index: usize,
     ) -> PyResult<Self> {
         let entry = registry::find(task).map_err(errors::task)?;
         let table = registry::resolve(entry, config.as_deref(), &sets).map_err(errors::task)?;
         let text = toml::to_string(&table).map_err(|e| errors::config(e.to_string()))?;
         // the GIL released: environments are built on rayon's threads, and a Python physics
         // backend is called from them
-        let env = py.detach(|| entry.make_env(table, num_envs)).map_err(errors::task)?;
+        let env = py.detach(|| entry.make_env(table, num_envs, first_index)).map_err(errors::task)?;
         let spec = env.spec().clone();
         let (os, acts) = (env.obs_spec(), env.action_spec());
         let groups = |g: &[hilo_tasks::task::ObsGroup]| {

@@ -128,8 +128,9 @@ pub trait TaskEntry: Sync {
     /// Runs a checkpoint once for rendering.
     fn play(&self, checkpoint: &Path, o: &RunOptions) -> Result<Recording, TaskError>;
     /// `num_envs` environments of this task from a run config made by [`resolve`] (its
-    /// `[task]` table; `[train]` is not read), environment `i` seeded with `i`.
-    fn make_env(&self, t: toml::Table, num_envs: usize) -> Result<Box<dyn DynTaskEnv>, TaskError>;
+    /// `[task]` table; `[train]` is not read), environment `i` seeded with `first + i`: the
+    /// shard `first .. first + num_envs` of a larger set ([`TaskVecEnv::shard`]).
+    fn make_env(&self, t: toml::Table, num_envs: usize, first: usize) -> Result<Box<dyn DynTaskEnv>, TaskError>;
     /// Loads a checkpoint's policy with the observation and action layout of the task built
     /// from the config the checkpoint records (an error if that config is not this task's).
     fn load_policy(&self, checkpoint: &Path) -> Result<TaskPolicy, TaskError>;
@@ -181,10 +182,10 @@ impl<T: Task> TaskEntry for PpoTask<T> {
     fn play(&self, checkpoint: &Path, o: &RunOptions) -> Result<Recording, TaskError> {
         (self.play)(&run::load_policy::<T>(checkpoint)?, o)
     }
-    fn make_env(&self, t: toml::Table, num_envs: usize) -> Result<Box<dyn DynTaskEnv>, TaskError> {
+    fn make_env(&self, t: toml::Table, num_envs: usize, first: usize) -> Result<Box<dyn DynTaskEnv>, TaskError> {
         let cfg: RunConfig<T::Config> = config::decode(t)?;
         cfg.task.validate()?;
-        Ok(Box::new(TaskVecEnv::new(std::sync::Arc::new(T::new(cfg.task)?), num_envs)?))
+        Ok(Box::new(TaskVecEnv::shard(std::sync::Arc::new(T::new(cfg.task)?), num_envs, first)?))
     }
     fn load_policy(&self, checkpoint: &Path) -> Result<TaskPolicy, TaskError> {
         let p = run::load_policy::<T>(checkpoint)?;

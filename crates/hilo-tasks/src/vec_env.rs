@@ -161,15 +161,24 @@ pub struct TaskVecEnv<T: Task> {
     task: Arc<T>,
     slots: Vec<Slot<T>>,
     spec: EnvSpec,
+    /// Index of the first environment (a shard of a larger set: [`TaskVecEnv::shard`]).
+    first: usize,
 }
 
 impl<T: Task> TaskVecEnv<T> {
     /// Builds `num_envs` environments (in parallel), environment `i` seeded with `i`.
     pub fn new(task: Arc<T>, num_envs: usize) -> Result<Self, TaskError> {
-        if num_envs == 0 || num_envs > 1 << 20 {
-            return Err(TaskError::Invalid(format!("num_envs {num_envs} is outside [1, 1048576]")));
+        Self::shard(task, num_envs, 0)
+    }
+
+    /// Environments `first .. first + num_envs` of a larger set: each has the index (terrain
+    /// column, seed, reset stream) it has in `TaskVecEnv::new(task, first + num_envs)`, so shards
+    /// stepped on different machines reproduce the whole set exactly.
+    pub fn shard(task: Arc<T>, num_envs: usize, first: usize) -> Result<Self, TaskError> {
+        if num_envs == 0 || num_envs > 1 << 20 || first > 1 << 30 {
+            return Err(TaskError::Invalid(format!("num_envs {num_envs} is outside [1, 1048576] (or first index {first} above 2^30)")));
         }
-        let slots = (0..num_envs).into_par_iter().map(|i| Slot::new(&*task, i, i as u64)).collect::<Result<Vec<_>, _>>()?;
+        let slots = (first..first + num_envs).into_par_iter().map(|i| Slot::new(&*task, i, i as u64)).collect::<Result<Vec<_>, _>>()?;
         let os = task.obs_spec();
         let spec = EnvSpec {
             num_envs,
@@ -179,7 +188,7 @@ impl<T: Task> TaskVecEnv<T> {
             reward_terms: slots[0].names.iter().map(|s| s.to_string()).collect(),
             metrics: task.metric_names().iter().map(|s| s.to_string()).collect(),
         };
-        Ok(TaskVecEnv { task, slots, spec })
+        Ok(TaskVecEnv { task, slots, spec, first })
     }
 
     /// The task.
@@ -233,9 +242,10 @@ impl<T: Task> VecEnv for TaskVecEnv<T> {
     fn reset(&mut self, seed: u64, out: &mut StepBuffers) {
         let root = Rng::new(seed);
         let task = &*self.task;
+        let first = self.first;
         self.slots.par_iter_mut().enumerate().for_each(|(i, s)| {
             s.end = None;
-            let seed = root.fork(i as u64).next_u64();
+            let seed = root.fork((first + i) as u64).next_u64();
             if s.reset_with(task, seed).is_err() {
                 s.level = 0;
                 let _ = s.reset_with(task, seed);

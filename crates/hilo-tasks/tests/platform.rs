@@ -388,7 +388,7 @@ fn every_registered_task_makes_a_type_erased_env_with_its_layouts() {
     use hilo_tasks::registry;
     for entry in registry::tasks() {
         let t = registry::resolve(*entry, None, &[]).unwrap();
-        let mut env = entry.make_env(t, 2).unwrap();
+        let mut env = entry.make_env(t, 2, 0).unwrap();
         let (os, acts) = (env.obs_spec(), env.action_spec());
         assert_eq!(env.spec().obs_dim, os.policy_dim(), "{}", entry.name());
         assert_eq!(env.spec().act_dim, acts.dim(), "{}", entry.name());
@@ -451,4 +451,28 @@ fn every_pretrained_checkpoint_is_detected_as_its_task_with_its_layouts() {
     assert!(e.contains("env_config") && e.contains("model_latest.toml"), "{e}");
     let e = detect(std::path::Path::new(root)).err().expect("no checkpoint in the checkpoints folder itself").to_string();
     assert!(e.contains("no checkpoint at"), "{e}");
+}
+
+#[test]
+fn a_shard_steps_exactly_as_its_environments_do_in_the_whole_set() {
+    // environments 3..5 built alone (another process's shard) against the same rows of a set of
+    // 5: same terrain columns, seeds and resets, so the same observations and rewards bit for bit
+    let mut cfg = VelocityConfig::default();
+    cfg.terrain.enabled = true;
+    let mut whole = TaskVecEnv::new(task(cfg.clone()), 5).unwrap();
+    let mut shard = TaskVecEnv::shard(task(cfg), 2, 3).unwrap();
+    let (mut ow, mut os) = (StepBuffers::new(whole.spec()), StepBuffers::new(shard.spec()));
+    whole.reset(7, &mut ow);
+    shard.reset(7, &mut os);
+    let od = whole.spec().obs_dim;
+    let act = |n: usize, t: usize| -> Vec<f32> { (0..n * 12).map(|k| 0.4 * ((k % 12 + t) as f32).sin()).collect() };
+    for t in 0..60 {
+        assert_eq!(&ow.obs[3 * od..5 * od], &os.obs[..], "step {t}");
+        assert_eq!(&ow.reward[3..5], &os.reward[..], "step {t}");
+        whole.step(&act(5, t), &mut ow);
+        shard.step(&act(2, t), &mut os);
+    }
+    // and a shard is not just any two environments
+    assert_ne!(&ow.obs[..2 * od], &os.obs[..]);
+    assert!(TaskVecEnv::shard(task(VelocityConfig::default()), 0, 3).is_err());
 }
