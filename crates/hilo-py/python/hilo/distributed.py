@@ -22,6 +22,7 @@ when ``backend="ray"``.
 
 from __future__ import annotations
 
+from types import SimpleNamespace
 from typing import Any, Optional, Sequence
 
 import gymnasium as gym
@@ -158,13 +159,11 @@ class ShardedVectorEnv(gym.vector.VectorEnv):
         self.num_envs = num_envs
         self.act_dim, self.reward_terms, self.metric_names = lay["act_dim"], lay["reward_terms"], lay["metrics"]
 
-        class _Layout:  # the attributes _spaces and _metadata read from a VecEnv
-            obs_dim, action_low, action_high, policy_dt = lay["obs_dim"], lay["action_low"], lay["action_high"], lay["policy_dt"]
-
-        self.single_observation_space, self.single_action_space = _spaces(_Layout)
+        core = SimpleNamespace(**lay)  # the attributes _spaces and _metadata read from a VecEnv
+        self.single_observation_space, self.single_action_space = _spaces(core)
         self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, num_envs)
         self.action_space = gym.vector.utils.batch_space(self.single_action_space, num_envs)
-        self.metadata = {**_metadata(_Layout), "render_modes": []}
+        self.metadata = {**_metadata(core), "render_modes": []}
 
     def reset(self, *, seed: Optional[int | Sequence[int]] = None, options: Optional[dict] = None):
         if isinstance(seed, (list, tuple)):
