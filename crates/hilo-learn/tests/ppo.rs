@@ -164,3 +164,46 @@ fn ppo_swings_up_the_pendulum() {
     let median = after[after.len() / 2];
     assert!(median > PENDULUM_MEDIAN, "median return over seeds {median:.1} (all: {after:?})");
 }
+
+#[test]
+fn the_std_moves_by_the_learning_rate_in_the_space_adam_optimises() {
+    use hilo_learn::nn::Adam;
+    use hilo_learn::ppo::{std_adam_step, std_grad_to_param_space, StdParam};
+    // Adam's first step is lr · sign(g) (bias-corrected m / sqrt(v) = ±1): in log σ for `Log`,
+    // in σ for `Scalar`, whose gradient is ∂L/∂log σ / σ (hand-derived, σ = 0.5 and 2).
+    let lr = 0.01f32;
+    let log_std0 = [0.5f32.ln(), 2.0f32.ln()];
+    let dl_dlog = [0.3f32, -0.8];
+    for (param, expect) in [(StdParam::Log, [0.5 * (-lr).exp(), 2.0 * lr.exp()]), (StdParam::Scalar, [0.5 - lr, 2.0 + lr])] {
+        let (mut log_std, mut g, mut buf) = (log_std0, dl_dlog, [0.0f32; 2]);
+        std_grad_to_param_space(param, &log_std, &mut g);
+        if param == StdParam::Scalar {
+            assert!((g[0] - 0.3 / 0.5).abs() < 1e-6 && (g[1] + 0.8 / 2.0).abs() < 1e-6, "{g:?}");
+        } else {
+            assert_eq!(g, dl_dlog);
+        }
+        let mut adam = Adam::new(2);
+        std_adam_step(param, &mut adam, &mut log_std, &g, &mut buf, lr);
+        for k in 0..2 {
+            let std = log_std[k].exp();
+            assert!((std - expect[k]).abs() < 2e-5, "{param:?} component {k}: σ {std}, expected {}", expect[k]);
+        }
+    }
+    // σ cannot cross zero under `Scalar`
+    let (mut log_std, mut buf) = ([1e-3f32.ln()], [0.0f32]);
+    std_adam_step(StdParam::Scalar, &mut Adam::new(1), &mut log_std, &[1.0], &mut buf, 0.5);
+    assert!(log_std[0].is_finite() && (log_std[0].exp() - 1e-6).abs() < 1e-9, "{}", log_std[0].exp());
+}
+
+#[test]
+fn gradients_are_clipped_jointly_or_per_network() {
+    use hilo_learn::ppo::clip_gradients;
+    // actor (3, 4) with σ's gradient (0), critic (0, 12): norms 5 and 12, joint 13
+    let (mut a, mut s, mut c) = ([3.0f32, 4.0], [0.0f32], [0.0f32, 12.0]);
+    assert!((clip_gradients(false, &mut a, &mut s, &mut c, 1.0) - 13.0).abs() < 1e-5);
+    let close = |x: &[f32], y: &[f32]| x.iter().zip(y).all(|(p, q)| (p - q).abs() < 1e-6);
+    assert!(close(&a, &[3.0 / 13.0, 4.0 / 13.0]) && close(&c, &[0.0, 12.0 / 13.0]), "{a:?} {c:?}");
+    let (mut a, mut s, mut c) = ([3.0f32, 4.0], [0.0f32], [0.0f32, 12.0]);
+    assert!((clip_gradients(true, &mut a, &mut s, &mut c, 1.0) - 13.0).abs() < 1e-5);
+    assert!(close(&a, &[0.6, 0.8]) && close(&c, &[0.0, 1.0]), "{a:?} {c:?}");
+}

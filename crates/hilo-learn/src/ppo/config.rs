@@ -12,6 +12,18 @@ pub enum LrSchedule {
     Adaptive,
 }
 
+/// The parameter Adam moves for the policy's state-independent standard deviation (rsl_rl's
+/// `std_type`). The network stores log σ either way; only the optimiser's space differs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StdParam {
+    /// Adam on log σ: a step changes σ by a factor (hilo's original behaviour).
+    Log,
+    /// Adam on σ itself (rsl_rl's default `std_type = "scalar"`): a step changes σ by about
+    /// the learning rate, a larger relative change while σ < 1. σ is kept ≥ 1e-6.
+    Scalar,
+}
+
 /// PPO configuration (Schulman et al. 2017, with rsl_rl's implementation details).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -44,6 +56,12 @@ pub struct PpoConfig {
     pub max_grad_norm: f32,
     /// Normalise advantages over the rollout (mean 0, std 1).
     pub normalize_advantage: bool,
+    /// Which parameter of the action standard deviation Adam moves (`log` or `scalar`).
+    pub std_param: StdParam,
+    /// Clip the actor's (with σ) and the critic's gradients to `max_grad_norm` separately, as
+    /// rsl_rl 6 does (separate actor and critic modules), instead of their joint norm (rsl_rl
+    /// 1.0.2 of legged_gym, one `ActorCritic` module).
+    pub clip_per_network: bool,
 }
 
 impl Default for PpoConfig {
@@ -63,6 +81,8 @@ impl Default for PpoConfig {
             num_mini_batches: 4,
             max_grad_norm: 1.0,
             normalize_advantage: true,
+            std_param: StdParam::Log,
+            clip_per_network: false,
         }
     }
 }

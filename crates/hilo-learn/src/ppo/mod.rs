@@ -10,7 +10,7 @@ mod gae;
 mod loss;
 mod storage;
 
-pub use config::{LrSchedule, PpoConfig};
+pub use config::{LrSchedule, PpoConfig, StdParam};
 pub use gae::compute_gae;
 pub use loss::{gaussian_log_prob, mean_kl, ppo_loss, LossCoefs, LossInputs, LossTerms};
 pub use storage::RolloutStorage;
@@ -88,6 +88,8 @@ pub struct Ppo {
     grad_actor: Vec<f32>,
     grad_log_std: Vec<f32>,
     grad_critic: Vec<f32>,
+    /// σ per action component: sampling in `act`, Adam's parameters under `StdParam::Scalar`.
+    std_buf: Vec<f32>,
 }
 
 impl Ppo {
@@ -136,6 +138,7 @@ impl Ppo {
             grad_actor: vec![0.0; ac.actor.params.len()],
             grad_log_std: vec![0.0; ad],
             grad_critic: vec![0.0; ac.critic.params.len()],
+            std_buf: vec![0.0; ad],
             mb,
             storage,
             ac,
@@ -160,7 +163,8 @@ impl Ppo {
             s.log_std.copy_from_slice(&self.ac.log_std);
         }
         let mu = self.ac.actor.forward(obs, n, &mut self.ws_actor_roll);
-        let std: Vec<f32> = self.ac.log_std.iter().map(|l| l.exp()).collect();
+        let std = &mut self.std_buf;
+        std.iter_mut().zip(&self.ac.log_std).for_each(|(s, l)| *s = l.exp());
         let base = t * n;
         for i in 0..n {
             for j in 0..ad {
@@ -266,15 +270,14 @@ impl Ppo {
             returns: &self.mb.returns,
         };
         let terms = ppo_loss(&inputs, coefs, &mut self.mb.d_mu, &mut self.grad_log_std, &mut self.mb.d_values);
+        // before clipping, so that the clipped norm is that of the parameters Adam moves
+        std_grad_to_param_space(self.cfg.std_param, &self.ac.log_std, &mut self.grad_log_std);
         self.ac.actor.backward(&self.mb.obs, m, &mut self.ws_actor_mb, &self.mb.d_mu, &mut self.grad_actor, None);
         self.ac.critic.backward(&self.mb.critic_obs, m, &mut self.ws_critic_mb, &self.mb.d_values, &mut self.grad_critic, None);
-        let norm = clip_global_norm(
-            &mut [&mut self.grad_actor, &mut self.grad_log_std, &mut self.grad_critic],
-            self.cfg.max_grad_norm,
-        );
+        let norm = clip_gradients(self.cfg.clip_per_network, &mut self.grad_actor, &mut self.grad_log_std, &mut self.grad_critic, self.cfg.max_grad_norm);
         if norm.is_finite() {
             self.adam_actor.step(&mut self.ac.actor.params, &self.grad_actor, self.lr);
-            self.adam_log_std.step(&mut self.ac.log_std, &self.grad_log_std, self.lr);
+            std_adam_step(self.cfg.std_param, &mut self.adam_log_std, &mut self.ac.log_std, &self.grad_log_std, &mut self.std_buf, self.lr);
             self.adam_critic.step(&mut self.ac.critic.params, &self.grad_critic, self.lr);
         }
         (terms, kl, norm)
@@ -344,4 +347,38 @@ pub fn explained_variance(pred: &[f32], target: &[f32]) -> f32 {
     let md = mean(&mut target.iter().zip(pred).map(|(&y, &p)| (y - p) as f64));
     let vd = mean(&mut target.iter().zip(pred).map(|(&y, &p)| ((y - p) as f64 - md).powi(2)));
     (1.0 - vd / vy) as f32
+}
+
+/// Clips the gradients to `max_norm`: the actor's (with σ's) and the critic's separately when
+/// `per_network`, else their joint norm. Returns the joint norm before clipping.
+pub fn clip_gradients(per_network: bool, actor: &mut [f32], std: &mut [f32], critic: &mut [f32], max_norm: f32) -> f32 {
+    if per_network {
+        let a = clip_global_norm(&mut [&mut *actor, &mut *std], max_norm);
+        let c = clip_global_norm(&mut [critic], max_norm);
+        a.hypot(c)
+    } else {
+        clip_global_norm(&mut [actor, std, critic], max_norm)
+    }
+}
+
+/// Turns ∂L/∂log σ into the gradient in the space `param` names: unchanged for `Log`,
+/// ∂L/∂σ = (∂L/∂log σ) / σ for `Scalar`.
+pub fn std_grad_to_param_space(param: StdParam, log_std: &[f32], grad: &mut [f32]) {
+    if param == StdParam::Scalar {
+        grad.iter_mut().zip(log_std).for_each(|(g, l)| *g /= l.exp());
+    }
+}
+
+/// One Adam step of the standard deviation in the space `param` names, with `grad` from
+/// [`std_grad_to_param_space`]; `buf` (length of `log_std`) holds σ for `Scalar`. log σ is
+/// written back either way.
+pub fn std_adam_step(param: StdParam, adam: &mut Adam, log_std: &mut [f32], grad: &[f32], buf: &mut [f32], lr: f32) {
+    match param {
+        StdParam::Log => adam.step(log_std, grad, lr),
+        StdParam::Scalar => {
+            buf.iter_mut().zip(log_std.iter()).for_each(|(s, l)| *s = l.exp());
+            adam.step(buf, grad, lr);
+            log_std.iter_mut().zip(buf.iter()).for_each(|(l, s)| *l = s.max(1e-6).ln());
+        }
+    }
 }
