@@ -56,6 +56,8 @@ import daqp
 import osqp
 from proxsuite import proxqp
 
+from machine_info import cpu_model as cpu_name
+
 # Tolerances chosen for comparable accuracy: hilo's primal tolerance is 1e-9 (row-scaled) and its
 # active-set solution is exact up to rounding; each solver is asked for the accuracy at which its
 # x agrees with hilo's (the agreement table shows what each reached).
@@ -306,17 +308,6 @@ def run_hilo(hilo, dump_dir, args):
         cmd += ["--samples", str(args.hilo_samples)]
     out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
     return json.loads(out)
-
-
-def cpu_name():
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor()
 
 
 def main():
