@@ -84,7 +84,7 @@ def train_rsl_rl(task: str, sets: list[str], cfg: dict, seed: int, iterations: i
         from tensordict import TensorDict
 
         with torch.inference_mode():
-            td = TensorDict({"policy": torch.from_numpy(obs), "critic": torch.zeros(obs.shape[0], env.core.critic_obs_dim)}, batch_size=[obs.shape[0]])
+            td = TensorDict({"policy": torch.from_numpy(obs)}, batch_size=[obs.shape[0]])  # the actor reads only its group
             return policy(td).numpy()
 
     return wall, rows, act
@@ -195,10 +195,9 @@ def main() -> int:
                                                "curve": [{k: r.get(k) for k in ("iteration", "total_steps", "mean_return", "mean_episode_length", "sps")} for r in h_rows]},
                         "rsl_rl": {"wall_s": r_wall, "final_train_return": final_return(r_rows), "eval": r_eval, "curve": r_rows}})
 
-    import rsl_rl
-    import torch
+    from importlib.metadata import version
 
-    versions = {"torch": torch.__version__, "rsl_rl": getattr(rsl_rl, "__version__", None) or _dist_version("rsl-rl-lib"), "python": platform.python_version()}
+    versions = {"torch": version("torch"), "rsl_rl": version("rsl-rl-lib"), "python": platform.python_version()}
     print(f"\n{a.task}, {a.iterations} iterations × {a.num_envs} envs, CPU {cpu_model()} ({os.cpu_count()} cores), {versions}")
     print("| seed | hilo wall s | rsl_rl wall s | rsl_rl / hilo | hilo final train return | rsl_rl final train return | hilo eval return | rsl_rl eval return |")
     print("|---|---|---|---|---|---|---|---|")
@@ -213,12 +212,6 @@ def main() -> int:
     if a.plot:
         plot(data, a.plot)
     return 0
-
-
-def _dist_version(name: str):
-    from importlib.metadata import version
-
-    return version(name)
 
 
 if __name__ == "__main__":

@@ -1,7 +1,7 @@
 """hilo's task environments as an rsl_rl ``VecEnv`` (``pip install rsl-rl-lib``, PyTorch on CPU).
 
-``RslRlVecEnv`` wraps ``hilo._hilo.VecEnv`` for rsl_rl's ``OnPolicyRunner`` (rsl-rl-lib ≥ 3,
-whose environments return a ``TensorDict`` of observation groups): group ``"policy"`` is the
+``RslRlVecEnv`` wraps ``hilo._hilo.VecEnv`` for rsl_rl's ``OnPolicyRunner`` (rsl-rl-lib ≥ 5, tested
+with 6.1.0, whose environments return a ``TensorDict`` of observation groups): group ``"policy"`` is the
 task's policy observation and ``"critic"`` its privileged critic observation, so an
 asymmetric actor–critic is configured with ``obs_groups={"actor": ["policy"], "critic":
 ["critic"]}``. Episodes that end are reset inside ``step`` (hilo's same-step autoreset);
@@ -54,7 +54,7 @@ class RslRlVecEnv(VecEnv):
         a = np.ascontiguousarray(actions.detach().cpu().numpy(), dtype=np.float32)
         obs, reward, terminated, truncated, final_obs, critic, _terms, _metrics, final_critic = self.core.step(a)
         done = terminated | truncated
-        self.episodes.record(reward.astype(np.float64), done)
+        self.episodes.record(reward, done)
         self.episode_length_buf += 1
         self.episode_length_buf[torch.from_numpy(done)] = 0
         # hilo's outputs are fresh arrays each step, so the TensorDicts share them without copies
@@ -63,7 +63,7 @@ class RslRlVecEnv(VecEnv):
             "time_outs": torch.from_numpy(truncated & ~terminated),
             "final_obs": self._td(final_obs, final_critic),
         }
-        return self._obs, torch.from_numpy(reward.astype(np.float32)), torch.from_numpy(done), extras
+        return self._obs, torch.from_numpy(reward), torch.from_numpy(done), extras
 
 
 def runner_config(run_config: dict) -> dict:

@@ -57,12 +57,12 @@ class Sb3VecEnv(VecEnv):
         obs, reward, terminated, truncated, final_obs, *_ = self.core.step(self._actions)
         self._actions = None
         done = terminated | truncated
-        self.episodes.record(reward.astype(np.float64), done)
+        self.episodes.record(reward, done)
         infos: list[dict[str, Any]] = [{} for _ in range(self.num_envs)]
         for i in np.flatnonzero(done):
             infos[i]["terminal_observation"] = final_obs[i]
             infos[i]["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
-        return obs, reward.astype(np.float32), done, infos
+        return obs, reward, done, infos
 
     def close(self) -> None:
         pass
