@@ -149,3 +149,70 @@ fn dagger_collects_and_fits_on_a_tiny_budget() {
     let (_, rmse, _) = collect(&task, &policy, &predictor, true, &cfg, &mut rng).unwrap();
     assert!(rmse.is_finite() && rmse < 0.5, "rollout RMSE with the predictor in the loop: {rmse}");
 }
+
+/// The completion rows on the committed policy, two levels and two episodes each: a level's
+/// success share counts the episodes past the promotion distance, the early-end share counts
+/// the terminations, and the end reasons add up to those terminations.
+#[test]
+fn completion_rows_count_successes_and_terminations() {
+    use hilo_tasks::perceptive_jump::eval::{completion, EvalConfig};
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../checkpoints/perceptive_jumping/motion_continued");
+    let mut p = hilo_tasks::run::load_policy::<PerceptiveJumpTask>(&dir).unwrap();
+    p.config.task.terrain.levels = 2;
+    let ec = EvalConfig { episodes: 2, solver: hilo_control::stance::StanceSolver::ClosedForm, ..EvalConfig::default() };
+    let rows = completion(&p, &ec, 0.0).unwrap();
+    assert_eq!(rows.len(), 4);
+    for r in &rows {
+        assert_eq!((r.success_per_level.len(), r.ended_early_per_level.len(), r.travelled_per_level.len()), (2, 2, 2));
+        let ends: usize = r.end_reasons.values().sum();
+        let early: f64 = r.ended_early_per_level.iter().map(|s| s * 2.0).sum();
+        assert_eq!(ends as f64, early, "{r:?}");
+        assert!(r.success_per_level.iter().all(|s| [0.0, 0.5, 1.0].contains(s)), "{r:?}");
+        let passed = r.success_per_level.iter().take_while(|s| **s >= 0.5).count();
+        assert_eq!(r.completion, passed as f64 / 2.0);
+    }
+    // on the flat first row of the gap column (its gap is 1 cm wide) the policy passes
+    let gap = rows.iter().find(|r| r.terrain == "gap").unwrap();
+    assert!(gap.success_per_level[0] > 0.0 && gap.travelled_per_level[0] > 4.5, "{gap:?}");
+}
+
+/// The base heights above the ground of a hop with the swing feet's z residual at its top (0.4
+/// m), on flat ground at `ground` m.
+fn hop_on_plateau(cfg: PerceptiveJumpConfig, ground: f64, steps: usize) -> Vec<f64> {
+    let task = PerceptiveJumpTask::with_course(cfg, Terrain::Flat { height: ground }).unwrap();
+    let mut slot = Slot::new(&task, 0, 5).unwrap();
+    let mut a = [0.0f32; ACT_DIM];
+    a[0] = -0.3;
+    a[4] = 0.1;
+    a[12] = 1.0;
+    a[15] = 1.0;
+    let mut zs = Vec::new();
+    for _ in 0..steps {
+        slot.step(&task, &a);
+        zs.push(slot.core.world().sensors().base_position.z - ground);
+        if slot.end.is_some() {
+            break;
+        }
+    }
+    zs
+}
+
+/// The swing landing is planned from the base height above the terrain (JC's `base_position`),
+/// so a hop on ground 0.3 m up is the hop on ground at 0, shifted; planned from the world z (the
+/// checkpoints before the fix, `height_above_terrain = false`) the raised ground pins the
+/// landing at the reach clamp and the hop differs.
+#[test]
+fn swing_landing_is_planned_from_the_height_above_the_terrain() {
+    let low = hop_on_plateau(quiet(), 0.0, 40);
+    let high = hop_on_plateau(quiet(), 0.3, 40);
+    assert_eq!(low.len(), high.len());
+    let d = low.iter().zip(&high).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    assert!(d < 1e-6, "a raised flat ground changed the hop by {d} m");
+    let world = PerceptiveJumpConfig { height_above_terrain: false, ..quiet() };
+    let (wl, wh) = (hop_on_plateau(world.clone(), 0.0, 40), hop_on_plateau(world, 0.3, 40));
+    assert_eq!(wl, low, "on ground at 0 the two references agree");
+    assert!(wl.iter().zip(&wh).any(|(a, b)| (a - b).abs() > 1e-3), "the world-z reference did not depend on the ground height");
+    // a checkpoint config without the key keeps the world reference
+    let old: PerceptiveJumpConfig = toml::from_str("max_jumps = 10").unwrap();
+    assert!(!old.height_above_terrain && PerceptiveJumpConfig::default().height_above_terrain);
+}

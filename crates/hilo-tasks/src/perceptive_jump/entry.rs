@@ -13,7 +13,13 @@ use crate::vec_env::Slot;
 use hilo_control::stance::StanceSolver;
 
 fn table_row(label: &str, v: &[TypeCompletion]) -> String {
-    let cells: Vec<String> = v.iter().map(|t| format!("{} {:.1}", t.terrain, t.completion)).collect();
+    let cells: Vec<String> = v
+        .iter()
+        .map(|t| {
+            let falls = t.ended_early_per_level.iter().sum::<f64>() / t.ended_early_per_level.len().max(1) as f64;
+            format!("{} {:.1} (ended early {:.0} %)", t.terrain, t.completion, 100.0 * falls)
+        })
+        .collect();
     format!("{label}: {}\n", cells.join(", "))
 }
 

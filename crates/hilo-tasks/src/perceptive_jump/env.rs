@@ -153,9 +153,11 @@ impl PerceptiveJumpTask {
 
     /// The controller command of `c` clipped around the measured state (JC `step`): v_x, v_y
     /// within ±1 m/s of the measured yaw-frame velocity, roll within ±0.2 rad, pitch within ±0.6
-    /// rad, yaw rate within ±1 rad/s of the measured one.
+    /// rad, yaw rate within ±1 rad/s of the measured one; the base height is the one the swing
+    /// legs land from (only they read it: the CoM PD has no height stiffness).
     fn controller_command(&self, core: &EnvCore, c: &PerceptiveCommand) -> Command {
-        let z = core.world().sensors().base_position.z;
+        let p = core.world().sensors().base_position;
+        let z = if self.cfg.height_above_terrain { p.z - core.world().terrain().height(p.x, p.y) } else { p.z };
         let (rpy, _, v, w) = yaw_frame(core);
         let mut cmd = Command::walk(c.velocity[0].clamp(v.x - 1.0, v.x + 1.0), c.velocity[1].clamp(v.y - 1.0, v.y + 1.0), c.rates[2].clamp(w.z - 1.0, w.z + 1.0), z.clamp(0.05, 1.5));
         cmd.roll_pitch = [c.roll_pitch[0].clamp(rpy.x - 0.2, rpy.x + 0.2), c.roll_pitch[1].clamp(rpy.y - 0.6, rpy.y + 0.6)];

@@ -51,6 +51,11 @@ pub struct TypeCompletion {
     pub success_per_level: Vec<f64>,
     /// Mean distance travelled per level, m.
     pub travelled_per_level: Vec<f64>,
+    /// Share of episodes per level that ended by a termination (fall, trunk contact) before
+    /// their jumps or time ran out: what separates a fall from jumps too short to pass.
+    pub ended_early_per_level: Vec<f64>,
+    /// Terminations over all levels by name (`too_low`, `tilted`, `body_contact`, `diverged`).
+    pub end_reasons: std::collections::BTreeMap<&'static str, usize>,
     /// Levels passed in a row from level 0 over the number of levels.
     pub completion: f64,
 }
@@ -239,14 +244,19 @@ fn completion_with_errors(p: &LoadedPolicy<PerceptiveJumpConfig>, ec: &EvalConfi
                 let task = &task;
                 s.spawn(move || -> Result<(TypeCompletion, HeightErrors), TaskError> {
                     let mut runner = PolicyRunner::new(&p.policy, 1);
-                    let (mut success, mut travelled, mut errors) = (Vec::new(), Vec::new(), HeightErrors::default());
+                    let (mut success, mut travelled, mut early, mut errors) = (Vec::new(), Vec::new(), Vec::new(), HeightErrors::default());
+                    let mut end_reasons = std::collections::BTreeMap::new();
                     for level in 0..levels {
                         let eps: Vec<Episode> = (0..ec.episodes).map(|e| run_episode(task, &mut runner, column, level, ec.seed + (column * 1000 + level * 10 + e) as u64, ec.predictor.as_deref(), &mut errors)).collect::<Result<_, _>>()?;
                         success.push(eps.iter().filter(|e| e.travelled > promote).count() as f64 / eps.len() as f64);
                         travelled.push(eps.iter().map(|e| e.travelled).sum::<f64>() / eps.len() as f64);
+                        early.push(eps.iter().filter(|e| e.end.is_some()).count() as f64 / eps.len() as f64);
+                        for name in eps.iter().filter_map(|e| EndReason::termination(e.end)) {
+                            *end_reasons.entry(name).or_insert(0) += 1;
+                        }
                     }
                     let passed = success.iter().take_while(|s| **s >= 0.5).count();
-                    Ok((TypeCompletion { terrain: grid::TYPES[column], success_per_level: success, travelled_per_level: travelled, completion: passed as f64 / levels as f64 }, errors))
+                    Ok((TypeCompletion { terrain: grid::TYPES[column], success_per_level: success, travelled_per_level: travelled, ended_early_per_level: early, end_reasons, completion: passed as f64 / levels as f64 }, errors))
                 })
             })
             .collect();

@@ -137,6 +137,13 @@ pub struct PerceptiveJumpConfig {
     pub min_height: f64,
     /// Terminate when the z of the base's up axis falls below this (JC 0.1).
     pub min_upright: f64,
+    /// Base height the swing legs plan their landing from: the height above the terrain under
+    /// the base (JC's `base_position` z), or, `false`, the world z (hilo until 2026-12-24, kept
+    /// for the checkpoints trained with it: a config without the key reads `false`). On stairs
+    /// the world z grows with every step and pinned the landing at the reach clamp, so the
+    /// policy's z residual did nothing there.
+    #[serde(default)]
+    pub height_above_terrain: bool,
     /// Terrain grid and curriculum.
     pub terrain: TerrainGrid,
 }
@@ -165,6 +172,7 @@ impl Default for PerceptiveJumpConfig {
             joint_dissipation: 0.0,
             min_height: 0.1,
             min_upright: 0.1,
+            height_above_terrain: true,
             terrain: TerrainGrid::default(),
         }
     }
@@ -193,6 +201,7 @@ pub const CONFIG_DOCS: &[(&str, &str)] = &[
     ("joint_dissipation", "scale of the joints' damping and dry friction (0 = the reference's Isaac Gym joints)"),
     ("min_height", "terminate below this height above the terrain, m (JC 0.1)"),
     ("min_upright", "terminate when the z of the base's up axis falls below this (JC 0.1)"),
+    ("height_above_terrain", "swing landing planned from the base height above the terrain under it (JC; true) or from the world z (false: checkpoints before 2026-12-24)"),
 ];
 
 impl PerceptiveJumpConfig {

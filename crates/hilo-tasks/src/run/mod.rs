@@ -187,7 +187,7 @@ pub const TRAIN_DOCS: &[(&str, &str)] = &[
     ("train.save_interval", "checkpoint every this many iterations"),
     ("train.ppo", "PPO hyperparameters (hilo-learn PpoConfig; defaults thesis Table 5.1 / legged_gym)"),
     ("train.policy", "actor and critic MLPs (hilo-learn ActorCriticConfig)"),
-    ("train.init_from", "start the networks from this checkpoint (same hidden layers; added observation entries get zero weights), e.g. the flat policy for a rough run; \"\" = random"),
+    ("train.init_from", "start the networks from this checkpoint (same hidden layers; added observation entries get zero weights), e.g. the flat policy for a rough run; \"\" = random. With the adaptive schedule start such a run at a low train.ppo.learning_rate (1e-5): a fresh Adam's first step moves every weight by about the rate, and at 1e-3 it left a trained perceptive-jumping policy at KL 9-90 from itself"),
     ("train.sac", "SAC (algo = sac; hilo-learn SacConfig, defaults Haarnoja et al. 2018b): tanh-Gaussian actor, twin Q critics, learned alpha"),
     ("train.sac.actor_hidden", "hidden widths of the actor"),
     ("train.sac.critic_hidden", "hidden widths of each Q critic"),
