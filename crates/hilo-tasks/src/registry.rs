@@ -231,7 +231,7 @@ pub fn tasks() -> &'static [&'static dyn TaskEntry] {
     static PERCEPTIVE: PpoTask<crate::perceptive_jump::PerceptiveJumpTask> = PpoTask {
         name: "perceptive-jumping",
         summary: "perceptive continuous jumping (thesis ch. 6): PPO motion policy (100 Hz) with a 30-sample heightmap over the GRF leg controller with velocity feedback, Go1 bound on stairs, stones, gaps, pits",
-        pretrained: &["checkpoints/perceptive_jumping/motion_continued", "checkpoints/perceptive_jumping/motion"],
+        pretrained: &["checkpoints/perceptive_jumping/motion_terrain_height", "checkpoints/perceptive_jumping/motion_continued", "checkpoints/perceptive_jumping/motion"],
         train: crate::perceptive_jump::train::train_settings,
         eval: crate::perceptive_jump::entry::registry_eval,
         play: crate::perceptive_jump::entry::registry_play,
