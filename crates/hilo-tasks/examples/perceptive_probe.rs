@@ -1,9 +1,10 @@
 //! How perceptive-jumping episodes on the terrain grid go (docs/perceptive_jumping.md): runs a
 //! checkpoint's policy with the evaluation's settings (exact QP, no perturbation, no height
 //! bias) on one terrain type and level, and prints each episode's end, jumps and distance, and
-//! per jump the base's x, y (world), yaw, roll, height above the terrain, pitch and the commanded frequency and v_x.
+//! per jump the base's x, y (world), yaw, roll, height above the terrain, pitch and the
+//! commanded frequency and v_x; with `trace` = N, the last N policy steps with every contact.
 //!
-//! `cargo run --release -p hilo-tasks --example perceptive_probe -- [checkpoint] [stairs|stepping_stones|gap|pit|pyramid:RISE:RUN:RINGS] [level] [episodes]`
+//! `cargo run --release -p hilo-tasks --example perceptive_probe -- [checkpoint] [stairs|stepping_stones|gap|pit|pyramid:RISE:RUN:RINGS] [level] [episodes] [trace]`
 use hilo_control::stance::StanceSolver;
 use hilo_tasks::perceptive_jump::{grid::TYPES, PerceptiveJumpConfig, PerceptiveJumpTask};
 use hilo_tasks::run::{load_policy, PolicyRunner};
@@ -12,7 +13,7 @@ use hilo_tasks::vec_env::Slot;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let ckpt = args.get(1).map(String::as_str).unwrap_or("checkpoints/perceptive_jumping/motion_continued");
+    let ckpt = args.get(1).map(String::as_str).unwrap_or("checkpoints/perceptive_jumping/motion_terrain_height");
     let kind = args.get(2).map(String::as_str).unwrap_or("stairs");
     let level: usize = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(0);
     let episodes: u64 = args.get(4).and_then(|s| s.parse().ok()).unwrap_or(4);
