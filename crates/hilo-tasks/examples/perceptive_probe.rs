@@ -47,15 +47,14 @@ fn main() {
             slot.step(&task, &act);
             let w = slot.core.world();
             let s = w.sensors();
+            let rpy = hilo_model::rpy::quaternion_wxyz_to_rpy(s.base_quaternion);
             if slot.state.jumps > last_jump || slot.end.is_some() {
                 last_jump = slot.state.jumps;
-                let rpy = hilo_model::rpy::quaternion_wxyz_to_rpy(s.base_quaternion);
                 let ground = w.terrain().height(s.base_position.x, s.base_position.y);
                 let (f, vx) = slot.state.last_command.as_ref().map_or((0.0, 0.0), |c| (c.frequency, c.velocity[0]));
                 lines.push(format!("    jump {:>2} t {:5.2} s  x {:6.2}  y {:6.2}  yaw {:5.2}  z-ground {:5.2}  roll {:5.2}  pitch {:6.2}  f {:4.2} Hz  v_x cmd {:5.2}", slot.state.jumps, w.time(), s.base_position.x, s.base_position.y, rpy.z, s.base_position.z - ground, rpy.x, rpy.y, f, vx));
             }
             if trace > 0 {
-                let rpy = hilo_model::rpy::quaternion_wxyz_to_rpy(s.base_quaternion);
                 let mut l = format!("      t {:5.3} x {:5.2} z {:5.2} pitch {:5.2} |", w.time(), s.base_position.x, s.base_position.z, rpy.y);
                 for c in w.contacts() {
                     let n = c.frame.row(0);
